@@ -1,0 +1,76 @@
+# HKD-MPC toolchain. `make` builds the C libraries from the committed generated/ code (no Python needed);
+# `make demo` and `make test` also create the Python environment on first use.
+#
+#   make [ROBOT=a1]            build build/<robot>/lib<robot>_hkd.{a,so}
+#   make generate [ROBOT=a1]   regenerate generated/<robot>/ from robots/<robot>/robot.toml
+#   make check-generated       regenerate into a temporary folder and fail on any difference
+#   make test                  set up, build, and run every test (what CI runs)
+#   make demo                  set up, regenerate-check, build, and print a check summary
+#   make bench                 evaluation-speed benchmark of the generated functions
+
+PYTHON ?= python3
+VENV := .venv
+VPY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+ROBOTS := $(patsubst robots/%/robot.toml,%,$(wildcard robots/*/robot.toml))
+ROBOT ?= $(ROBOTS)
+
+CC ?= gcc
+OPT ?= -O2
+# Hand-written and template-rendered C: strict. CasADi output: its unused iw/w/mem arguments are expected.
+STRICT_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Werror -pedantic
+GEN_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Wno-unused-parameter
+INCLUDES := -Igenerated
+
+.PHONY: all venv generate check-generated test demo bench clean distclean
+all: $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.so build/$(r)/lib$(r)_hkd.a)
+
+# --- Python environment ---------------------------------------------------------------------------------------
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install --quiet --upgrade pip
+	$(VPY) -m pip install --quiet -e '.[test]'
+	touch $@
+venv: $(STAMP)
+
+# --- generated C -> libraries ---------------------------------------------------------------------------------
+-include $(foreach r,$(ROBOTS),generated/$(r)/build.mk)
+
+build/%_model.o: generated/%_model.c generated/hkd_model.h
+	@mkdir -p $(dir $@)
+	$(CC) $(STRICT_CFLAGS) $(INCLUDES) -I$(dir $<) -c $< -o $@
+
+build/%.o: generated/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(GEN_CFLAGS) $(INCLUDES) -c $< -o $@
+
+define ROBOT_LIB
+$(1)_OBJS := $$(patsubst generated/%.c,build/%.o,$$($(2)_GEN_SRCS) $$($(2)_MODEL_SRC))
+build/$(1)/lib$(1)_hkd.so: $$($(1)_OBJS)
+	$$(CC) -shared -o $$@ $$^ -lm
+build/$(1)/lib$(1)_hkd.a: $$($(1)_OBJS)
+	rm -f $$@ && ar rcs $$@ $$^
+endef
+$(foreach r,$(ROBOTS),$(eval $(call ROBOT_LIB,$(r),$(shell echo $(r) | tr a-z A-Z))))
+
+# --- Python-side targets --------------------------------------------------------------------------------------
+generate: $(STAMP)
+	$(VPY) -m codegen.cli generate $(ROBOT)
+
+check-generated: $(STAMP)
+	$(VPY) -m codegen.cli check-generated
+
+test: $(STAMP) all
+	$(VPY) -m pytest
+
+demo: $(STAMP) all
+	$(VPY) -m codegen.cli check $(ROBOT)
+
+bench: $(STAMP) all
+	$(VPY) -m codegen.cli bench $(ROBOT)
+
+clean:
+	rm -rf build
+distclean: clean
+	rm -rf $(VENV)

@@ -1,0 +1,134 @@
+"""Random test points for every generated function, and the C-vs-symbolic check and speed benchmark built on them.
+
+The tests use the same samplers, so what ``hkd check`` prints is what pytest asserts."""
+
+from __future__ import annotations
+
+import itertools
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .model import NLEG, NREF, NU, NW, NWT, NX, build_functions
+from .robot import RobotDescription
+
+CONTACT_MODES = [tuple(float(b) for b in bits) for bits in itertools.product((0, 1), repeat=NLEG)]
+
+
+def random_state(rng: np.random.Generator, robot: RobotDescription, contact) -> np.ndarray:
+    """A plausible HKD state: tilted body near standing height, stance feet near the ground, swing legs near the
+    standing pose. Every entry is perturbed so no derivative is tested at a special point."""
+    x = np.zeros(NX)
+    x[0:3] = rng.uniform(-0.4, 0.4, 3)
+    x[3:6] = [rng.uniform(-1, 1), rng.uniform(-1, 1), robot.standing_com_height + rng.uniform(-0.08, 0.08)]
+    x[6:9] = rng.uniform(-2, 2, 3)
+    x[9:12] = rng.uniform(-1.5, 1.5, 3)
+    for j in range(NLEG):
+        if contact[j]:
+            x[12 + 3 * j: 15 + 3 * j] = x[3:6] + robot.hip_positions[j] + [rng.uniform(-0.1, 0.1),
+                                                                              rng.uniform(-0.1, 0.1), 0.0]
+            x[14 + 3 * j] = rng.uniform(-0.01, 0.03)
+        else:
+            x[12 + 3 * j: 15 + 3 * j] = robot.q_default[j] + rng.uniform(-0.3, 0.3, 3)
+    return x
+
+
+def random_control(rng: np.random.Generator, robot: RobotDescription) -> np.ndarray:
+    u = np.zeros(NU)
+    for j in range(NLEG):
+        u[3 * j: 3 * j + 3] = [rng.uniform(-20, 20), rng.uniform(-20, 20), rng.uniform(-5, robot.mass * 9.81)]
+    u[12:] = rng.uniform(-5, 5, 12)
+    return u
+
+
+def random_inputs(name: str, rng: np.random.Generator, robot: RobotDescription, contact) -> list:
+    """Inputs for the named generated function, in its argument order."""
+    s = np.asarray(contact, dtype=float)
+    x, u = random_state(rng, robot, s), random_control(rng, robot)
+    ref = rng.uniform(-1, 1, NREF)
+    w = rng.uniform(0.1, 5, NW)
+    if name in ("step", "step_derivatives"):
+        return [x, u, s, rng.uniform(0.005, 0.02)]
+    if name == "reset_map":
+        return [x, s, np.asarray(CONTACT_MODES[rng.integers(16)])]
+    if name == "touchdown_constraint":
+        return [random_state(rng, robot, np.zeros(4)), rng.uniform(-0.05, 0.05)]
+    if name == "touchdown_hessian":
+        return [random_state(rng, robot, np.zeros(4)), rng.uniform(-50, 50, NLEG)]
+    if name == "running_cost":
+        return [x, u, s, ref, w, rng.uniform(0.005, 0.02)]
+    if name == "terminal_cost":
+        return [x, s, ref, rng.uniform(0.1, 5, NWT)]
+    if name == "grf_constraints":
+        return [u, s]
+    if name == "grf_barrier":
+        return [u, s, rng.uniform(0.01, 0.1), rng.uniform(0.05, 0.2)]
+    if name == "grf_reference":
+        return [s]
+    if name == "foot_positions":
+        return [x[0:6], robot.q_default.reshape(-1) + rng.uniform(-0.4, 0.4, 12)]
+    if name == "leg_kinematics":
+        return [robot.q_default.reshape(-1) + rng.uniform(-0.4, 0.4, 12)]
+    raise KeyError(name)
+
+
+def rel_error(a, b) -> float:
+    a = np.asarray(a, dtype=float).flatten(order="F")
+    b = np.asarray(b, dtype=float).flatten(order="F")
+    return float(np.max(np.abs(a - b) / np.maximum(1.0, np.abs(b)))) if a.size else 0.0
+
+
+def check_robot(name: str, samples: int = 20, seed: int = 0) -> list[tuple[str, float]]:
+    """Max relative error (|a-b| / max(1, |b|)) of compiled C against CasADi, per function."""
+    from .compiled import CompiledModel
+
+    cm = CompiledModel(name)
+    sym = build_functions(cm.robot)
+    rng = np.random.default_rng(seed)
+    rows = []
+    for key in cm.FUNCTIONS:
+        worst = 0.0
+        for mode in CONTACT_MODES:
+            for _ in range(samples):
+                args = random_inputs(key, rng, cm.robot, mode)
+                got = cm.fn[key](*args)
+                want = sym[key](*args)
+                want = [want] if not isinstance(want, (list, tuple)) else want
+                worst = max(worst, max(rel_error(g, np.array(wv)) for g, wv in zip(got, want)))
+        rows.append((key, worst))
+    return rows
+
+
+BUILD_DIR = Path(__file__).resolve().parent.parent / "build"
+
+
+def bench_robot(name: str, reps: int = 2000) -> list[tuple[str, float, float, float]]:
+    """(function, pure C us, ctypes us, CasADi VM us) per generated function."""
+    from .compiled import CompiledModel
+
+    exe = BUILD_DIR / name / "bench_model"
+    c_times: dict[str, float] = {}
+    if exe.is_file():
+        out = subprocess.run([str(exe), str(reps * 10)], check=True, capture_output=True, text=True).stdout
+        for line in out.splitlines():
+            fn, us = line.split()
+            c_times[fn.removeprefix(f"{name}_")] = float(us)
+    cm = CompiledModel(name)
+    sym = build_functions(cm.robot)
+    rng = np.random.default_rng(1)
+    rows = []
+    for key in cm.FUNCTIONS:
+        args = random_inputs(key, rng, cm.robot, (1.0, 0.0, 0.0, 1.0))
+        t0 = time.perf_counter()
+        for _ in range(reps):
+            cm.fn[key](*args)
+        t_py = (time.perf_counter() - t0) / reps * 1e6
+        vm_reps = max(reps // 10, 20)
+        t0 = time.perf_counter()
+        for _ in range(vm_reps):
+            sym[key](*args)
+        t_vm = (time.perf_counter() - t0) / vm_reps * 1e6
+        rows.append((key, c_times.get(key, float("nan")), t_py, t_vm))
+    return rows

@@ -1,0 +1,160 @@
+"""``hkd``: the toolchain's command line.
+
+  hkd robot import URDF --name NAME   write robots/NAME/ (robot.toml + MJCF) from a 12-joint quadruped URDF
+  hkd generate [ROBOT ...]            regenerate generated/ROBOT/ (all robots by default)
+  hkd check-generated                 regenerate into a temporary folder and compare with generated/
+  hkd check [ROBOT ...]               compiled C vs symbolic CasADi on random points, printed as a table
+  hkd bench [ROBOT ...]               evaluation time of each generated function (C, ctypes, CasADi VM)
+"""
+
+from __future__ import annotations
+
+import argparse
+import filecmp
+import sys
+import tempfile
+from pathlib import Path
+
+from .robot import RobotFileError, list_robots
+
+
+def _triple(text: str) -> tuple[float, float, float]:
+    parts = [p for p in text.replace(",", " ").split() if p]
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f"expected 3 numbers (abad, hip, knee), got {text!r}")
+    try:
+        a, b, c = (float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected 3 numbers (abad, hip, knee), got {text!r}") from None
+    return a, b, c
+
+
+def _progress(items, desc: str):
+    from tqdm import tqdm
+
+    return tqdm(items, desc=desc, unit="fn", leave=False, disable=not sys.stderr.isatty())
+
+
+def cmd_import(a: argparse.Namespace) -> int:
+    from .urdf_import import URDFImportError, import_urdf
+
+    try:
+        dest = import_urdf(Path(a.urdf), a.name, out_dir=Path(a.out) if a.out else None, q_default=a.q_default,
+                           mu=a.mu, foot_radius=a.foot_radius, armature=a.armature, source=a.source)
+    except URDFImportError as e:
+        print(f"hkd robot import: error: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {dest}/robot.toml and {dest}/{a.name}.xml; next: make generate ROBOT={a.name} && make ROBOT={a.name}")
+    return 0
+
+
+def _generate_all(robots: list[str], out_root: Path) -> None:
+    from .emit import generate
+
+    for r in robots:
+        bar = _progress(range(12), f"generate {r}")
+        generate(r, out_root, progress=lambda _k: bar.update(1))
+        bar.close()
+
+
+def cmd_generate(a: argparse.Namespace) -> int:
+    from .emit import GENERATED_DIR
+
+    robots = a.robots or list_robots()
+    try:
+        _generate_all(robots, Path(a.out) if a.out else GENERATED_DIR)
+    except RobotFileError as e:
+        print(f"hkd generate: error: {e}\nhkd generate: generated/ was left unchanged", file=sys.stderr)
+        return 2
+    print(f"generated {', '.join(robots)}")
+    return 0
+
+
+def _diff_trees(a: Path, b: Path) -> list[str]:
+    out = []
+    cmp = filecmp.dircmp(a, b, ignore=[])
+    out += [f"only in {a}: {n}" for n in cmp.left_only if not n.startswith(".")]
+    out += [f"only in {b}: {n}" for n in cmp.right_only if not n.startswith(".")]
+    _, mismatch, errors = filecmp.cmpfiles(a, b, cmp.common_files, shallow=False)
+    out += [f"differs: {a / n}" for n in mismatch + errors]
+    for d in cmp.common_dirs:
+        if not d.startswith("."):
+            out += _diff_trees(a / d, b / d)
+    return out
+
+
+def cmd_check_generated(a: argparse.Namespace) -> int:
+    from .emit import GENERATED_DIR
+
+    with tempfile.TemporaryDirectory(prefix="hkd-regen-") as tmp:
+        _generate_all(list_robots(), Path(tmp))
+        diffs = _diff_trees(GENERATED_DIR, Path(tmp))
+    if diffs:
+        print("generated/ differs from a fresh regeneration (run `make generate` and commit):", file=sys.stderr)
+        print("\n".join("  " + d for d in diffs), file=sys.stderr)
+        return 1
+    print(f"generated/ matches a fresh regeneration ({', '.join(list_robots())})")
+    return 0
+
+
+def cmd_check(a: argparse.Namespace) -> int:
+    from .checks import check_robot
+
+    rc = 0
+    for r in a.robots or list_robots():
+        rows = check_robot(r, a.samples)
+        print(f"\n{r}: compiled C vs symbolic CasADi, {a.samples} random points x 16 contact modes")
+        print(f"  {'function':<22} {'max rel. error':>14}  ok")
+        for name, err in rows:
+            ok = err <= 1e-12
+            rc |= 0 if ok else 1
+            print(f"  {name:<22} {err:14.2e}  {'yes' if ok else 'NO'}")
+    return rc
+
+
+def cmd_bench(a: argparse.Namespace) -> int:
+    from .checks import bench_robot
+
+    for r in a.robots or list_robots():
+        print(f"\n{r}: evaluation time per call (microseconds)")
+        print(f"  {'function':<22} {'C':>8} {'ctypes':>8} {'CasADi VM':>10} {'VM/C':>7}")
+        for name, t_c, t_py, t_vm in bench_robot(r):
+            print(f"  {name:<22} {t_c:8.2f} {t_py:8.2f} {t_vm:10.2f} {t_vm / t_c:7.0f}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="hkd", description="HKD-MPC toolchain: robot -> CasADi model -> C.")
+    sub = p.add_subparsers(dest="cmd", required=True)
+    rob = sub.add_parser("robot", help="robot descriptions").add_subparsers(dest="robot_cmd", required=True)
+    imp = rob.add_parser("import", help="write robots/NAME/ from a 12-joint quadruped URDF")
+    imp.add_argument("urdf", help="path to the URDF")
+    imp.add_argument("--name", required=True, help="robot name: a lower-case C identifier, used as symbol prefix")
+    imp.add_argument("--q-default", type=_triple, default=None, metavar="ABAD,HIP,KNEE",
+                     help="standing joint angles for every leg (rad); default: found by inverse kinematics")
+    imp.add_argument("--mu", type=float, default=0.7, help="friction coefficient (default 0.7)")
+    imp.add_argument("--foot-radius", type=float, default=None, help="override the foot sphere radius (m)")
+    imp.add_argument("--armature", type=_triple, default=(0.0, 0.0, 0.0), metavar="ABAD,HIP,KNEE",
+                     help="reflected rotor inertia per joint for the simulator (kg m^2)")
+    imp.add_argument("--source", default=None, help="text for the file's source field")
+    imp.add_argument("--out", default=None, help="output folder (default robots/NAME)")
+    imp.set_defaults(func=cmd_import)
+    gen = sub.add_parser("generate", help="regenerate generated/ROBOT/")
+    gen.add_argument("robots", nargs="*", help="robot names (default: all in robots/)")
+    gen.add_argument("--out", default=None, help="output root (default generated/)")
+    gen.set_defaults(func=cmd_generate)
+    chk = sub.add_parser("check-generated", help="fail if generated/ differs from a fresh regeneration")
+    chk.set_defaults(func=cmd_check_generated)
+    c = sub.add_parser("check", help="compiled C vs symbolic model on random points")
+    c.add_argument("robots", nargs="*")
+    c.add_argument("--samples", type=int, default=20)
+    c.set_defaults(func=cmd_check)
+    b = sub.add_parser("bench", help="evaluation speed of the generated functions")
+    b.add_argument("robots", nargs="*")
+    b.set_defaults(func=cmd_bench)
+    a = p.parse_args(argv)
+    return a.func(a)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

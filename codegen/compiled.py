@@ -1,0 +1,130 @@
+"""Python access to the compiled generated C (ctypes, ABI only: no compiler at import time).
+
+``CompiledModel(name)`` loads ``build/<name>/lib<name>_hkd.so`` (built by ``make ROBOT=<name>``) and calls the
+CasADi-generated functions directly through their C calling convention."""
+
+from __future__ import annotations
+
+import ctypes as C
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .model import NLEG, NU, NX
+from .robot import ROBOTS_DIR, load_robot
+
+BUILD_DIR = ROBOTS_DIR.parent / "build"
+_dptr = C.POINTER(C.c_double)
+
+
+class CFunction:
+    """One generated function ``<robot>_<name>``: dense inputs in, dense (column-major) outputs out."""
+
+    def __init__(self, lib: C.CDLL, symbol: str):
+        self.symbol = symbol
+        self._eval = getattr(lib, symbol)
+        self._eval.restype = C.c_int
+        self._eval.argtypes = [C.POINTER(_dptr), C.POINTER(_dptr), C.POINTER(C.c_int), _dptr, C.c_int]
+        n_in, n_out = getattr(lib, f"{symbol}_n_in"), getattr(lib, f"{symbol}_n_out")
+        n_in.restype = n_out.restype = C.c_int
+        sp_in, sp_out = getattr(lib, f"{symbol}_sparsity_in"), getattr(lib, f"{symbol}_sparsity_out")
+        sp_in.restype = sp_out.restype = C.POINTER(C.c_int)
+        sp_in.argtypes = sp_out.argtypes = [C.c_int]
+        self.shape_in = [self._shape(sp_in(i)) for i in range(n_in())]
+        self.shape_out = [self._shape(sp_out(i)) for i in range(n_out())]
+        work = getattr(lib, f"{symbol}_work")
+        work.argtypes = [C.POINTER(C.c_int)] * 4
+        sz = [C.c_int() for _ in range(4)]
+        if work(*[C.byref(v) for v in sz]) != 0:
+            raise RuntimeError(f"{symbol}_work failed")
+        sz_arg, sz_res, sz_iw, sz_w = (v.value for v in sz)
+        self._arg = (_dptr * max(sz_arg, 1))()
+        self._res = (_dptr * max(sz_res, 1))()
+        self._iw = (C.c_int * max(sz_iw, 1))()
+        self._w = (C.c_double * max(sz_w, 1))()
+
+    @staticmethod
+    def _shape(sp) -> tuple[int, int]:
+        nrow, ncol = sp[0], sp[1]
+        if sp[2] == 1:  # CasADi's compact marker for a dense pattern (a CCS colind[0] is always 0)
+            return nrow, ncol
+        if sp[2 + ncol] != nrow * ncol:  # colind[ncol] = nnz
+            raise RuntimeError("generated functions must have dense inputs/outputs")
+        return nrow, ncol
+
+    def __call__(self, *args) -> list[np.ndarray]:
+        if len(args) != len(self.shape_in):
+            raise TypeError(f"{self.symbol} takes {len(self.shape_in)} inputs, got {len(args)}")
+        ins = []
+        for i, (a, shp) in enumerate(zip(args, self.shape_in)):
+            v = np.asarray(a, dtype=float)
+            if v.size != shp[0] * shp[1]:
+                raise ValueError(f"{self.symbol} input {i}: expected {shp[0]}x{shp[1]} values, got shape {v.shape}")
+            ins.append(np.ascontiguousarray(v.reshape(shp, order="F").flatten(order="F")))
+        outs = [np.zeros(r * c) for r, c in self.shape_out]
+        for i, v in enumerate(ins):
+            self._arg[i] = v.ctypes.data_as(_dptr)
+        for i, v in enumerate(outs):
+            self._res[i] = v.ctypes.data_as(_dptr)
+        if self._eval(self._arg, self._res, self._iw, self._w, 0) != 0:
+            raise RuntimeError(f"{self.symbol} returned an error")
+        return [o.reshape(shp, order="F") if shp[1] > 1 else o for o, shp in zip(outs, self.shape_out)]
+
+
+def _vec(a, n: int, what: str) -> np.ndarray:
+    v = np.asarray(a, dtype=float).reshape(-1)
+    if v.size != n:
+        raise ValueError(f"{what} must have {n} entries, got {v.size}")
+    return v
+
+
+def _contact(c: Sequence[int], what: str = "contact") -> np.ndarray:
+    v = np.asarray(c, dtype=float).reshape(-1)
+    if v.size != NLEG or not np.all((v == 0) | (v == 1)):
+        raise ValueError(f"{what} must be a length-4 sequence of 0/1 (FR, FL, RR, RL), got {list(c)}")
+    return v
+
+
+class CompiledModel:
+    """The generated C model of one robot, callable from Python."""
+
+    FUNCTIONS = ("step", "step_derivatives", "reset_map", "touchdown_constraint", "touchdown_hessian", "running_cost",
+                 "terminal_cost", "grf_constraints", "grf_barrier", "grf_reference", "foot_positions",
+                 "leg_kinematics")
+
+    def __init__(self, name: str, library: Path | None = None):
+        self.robot = load_robot(name)
+        self.name = self.robot.name
+        path = Path(library) if library else BUILD_DIR / self.name / f"lib{self.name}_hkd.so"
+        if not path.is_file():
+            raise FileNotFoundError(f"{path} not found: build it with `make ROBOT={self.name}`")
+        self._lib = C.CDLL(str(path))
+        self.fn = {k: CFunction(self._lib, f"{self.name}_{k}") for k in self.FUNCTIONS}
+
+    def step(self, x, u, contact, dt: float = 0.01) -> np.ndarray:
+        """x+ = x + dt f(x, u, s), paper eq. (1) with explicit Euler."""
+        return self.fn["step"](_vec(x, NX, "x"), _vec(u, NU, "u"), _contact(contact), dt)[0]
+
+    def step_jacobians(self, x, u, contact, dt: float = 0.01) -> tuple[np.ndarray, np.ndarray]:
+        """(A, B) = (dx+/dx, dx+/du), each 24x24."""
+        _, A, B = self.fn["step_derivatives"](_vec(x, NX, "x"), _vec(u, NU, "u"), _contact(contact), dt)
+        return A, B
+
+    def foot_position(self, x, leg: int, q) -> np.ndarray:
+        """World position of leg ``leg``'s foot-sphere centre for the body pose in x and joint angles q (3,)."""
+        if leg not in range(NLEG):
+            raise ValueError(f"leg must be 0..3 (FR, FL, RR, RL), got {leg}")
+        qa = np.tile(self.robot.q_default.reshape(-1), 1)
+        qa[3 * leg: 3 * leg + 3] = _vec(q, 3, "q")
+        base = _vec(x, NX, "x")[0:6]
+        return self.fn["foot_positions"](base, qa)[0][3 * leg: 3 * leg + 3]
+
+    def reset(self, x, contact_before, contact_after) -> np.ndarray:
+        """Reset maps (2)-(3) for every leg whose contact changes."""
+        return self.fn["reset_map"](_vec(x, NX, "x"), _contact(contact_before, "contact_before"),
+                                    _contact(contact_after, "contact_after"))[0]
+
+    def reset_jacobian(self, x, contact_before, contact_after) -> np.ndarray:
+        return self.fn["reset_map"](_vec(x, NX, "x"), _contact(contact_before, "contact_before"),
+                                    _contact(contact_after, "contact_after"))[1]

@@ -1,0 +1,76 @@
+"""MuJoCo model (MJCF) of a robot, built from its URDF with MjSpec.
+
+Floating base, 12 hinge joints, one torque motor per joint clamped at the robot's torque limit, foot collision
+spheres with the robot's friction coefficient, a floor, a light, and a ``home`` keyframe at the standing pose.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .robot import RobotDescription
+
+TIMESTEP = 0.001  # s: physics at 1 kHz (the controller runs at 500 Hz / 100 Hz on top)
+
+
+def mjcf_from_urdf(urdf: Path, desc: RobotDescription, root_link: str) -> str:
+    import mujoco
+
+    spec = mujoco.MjSpec.from_file(str(urdf))
+    spec.compiler.degree = False
+    spec.compiler.fusestatic = False  # keep foot bodies, so their frames can be looked up by name
+    spec.compiler.discardvisual = True
+    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE  # URDF inertials only
+    spec.modelname = desc.name
+    spec.option.timestep = TIMESTEP
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    root = spec.body(root_link)
+    if root is None:
+        raise ValueError(f"{urdf}: root link {root_link!r} not found by MuJoCo")
+    for j in list(root.joints):
+        spec.delete(j)
+    root.add_freejoint(name="floating_base")
+    # Contacts: robot geoms collide with the floor only (contype 1 / conaffinity 0 against the floor's 0 / 1).
+    feet = {leg.foot for leg in desc.legs}
+    for g in spec.geoms:
+        g.contype, g.conaffinity = 1, 0
+        g.condim = 3
+        if g.parent.name in feet:
+            g.friction = [desc.mu, 0.005, 0.0001]
+            g.rgba = [0.9, 0.5, 0.1, 1]
+    for leg in desc.legs:
+        for k, jn in enumerate(leg.joints):
+            j = spec.joint(jn)
+            if j is None:
+                raise ValueError(f"{urdf}: joint {jn!r} not found by MuJoCo")
+            j.armature = leg.armature[k]
+            j.damping = [0.0, 0.0, 0.0] if np.ndim(j.damping) else 0.0
+            j.range = [leg.q_lower[k], leg.q_upper[k]]
+            j.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+            spec.add_actuator(
+                name=f"{jn}_motor",
+                target=jn,
+                trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                ctrlrange=[-leg.tau_max[k], leg.tau_max[k]],
+            )
+    world = spec.worldbody
+    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D, builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+                     rgb1=[0.25, 0.3, 0.35], rgb2=[0.35, 0.4, 0.45], width=256, height=256)
+    mat = spec.add_material(name="grid", texrepeat=[8, 8], reflectance=0.1)
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
+    world.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05], material="grid",
+                   friction=[desc.mu, 0.005, 0.0001], contype=0, conaffinity=1, condim=3)
+    world.add_light(name="sun", type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, pos=[0, 0, 3], dir=[0, 0.3, -1])
+    model = spec.compile()
+    qpos = np.zeros(model.nq)
+    qpos[2] = desc.standing_height
+    qpos[3] = 1.0
+    for leg in desc.legs:
+        for k, jn in enumerate(leg.joints):
+            qpos[model.jnt_qposadr[model.joint(jn).id]] = leg.q_default[k]
+    spec.add_key(name="home", qpos=qpos.tolist(), ctrl=[0.0] * model.nu)
+    spec.compile()
+    return spec.to_xml()

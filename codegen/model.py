@@ -1,0 +1,285 @@
+"""Symbolic hybrid kinodynamic (HKD) model of paper Sec. II and IV, in CasADi SX.
+
+Conventions (public API, see README):
+  x (24) = [theta(3), p(3), omega(3), v(3), y_1..y_4 (3 each)]        paper eq. (6)
+  u (24) = [lambda_1..lambda_4 (3 each), uJ_1..uJ_4 (3 each)]          paper eq. (7)
+  theta = (roll, pitch, yaw), R = Rz(yaw) Ry(pitch) Rx(roll) maps body to world; omega in the body frame;
+  p (the body-frame origin = the SRB CoM), v, lambda and foot positions in the world frame;
+  y_j = foot-sphere centre (world) while leg j is in stance, its joint angles (abad, hip, knee) while in swing.
+  Leg order FR, FL, RR, RL. Contact status s in {0,1}^4 is a runtime input (see README for the measurement).
+
+Every function here is built once per robot by :func:`build_functions` and is the single source of both the
+generated C and the symbolic reference the tests compare against.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .robot import RobotDescription
+
+NX, NU, NLEG = 24, 24, 4
+NB = 12  # body state [theta, p, omega, v]
+NREF = 48  # [x_B ref (12), swing joint ref (12), stance foothold ref relative to p (12), GRF ref (12)]
+NW = 25  # weights: Qb (12), QJ (3), Qf (3), R_lambda (3), R_J (3), w_inactive (1)
+NWT = 18  # terminal weights: Qb (12), QJ (3), Qf (3)
+NGRF = 5  # GRF inequality rows per leg: fz >= 0 and the 4 faces of the friction pyramid
+GRAVITY = 9.81
+
+# Index helpers (Python slices; the same numbers are emitted into the C header).
+TH, POS, OM, VEL = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12)
+
+
+def y_slice(j: int) -> slice:
+    return slice(12 + 3 * j, 15 + 3 * j)
+
+
+def lam_slice(j: int) -> slice:
+    return slice(3 * j, 3 * j + 3)
+
+
+def uj_slice(j: int) -> slice:
+    return slice(12 + 3 * j, 15 + 3 * j)
+
+
+def rot_x(a):
+    c, s = ca.cos(a), ca.sin(a)
+    return ca.vertcat(ca.horzcat(1, 0, 0), ca.horzcat(0, c, -s), ca.horzcat(0, s, c))
+
+
+def rot_y(a):
+    c, s = ca.cos(a), ca.sin(a)
+    return ca.vertcat(ca.horzcat(c, 0, s), ca.horzcat(0, 1, 0), ca.horzcat(-s, 0, c))
+
+
+def rot_z(a):
+    c, s = ca.cos(a), ca.sin(a)
+    return ca.vertcat(ca.horzcat(c, -s, 0), ca.horzcat(s, c, 0), ca.horzcat(0, 0, 1))
+
+
+def rot_axis(axis, a):
+    """Rotation about a constant unit axis (Rodrigues); exact axes give the sparse elementary rotations."""
+    ax = tuple(float(v) for v in axis)
+    for k, (fn, e) in enumerate(((rot_x, (1, 0, 0)), (rot_y, (0, 1, 0)), (rot_z, (0, 0, 1)))):
+        if ax == e:
+            return fn(a)
+        if ax == tuple(-v for v in e):
+            return fn(-a)
+    K = ca.DM([[0, -ax[2], ax[1]], [ax[2], 0, -ax[0]], [-ax[1], ax[0], 0]])
+    return ca.DM.eye(3) + ca.sin(a) * K + (1 - ca.cos(a)) * (K @ K)
+
+
+def euler_to_rotation(theta):
+    """World-from-body rotation for theta = (roll, pitch, yaw): R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    return rot_z(theta[2]) @ rot_y(theta[1]) @ rot_x(theta[0])
+
+
+def euler_rate_matrix(theta):
+    """T(theta) of paper eq. (1a): theta_dot = T omega, omega in the body frame (ZYX Euler angles)."""
+    r, p = theta[0], theta[1]
+    sr, cr, tp, cp = ca.sin(r), ca.cos(r), ca.tan(p), ca.cos(p)
+    return ca.vertcat(
+        ca.horzcat(1, sr * tp, cr * tp),
+        ca.horzcat(0, cr, -sr),
+        ca.horzcat(0, sr / cp, cr / cp),
+    )
+
+
+@dataclass(frozen=True)
+class HKDModel:
+    """Symbolic building blocks for one robot; all CasADi SX expressions of fresh symbols."""
+
+    robot: RobotDescription
+
+    # ---- kinematics --------------------------------------------------------------------------------------------
+    def leg_chain(self, j: int, q):
+        """Foot-sphere centre relative to the abad joint, body axes, for leg j at joint angles q (3)."""
+        leg = self.robot.legs[j]
+        Ra = rot_axis(leg.abad_axis, q[0])
+        Rh = Ra @ rot_axis(leg.hip_axis, q[1])
+        Rk = Rh @ rot_axis(leg.knee_axis, q[2])
+        return Ra @ ca.DM(leg.thigh_offset) + Rh @ ca.DM(leg.knee_offset) + Rk @ ca.DM(leg.foot_offset)
+
+    def foot_in_body(self, j: int, q):
+        return ca.DM(self.robot.hip_positions[j]) + self.leg_chain(j, q)
+
+    def forward_kinematics(self, j: int, theta, p, q):
+        """FW_j(theta, p, q_j): world position of leg j's foot-sphere centre (paper eq. 2)."""
+        return p + euler_to_rotation(theta) @ self.foot_in_body(j, q)
+
+    # ---- continuous dynamics, paper eq. (1) --------------------------------------------------------------------
+    def dynamics(self, x, u, s):
+        rb = self.robot
+        theta, p, om, v = x[TH], x[POS], x[OM], x[VEL]
+        R = euler_to_rotation(theta)
+        I = ca.DM(rb.inertia)
+        moment = ca.SX.zeros(3)
+        force = ca.SX.zeros(3)
+        ez = ca.DM([0, 0, 1])
+        ydot = []
+        for j in range(NLEG):
+            lam = u[lam_slice(j)]
+            # The GRF acts at the contact point, the bottom of the foot sphere whose centre y_j stores.
+            contact_point = x[y_slice(j)] - rb.foot_radius * ez
+            moment += s[j] * ca.cross(contact_point - p, lam)
+            force += s[j] * lam
+            ydot.append((1 - s[j]) * u[uj_slice(j)])  # (1e) stance: fixed foothold; (1f) swing: q_dot = uJ
+        thetadot = euler_rate_matrix(theta) @ om  # (1a)
+        omdot = ca.solve(I, -ca.cross(om, I @ om) + R.T @ moment)  # (1c)
+        vdot = ca.DM([0, 0, -GRAVITY]) + force / rb.mass  # (1d)
+        return ca.vertcat(thetadot, v, omdot, vdot, *ydot)  # (1b) p_dot = v
+
+    def step(self, x, u, s, dt):
+        """Explicit Euler: x+ = x + dt f(x, u, s)."""
+        return x + dt * self.dynamics(x, u, s)
+
+    # ---- reset maps, paper eqs. (2) and (3) --------------------------------------------------------------------
+    def reset(self, x, s_before, s_after):
+        """Any set of legs may switch at once: touchdown y_j <- FW_j(q_j-) (2), takeoff y_j <- q_default (3)."""
+        parts = [x[0:NB]]
+        for j in range(NLEG):
+            y = x[y_slice(j)]
+            td = (1 - s_before[j]) * s_after[j]
+            to = s_before[j] * (1 - s_after[j])
+            fw = self.forward_kinematics(j, x[TH], x[POS], y)
+            qd = ca.DM(self.robot.q_default[j])
+            parts.append((1 - td - to) * y + td * fw + to * qd)
+        return ca.vertcat(*parts)
+
+    # ---- touchdown constraint, paper eq. (9) -------------------------------------------------------------------
+    def touchdown_constraint(self, x, ground):
+        """h_j = lowest point of foot sphere j above the ground, with y_j read as swing joint angles (4,)."""
+        return ca.vertcat(*[
+            self.forward_kinematics(j, x[TH], x[POS], x[y_slice(j)])[2] - self.robot.foot_radius - ground
+            for j in range(NLEG)
+        ])
+
+    # ---- cost, paper eq. (10) ----------------------------------------------------------------------------------
+    def running_cost(self, x, u, s, ref, w, dt):
+        """dt * [ |dx_B|^2_Qb + sum_swing |dq|^2_QJ + sum_stance |d(p_f - p)|^2_Qf + sum_stance |dlambda|^2_Rl
+        + sum_swing |uJ|^2_RJ + w_inactive (|lambda_swing|^2 + |uJ_stance|^2) ].
+
+        The last term is the documented cost on controls that have no effect in the current mode (the GRF of a
+        swing leg, the joint-velocity command of a stance leg); it keeps Quu positive definite."""
+        qb, qj, qf, rl, rj, w_in = w[0:12], w[12:15], w[15:18], w[18:21], w[21:24], w[24]
+        dxb = x[0:NB] - ref[0:NB]
+        c = ca.sum1(qb * dxb**2)
+        for j in range(NLEG):
+            y, lam, uj = x[y_slice(j)], u[lam_slice(j)], u[uj_slice(j)]
+            dq = y - ref[12 + 3 * j: 15 + 3 * j]
+            dfoot = (y - x[POS]) - ref[24 + 3 * j: 27 + 3 * j]
+            dlam = lam - ref[36 + 3 * j: 39 + 3 * j]
+            c += (1 - s[j]) * (ca.sum1(qj * dq**2) + ca.sum1(rj * uj**2) + w_in * ca.sumsqr(lam))
+            c += s[j] * (ca.sum1(qf * dfoot**2) + ca.sum1(rl * dlam**2) + w_in * ca.sumsqr(uj))
+        return dt * c
+
+    def terminal_cost(self, x, s, ref, w):
+        """Paper eq. (10) terminal cost: body tracking and foot regularisation, no GRF term."""
+        qb, qj, qf = w[0:12], w[12:15], w[15:18]
+        c = ca.sum1(qb * (x[0:NB] - ref[0:NB]) ** 2)
+        for j in range(NLEG):
+            y = x[y_slice(j)]
+            c += (1 - s[j]) * ca.sum1(qj * (y - ref[12 + 3 * j: 15 + 3 * j]) ** 2)
+            c += s[j] * ca.sum1(qf * ((y - x[POS]) - ref[24 + 3 * j: 27 + 3 * j]) ** 2)
+        return c
+
+    def grf_reference(self, s):
+        """Paper eq. (4): lambda_ref_j = m g / (number of stance legs), zero for swing legs and in flight."""
+        n = ca.fmax(ca.sum1(s), 1)
+        return ca.vertcat(*[s[j] * ca.DM([0, 0, self.robot.mass * GRAVITY]) / n for j in range(NLEG)])
+
+    # ---- GRF inequalities --------------------------------------------------------------------------------------
+    def grf_constraints(self, u, s):
+        """g(u) >= 0 per stance leg: [fz, mu fz - fx, mu fz + fx, mu fz - fy, mu fz + fy]; swing rows are 0 (20,)."""
+        mu = self.robot.mu
+        rows = []
+        for j in range(NLEG):
+            fx, fy, fz = u[3 * j], u[3 * j + 1], u[3 * j + 2]
+            rows.append(s[j] * ca.vertcat(fz, mu * fz - fx, mu * fz + fx, mu * fz - fy, mu * fz + fy))
+        return ca.vertcat(*rows)
+
+    def grf_barrier(self, u, s, eps, delta):
+        """Relaxed log barrier (quadratic extension below delta) summed over the GRF rows of stance legs:
+        B(g) = -ln g for g > delta, else 0.5 [((g - 2 delta)/delta)^2 - 1] - ln delta; weighted by eps."""
+        g = self.grf_constraints(u, s)
+        total = 0
+        for j in range(NLEG):
+            for k in range(NGRF):
+                gi = g[NGRF * j + k]
+                inner = -ca.log(ca.fmax(gi, delta))  # fmax keeps the unused branch finite
+                outer = 0.5 * (((gi - 2 * delta) / delta) ** 2 - 1) - ca.log(delta)
+                total += s[j] * ca.if_else(gi > delta, inner, outer)
+        return eps * total
+
+
+def _dense(e):
+    return ca.densify(e)
+
+
+def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
+    """All CasADi functions that are emitted as C, named without the robot prefix.
+
+    Outputs are dense; matrices are column-major (CasADi's order), e.g. A (24x24) with A[i + 24 j] = dx+_i/dx_j."""
+    m = HKDModel(robot)
+    SX = ca.SX
+    x, u, s = SX.sym("x", NX), SX.sym("u", NU), SX.sym("s", NLEG)
+    s_before, s_after = SX.sym("s_before", NLEG), SX.sym("s_after", NLEG)
+    dt, ground = SX.sym("dt"), SX.sym("ground")
+    ref, w, wt = SX.sym("ref", NREF), SX.sym("w", NW), SX.sym("w_terminal", NWT)
+    q, hw = SX.sym("q", 12), SX.sym("h_weight", NLEG)
+    eps, delta = SX.sym("eps"), SX.sym("delta")
+    opts = dict(cse=True)
+    F: dict[str, ca.Function] = {}
+
+    xn = m.step(x, u, s, dt)
+    F["step"] = ca.Function("step", [x, u, s, dt], [xn], ["x", "u", "s", "dt"], ["x_next"], opts)
+    F["step_derivatives"] = ca.Function(
+        "step_derivatives", [x, u, s, dt], [xn, _dense(ca.jacobian(xn, x)), _dense(ca.jacobian(xn, u))],
+        ["x", "u", "s", "dt"], ["x_next", "A", "B"], opts)
+
+    xp = m.reset(x, s_before, s_after)
+    F["reset_map"] = ca.Function(
+        "reset_map", [x, s_before, s_after], [xp, _dense(ca.jacobian(xp, x))],
+        ["x", "s_before", "s_after"], ["x_plus", "P"], opts)
+
+    h = m.touchdown_constraint(x, ground)
+    F["touchdown_constraint"] = ca.Function(
+        "touchdown_constraint", [x, ground], [h, _dense(ca.jacobian(h, x))], ["x", "ground"], ["h", "h_x"], opts)
+    hsum = ca.dot(hw, h)
+    F["touchdown_hessian"] = ca.Function(
+        "touchdown_hessian", [x, hw], [_dense(ca.hessian(hsum, x)[0])], ["x", "weight"], ["h_xx"], opts)
+
+    lr = m.running_cost(x, u, s, ref, w, dt)
+    lx, lu = ca.gradient(lr, x), ca.gradient(lr, u)
+    F["running_cost"] = ca.Function(
+        "running_cost", [x, u, s, ref, w, dt],
+        [lr, _dense(lx), _dense(lu), _dense(ca.jacobian(lx, x)), _dense(ca.jacobian(lu, u)),
+         _dense(ca.jacobian(lu, x))],
+        ["x", "u", "s", "ref", "w", "dt"], ["l", "lx", "lu", "lxx", "luu", "lux"], opts)
+    lt = m.terminal_cost(x, s, ref, wt)
+    ltx = ca.gradient(lt, x)
+    F["terminal_cost"] = ca.Function(
+        "terminal_cost", [x, s, ref, wt], [lt, _dense(ltx), _dense(ca.jacobian(ltx, x))],
+        ["x", "s", "ref", "w"], ["l", "lx", "lxx"], opts)
+
+    g = m.grf_constraints(u, s)
+    F["grf_constraints"] = ca.Function(
+        "grf_constraints", [u, s], [g, _dense(ca.jacobian(g, u))], ["u", "s"], ["g", "g_u"], opts)
+    b = m.grf_barrier(u, s, eps, delta)
+    bu = ca.gradient(b, u)
+    F["grf_barrier"] = ca.Function(
+        "grf_barrier", [u, s, eps, delta], [b, _dense(bu), _dense(ca.jacobian(bu, u))],
+        ["u", "s", "eps", "delta"], ["b", "bu", "buu"], opts)
+    F["grf_reference"] = ca.Function("grf_reference", [s], [m.grf_reference(s)], ["s"], ["lambda_ref"], opts)
+
+    base = SX.sym("base", 6)  # [theta, p]
+    feet = ca.vertcat(*[m.forward_kinematics(j, base[0:3], base[3:6], q[3 * j: 3 * j + 3]) for j in range(NLEG)])
+    F["foot_positions"] = ca.Function("foot_positions", [base, q], [feet], ["base", "q"], ["p_feet"], opts)
+    chain = ca.vertcat(*[m.leg_chain(j, q[3 * j: 3 * j + 3]) for j in range(NLEG)])
+    J = ca.horzcat(*[ca.jacobian(chain[3 * j: 3 * j + 3], q[3 * j: 3 * j + 3]) for j in range(NLEG)])
+    F["leg_kinematics"] = ca.Function(
+        "leg_kinematics", [q], [chain, _dense(J)], ["q"], ["p_hip", "J"], opts)
+    return F
