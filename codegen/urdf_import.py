@@ -228,10 +228,14 @@ def import_urdf(
     standing_height = -min(feet_z) + radius
     root_link = model.frames[2].name  # first BODY frame of the free-flyer joint: the URDF root link
 
+    q_used = legs_toml[0]["q_default"]
+    armature_opt = f" --armature {','.join(_fmt(v) for v in armature)}" if any(armature) else ""
     src = source or f"{urdf.name} (imported with Pinocchio {pin.__version__})"
     lines = [
         f"# Robot description for the HKD-MPC toolchain: {name}.",
-        f"# Written by `hkd robot import {urdf.name} --name {name}`; edit by hand if you like, then `make generate`.",
+        f"# Written by `hkd robot import {urdf.name} --name {name} --q-default {','.join(_fmt(v) for v in q_used)}"
+        f" --mu {_fmt(mu)}{armature_opt}`",
+        "# Edit by hand if you like, then `make generate`.",
         "# Units: SI (kg, m, rad, s, N m). Frames: the trunk frame is the URDF root link frame; the HKD body frame",
         "# has the trunk's axes and its origin at body.com_in_trunk. Leg order FR, FL, RR, RL; joints abad, hip, knee.",
         "",

@@ -1,0 +1,1 @@
+"""MuJoCo simulation of the HKD-MPC controller."""

@@ -1,0 +1,208 @@
+"""Kinematics of the generated HKD model against Pinocchio (URDF) and MuJoCo (MJCF), plus Jacobians and resets."""
+
+from __future__ import annotations
+
+import itertools
+import sysconfig
+from functools import lru_cache
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from codegen.compiled import CompiledModel
+from codegen.model import NLEG, NX, build_functions, y_slice
+from codegen.robot import ROBOTS_DIR, RobotDescription, load_robot
+from sim.mujoco_robot import MujocoRobot, euler_to_rotation
+
+ROBOTS = ("a1", "mini_cheetah")
+N_POSES = 100
+TOL_PIN = 1e-12
+TOL_MUJOCO = 1e-6
+FD_STEP, TOL_FD = 1e-6, 1e-7
+
+
+def a1_urdf() -> Path:
+    """The A1 URDF shipped by the example-robot-data pip package."""
+    purelib = Path(sysconfig.get_paths()["purelib"])
+    hits = sorted(purelib.glob("cmeel.prefix/share/example-robot-data/robots/a1_description/urdf/a1.urdf"))
+    if not hits:
+        raise FileNotFoundError(f"example-robot-data A1 URDF not found under {purelib}")
+    return hits[0]
+
+
+def urdf_path(name: str) -> Path:
+    return a1_urdf() if name == "a1" else ROBOTS_DIR / name / f"{name}.urdf"
+
+
+@lru_cache(maxsize=None)
+def robot(name: str) -> RobotDescription:
+    return load_robot(name)
+
+
+@lru_cache(maxsize=None)
+def functions(name: str) -> dict[str, ca.Function]:
+    return build_functions(robot(name))
+
+
+@lru_cache(maxsize=None)
+def compiled(name: str) -> CompiledModel:
+    return CompiledModel(name)
+
+
+def random_pose(rng: np.random.Generator, rb: RobotDescription) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """theta (3,) in +-0.5 rad, CoM position p (3,), joint angles q (12,) = q_default +- 0.4 rad."""
+    theta = rng.uniform(-0.5, 0.5, 3)
+    p = rng.uniform(-1.0, 1.0, 3)
+    q = rb.q_default.reshape(-1) + rng.uniform(-0.4, 0.4, 12)
+    return theta, p, q
+
+
+def state(theta, p, q) -> np.ndarray:
+    """x (24) with the given base pose, zero velocities and y_j = q_j (all legs read as swing)."""
+    x = np.zeros(NX)
+    x[0:3], x[3:6], x[12:24] = theta, p, q
+    return x
+
+
+def symbolic_feet(name: str, theta, p, q) -> np.ndarray:
+    """(4x3) casadi foot_positions."""
+    return np.array(functions(name)["foot_positions"](np.r_[theta, p], q)).reshape(4, 3)
+
+
+def compiled_feet(name: str, theta, p, q) -> np.ndarray:
+    """(4x3) compiled C foot positions, one leg at a time through CompiledModel.foot_position."""
+    cm, x = compiled(name), state(theta, p, q)
+    return np.array([cm.foot_position(x, j, q[3 * j: 3 * j + 3]) for j in range(NLEG)])
+
+
+class PinocchioRobot:
+    """Pinocchio free-flyer model of a URDF with q mapped by joint name to the project order."""
+
+    def __init__(self, rb: RobotDescription, urdf: Path):
+        self.rb = rb
+        self.model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
+        self.data = self.model.createData()
+        self.idx_q = []  # (12,) Pinocchio q index of each project joint
+        for leg in rb.legs:
+            for jn in leg.joints:
+                assert self.model.existJointName(jn), f"{urdf}: no joint {jn}"
+                self.idx_q.append(self.model.joints[self.model.getJointId(jn)].idx_q)
+        self.foot_frames = []
+        for leg in rb.legs:
+            assert self.model.existFrame(leg.foot), f"{urdf}: no frame {leg.foot}"
+            self.foot_frames.append(self.model.getFrameId(leg.foot))
+
+    def feet(self, theta, p, q) -> np.ndarray:
+        """(4x3) foot-frame origins, world frame, with the trunk origin at p - R com_in_trunk."""
+        R = euler_to_rotation(theta)
+        qp = pin.neutral(self.model)
+        qp[0:3] = p - R @ self.rb.com
+        qp[3:7] = pin.Quaternion(R).coeffs()  # x, y, z, w
+        qp[self.idx_q] = q
+        pin.framesForwardKinematics(self.model, self.data, qp)
+        return np.array([self.data.oMf[f].translation for f in self.foot_frames])
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_foot_positions_match_pinocchio_urdf(name):
+    rb = robot(name)
+    pr = PinocchioRobot(rb, urdf_path(name))
+    rng = np.random.default_rng(1)
+    err_sym = err_c = 0.0
+    for _ in range(N_POSES):
+        theta, p, q = random_pose(rng, rb)
+        ref = pr.feet(theta, p, q)
+        err_sym = max(err_sym, np.abs(symbolic_feet(name, theta, p, q) - ref).max())
+        err_c = max(err_c, np.abs(compiled_feet(name, theta, p, q) - ref).max())
+    print(f"{name}: max |casadi - pinocchio| = {err_sym:.3e}, max |C - pinocchio| = {err_c:.3e}")
+    assert err_sym < TOL_PIN and err_c < TOL_PIN, (err_sym, err_c)
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_foot_positions_match_mujoco_mjcf(name):
+    rb = robot(name)
+    mj = MujocoRobot(rb)
+    rng = np.random.default_rng(2)
+    err = 0.0
+    for _ in range(N_POSES):
+        theta, p, q = random_pose(rng, rb)
+        mj.set_pose(theta, p, q)
+        np.testing.assert_allclose(mj.joint_positions(), q, rtol=0, atol=0)
+        ref = mj.foot_positions()
+        err = max(err, np.abs(symbolic_feet(name, theta, p, q) - ref).max(),
+                  np.abs(compiled_feet(name, theta, p, q) - ref).max())
+    print(f"{name}: max |casadi or C - mujoco| = {err:.3e}")
+    assert err < TOL_MUJOCO, err
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_leg_jacobian_matches_finite_differences(name):
+    rb = robot(name)
+    sym = functions(name)["leg_kinematics"]
+    impls = {"casadi": lambda q: [np.array(o) for o in sym(q)], "C": lambda q: compiled(name).fn["leg_kinematics"](q)}
+    rng = np.random.default_rng(3)
+    for impl, f in impls.items():
+        err = 0.0
+        for _ in range(N_POSES):
+            _, _, q = random_pose(rng, rb)
+            p_hip, J = f(q)
+            p_hip, J = np.reshape(p_hip, 12), np.reshape(J, (3, 12))
+            for k in range(12):
+                dq = np.zeros(12)
+                dq[k] = FD_STEP
+                fd = (np.reshape(f(q + dq)[0], 12) - np.reshape(f(q - dq)[0], 12)) / (2 * FD_STEP)
+                j = k // 3
+                err = max(err, np.abs(J[:, k] - fd[3 * j: 3 * j + 3]).max())
+                # p_hip of the other legs must not depend on this joint.
+                assert np.abs(np.delete(fd, np.s_[3 * j: 3 * j + 3])).max() == 0.0
+        print(f"{name} {impl}: max |J - central FD| = {err:.3e}")
+        assert err < TOL_FD, (impl, err)
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_hip_vector_plus_hip_position_is_foot_in_body(name):
+    rb = robot(name)
+    F = functions(name)
+    rng = np.random.default_rng(4)
+    err = 0.0
+    for _ in range(N_POSES):
+        _, _, q = random_pose(rng, rb)
+        p_hip = np.array(F["leg_kinematics"](q)[0]).reshape(4, 3)
+        p_hip_c = compiled(name).fn["leg_kinematics"](q)[0].reshape(4, 3)
+        feet_body = symbolic_feet(name, np.zeros(3), np.zeros(3), q)
+        err = max(err, np.abs(p_hip + rb.hip_positions - feet_body).max(), np.abs(p_hip_c - p_hip).max())
+    print(f"{name}: max |p_hip + hip_positions - foot_in_body| = {err:.3e}")
+    assert err < 1e-12, err
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_touchdown_reset_puts_foot_at_forward_kinematics(name):
+    """Every leg, every (s_before, s_after) pair: touchdown -> FK(q_j), takeoff -> q_default, else unchanged."""
+    rb = robot(name)
+    cm = compiled(name)
+    sym = functions(name)["reset_map"]
+    rng = np.random.default_rng(5)
+    modes = [np.array(s, dtype=float) for s in itertools.product((0, 1), repeat=NLEG)]
+    err = 0.0
+    for _ in range(3):
+        x = state(*random_pose(rng, rb))
+        x[6:12] = rng.normal(size=6)  # body velocities must pass through untouched
+        fk = [cm.foot_position(x, j, x[y_slice(j)]) for j in range(NLEG)]
+        for s_before, s_after in itertools.product(modes, modes):
+            xp = cm.reset(x, s_before, s_after)
+            xp_sym = np.array(sym(x, s_before, s_after)[0]).reshape(-1)
+            assert np.abs(xp - xp_sym).max() < 1e-12
+            assert np.array_equal(xp[0:12], x[0:12])
+            for j in range(NLEG):
+                if s_before[j] == 0 and s_after[j] == 1:
+                    expect = fk[j]
+                elif s_before[j] == 1 and s_after[j] == 0:
+                    expect = rb.q_default[j]
+                else:
+                    expect = x[y_slice(j)]
+                err = max(err, np.abs(xp[y_slice(j)] - expect).max())
+    print(f"{name}: max reset error = {err:.3e}")
+    assert err < 1e-12, err
