@@ -1,0 +1,138 @@
+"""CasADi derivatives (as compiled into C) against central finite differences of the compiled values.
+
+Random points for every contact mode (and every reset pair). Central differences with step h have error
+O(h^2 f''') + O(eps f / h); with h = 1e-6 the tolerance 1e-6 relative to max(1, |J|) leaves a wide margin."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from codegen.checks import CONTACT_MODES, random_inputs, random_state
+
+H = 1e-6
+TOL = 1e-6
+SAMPLES = 100
+_SCALE = 0.0
+
+
+def fd_jacobian(f, z: np.ndarray) -> np.ndarray:
+    """Central differences; also records the value scale, which sets the round-off floor eps |f| / h."""
+    global _SCALE
+    _SCALE = float(np.max(np.abs(f(z)), initial=0.0))
+    cols = []
+    for i in range(z.size):
+        e = np.zeros_like(z)
+        e[i] = H
+        cols.append((np.asarray(f(z + e)).ravel(order="F") - np.asarray(f(z - e)).ravel(order="F")) / (2 * H))
+    return np.array(cols).T
+
+
+def assert_close(analytic, numeric, what):
+    analytic = np.asarray(analytic).reshape(numeric.shape, order="F")
+    roundoff = 10 * np.finfo(float).eps * _SCALE / H
+    err = np.max(np.abs(analytic - numeric) / (np.maximum(1.0, np.abs(numeric)) * TOL + roundoff))
+    assert err <= 1.0, f"{what}: error {err:.2f} x tolerance (round-off floor {roundoff:.1e})"
+
+
+def _modes(n_per_mode):
+    for mode in CONTACT_MODES:
+        for k in range(n_per_mode):
+            yield mode, k
+
+
+def test_step_jacobians(compiled):
+    rng = np.random.default_rng(1)
+    for mode, _ in _modes(SAMPLES // 4):  # 16 modes x 25 = 400 points, 48 FD columns each
+        x, u, s, dt = random_inputs("step", rng, compiled.robot, mode)
+        A, B = compiled.step_jacobians(x, u, s, dt)
+        assert_close(A, fd_jacobian(lambda z: compiled.step(z, u, s, dt), x), f"A mode {mode}")
+        assert_close(B, fd_jacobian(lambda z: compiled.step(x, z, s, dt), u), f"B mode {mode}")
+
+
+def test_reset_jacobian_all_combinations(compiled):
+    rng = np.random.default_rng(2)
+    for before in CONTACT_MODES:
+        for after in CONTACT_MODES:
+            x = random_state(rng, compiled.robot, before)
+            P = compiled.reset_jacobian(x, before, after)
+            assert_close(P, fd_jacobian(lambda z: compiled.reset(z, before, after), x), f"P {before}->{after}")
+
+
+def test_touchdown_constraint_gradient_and_hessian(compiled):
+    rng = np.random.default_rng(3)
+    f_h, f_hxx = compiled.fn["touchdown_constraint"], compiled.fn["touchdown_hessian"]
+    for _ in range(SAMPLES):
+        x, ground = random_inputs("touchdown_constraint", rng, compiled.robot, (0, 0, 0, 0))
+        h, hx = f_h(x, ground)
+        assert_close(hx, fd_jacobian(lambda z: f_h(z, ground)[0], x), "h_x")
+        w = rng.uniform(-10, 10, 4)
+        (hxx,) = f_hxx(x, w)
+        assert_close(hxx, fd_jacobian(lambda z: w @ f_h(z, ground)[1], x), "h_xx")
+        assert np.allclose(hxx, hxx.T, atol=1e-12)
+
+
+def test_running_cost_derivatives(compiled):
+    rng = np.random.default_rng(4)
+    f = compiled.fn["running_cost"]
+    for mode, _ in _modes(SAMPLES // 10):
+        x, u, s, ref, w, dt = random_inputs("running_cost", rng, compiled.robot, mode)
+        l, lx, lu, lxx, luu, lux = f(x, u, s, ref, w, dt)
+        assert_close(lx, fd_jacobian(lambda z: f(z, u, s, ref, w, dt)[0], x), "lx")
+        assert_close(lu, fd_jacobian(lambda z: f(x, z, s, ref, w, dt)[0], u), "lu")
+        assert_close(lxx, fd_jacobian(lambda z: f(z, u, s, ref, w, dt)[1], x), "lxx")
+        assert_close(luu, fd_jacobian(lambda z: f(x, z, s, ref, w, dt)[2], u), "luu")
+        assert_close(lux, fd_jacobian(lambda z: f(z, u, s, ref, w, dt)[2], x), "lux")
+
+
+def test_terminal_cost_derivatives(compiled):
+    rng = np.random.default_rng(5)
+    f = compiled.fn["terminal_cost"]
+    for mode, _ in _modes(SAMPLES // 10):
+        x, s, ref, w = random_inputs("terminal_cost", rng, compiled.robot, mode)
+        l, lx, lxx = f(x, s, ref, w)
+        assert_close(lx, fd_jacobian(lambda z: f(z, s, ref, w)[0], x), "lx")
+        assert_close(lxx, fd_jacobian(lambda z: f(z, s, ref, w)[1], x), "lxx")
+
+
+def test_grf_constraint_jacobian_and_barrier(compiled):
+    rng = np.random.default_rng(6)
+    fg, fb = compiled.fn["grf_constraints"], compiled.fn["grf_barrier"]
+    inner = outer = 0
+    for mode, _ in _modes(SAMPLES // 10):
+        u, s = random_inputs("grf_constraints", rng, compiled.robot, mode)
+        g, gu = fg(u, s)
+        assert_close(gu, fd_jacobian(lambda z: fg(z, s)[0], u), "g_u")
+        _, _, eps, delta = random_inputs("grf_barrier", rng, compiled.robot, mode)
+        # keep FD steps away from the barrier's switching point g = delta
+        if np.min(np.abs(g - delta)[np.repeat(s, 5) > 0], initial=1.0) < 1e-3:
+            continue
+        b, bu, buu = fb(u, s, eps, delta)
+        assert_close(bu, fd_jacobian(lambda z: fb(z, s, eps, delta)[0], u), "b_u")
+        assert_close(buu, fd_jacobian(lambda z: fb(z, s, eps, delta)[1], u), "b_uu")
+        active = np.repeat(s, 5) > 0
+        inner += int(np.sum(g[active] > delta))
+        outer += int(np.sum(g[active] <= delta))
+    assert inner > 50 and outer > 50, "both branches of the relaxed barrier must have been exercised"
+
+
+def test_relaxed_barrier_values(compiled):
+    """B(g) = -ln g above delta and its quadratic extension below, continuous with a continuous slope."""
+    fb = compiled.fn["grf_barrier"]
+    mu, delta, eps = compiled.robot.mu, 0.1, 1.0
+    s = np.array([1.0, 0, 0, 0])
+
+    def barrier_fz(fz):  # leg 0 only, fx = fy = 0: rows fz, mu fz (x4)
+        u = np.zeros(24)
+        u[2] = fz
+        return fb(u, s, eps, delta)[0]
+
+    def ref(g):
+        return -np.log(g) if g > delta else 0.5 * (((g - 2 * delta) / delta) ** 2 - 1) - np.log(delta)
+
+    for fz in (5.0, 0.5, 0.12, 0.05, 0.0, -1.0):
+        assert barrier_fz(fz) == pytest.approx(ref(fz) + 4 * ref(mu * fz), rel=1e-12)
+    # finite (not NaN) deep in the infeasible region, where a plain log barrier is undefined
+    assert np.isfinite(barrier_fz(-100.0))
+    # swing legs carry no barrier
+    assert fb(np.full(24, -5.0), np.zeros(4), eps, delta)[0] == 0.0
