@@ -19,6 +19,7 @@ ROBOT ?= $(ROBOTS)
 CC ?= gcc
 OPT ?= -O2
 # Hand-written and template-rendered C: strict. CasADi output: its unused iw/w/mem arguments are expected.
+TOOLS_CFLAGS := -std=c99 -O2 -Wall -Wextra -Werror -pedantic
 STRICT_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Werror -pedantic
 GEN_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Wno-unused-parameter
 INCLUDES := -Igenerated
@@ -51,6 +52,8 @@ build/$(1)/lib$(1)_hkd.so: $$($(1)_OBJS)
 	$$(CC) -shared -o $$@ $$^ -lm
 build/$(1)/lib$(1)_hkd.a: $$($(1)_OBJS)
 	rm -f $$@ && ar rcs $$@ $$^
+build/$(1)/bench_model: runtime_c/tools/bench_model.c build/$(1)/lib$(1)_hkd.a
+	$$(CC) $$(TOOLS_CFLAGS) $$(INCLUDES) -DHKD_MODEL_FN=$(1)_model $$< build/$(1)/lib$(1)_hkd.a -lm -o $$@
 endef
 $(foreach r,$(ROBOTS),$(eval $(call ROBOT_LIB,$(r),$(shell echo $(r) | tr a-z A-Z))))
 
@@ -64,11 +67,14 @@ check-generated: $(STAMP)
 test: $(STAMP) all
 	$(VPY) -m pytest
 
-demo: $(STAMP) all
+demo: $(STAMP)
+	$(VPY) -m codegen.cli check-generated
+	$(MAKE) --no-print-directory -j2 all
 	$(VPY) -m codegen.cli check $(ROBOT)
 
-bench: $(STAMP) all
+bench: $(STAMP) all $(foreach r,$(ROBOT),build/$(r)/bench_model)
 	$(VPY) -m codegen.cli bench $(ROBOT)
+	$(VPY) -m codegen.mode_study
 
 clean:
 	rm -rf build
