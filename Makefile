@@ -5,7 +5,7 @@
 #   make generate [ROBOT=a1]   regenerate generated/<robot>/ from robots/<robot>/robot.toml
 #   make check-generated       regenerate into a temporary folder and fail on any difference
 #   make test                  set up, build, and run every test (what CI runs)
-#   make demo                  set up, regenerate-check, build, and print a check summary
+#   make demo                  set up, regenerate, build, and print a C-vs-symbolic check summary
 #   make bench                 evaluation-speed benchmark of the generated functions
 
 PYTHON ?= python3
@@ -21,7 +21,7 @@ OPT ?= -O2
 # Hand-written and template-rendered C: strict. CasADi output: its unused iw/w/mem arguments are expected.
 TOOLS_CFLAGS := -std=c99 -O2 -Wall -Wextra -Werror -pedantic
 STRICT_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Werror -pedantic
-GEN_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Wno-unused-parameter
+GEN_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Werror -Wno-unused-parameter
 INCLUDES := -Igenerated
 
 .PHONY: all venv generate check-generated test demo bench clean distclean
@@ -68,7 +68,7 @@ test: $(STAMP) all
 	$(VPY) -m pytest
 
 demo: $(STAMP)
-	$(VPY) -m codegen.cli check-generated
+	$(VPY) -m codegen.cli generate $(ROBOT)
 	$(MAKE) --no-print-directory -j2 all
 	$(VPY) -m codegen.cli check $(ROBOT)
 

@@ -25,7 +25,7 @@ class CFunction:
         self.symbol = symbol
         self._eval = getattr(lib, symbol)
         self._eval.restype = C.c_int
-        self._eval.argtypes = [C.POINTER(_dptr), C.POINTER(_dptr), C.POINTER(C.c_int), _dptr, C.c_int]
+        self._eval.argtypes = [C.POINTER(C.c_void_p), C.POINTER(C.c_void_p), C.POINTER(C.c_int), _dptr, C.c_int]
         n_in, n_out = getattr(lib, f"{symbol}_n_in"), getattr(lib, f"{symbol}_n_out")
         n_in.restype = n_out.restype = C.c_int
         sp_in, sp_out = getattr(lib, f"{symbol}_sparsity_in"), getattr(lib, f"{symbol}_sparsity_out")
@@ -39,8 +39,8 @@ class CFunction:
         if work(*[C.byref(v) for v in sz]) != 0:
             raise RuntimeError(f"{symbol}_work failed")
         sz_arg, sz_res, sz_iw, sz_w = (v.value for v in sz)
-        self._arg = (_dptr * max(sz_arg, 1))()
-        self._res = (_dptr * max(sz_res, 1))()
+        self._arg = (C.c_void_p * max(sz_arg, 1))()  # raw addresses: much cheaper than ctypes pointer objects
+        self._res = (C.c_void_p * max(sz_res, 1))()
         self._iw = (C.c_int * max(sz_iw, 1))()
         self._w = (C.c_double * max(sz_w, 1))()
 
@@ -64,9 +64,9 @@ class CFunction:
             ins.append(np.ascontiguousarray(v.reshape(shp, order="F").flatten(order="F")))
         outs = [np.zeros(r * c) for r, c in self.shape_out]
         for i, v in enumerate(ins):
-            self._arg[i] = v.ctypes.data_as(_dptr)
+            self._arg[i] = v.ctypes.data
         for i, v in enumerate(outs):
-            self._res[i] = v.ctypes.data_as(_dptr)
+            self._res[i] = v.ctypes.data
         if self._eval(self._arg, self._res, self._iw, self._w, 0) != 0:
             raise RuntimeError(f"{self.symbol} returned an error")
         return [o.reshape(shp, order="F") if shp[1] > 1 else o for o, shp in zip(outs, self.shape_out)]

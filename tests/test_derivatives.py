@@ -43,7 +43,7 @@ def _modes(n_per_mode):
 
 def test_step_jacobians(compiled):
     rng = np.random.default_rng(1)
-    for mode, _ in _modes(SAMPLES // 4):  # 16 modes x 25 = 400 points, 48 FD columns each
+    for mode, _ in _modes(SAMPLES):
         x, u, s, dt = random_inputs("step", rng, compiled.robot, mode)
         A, B = compiled.step_jacobians(x, u, s, dt)
         assert_close(A, fd_jacobian(lambda z: compiled.step(z, u, s, dt), x), f"A mode {mode}")
@@ -54,9 +54,10 @@ def test_reset_jacobian_all_combinations(compiled):
     rng = np.random.default_rng(2)
     for before in CONTACT_MODES:
         for after in CONTACT_MODES:
-            x = random_state(rng, compiled.robot, before)
-            P = compiled.reset_jacobian(x, before, after)
-            assert_close(P, fd_jacobian(lambda z: compiled.reset(z, before, after), x), f"P {before}->{after}")
+            for _ in range(4):  # 256 pairs x 4 = 1024 states (the C-vs-symbolic test covers 100 per pair)
+                x = random_state(rng, compiled.robot, before)
+                P = compiled.reset_jacobian(x, before, after)
+                assert_close(P, fd_jacobian(lambda z: compiled.reset(z, before, after), x), f"P {before}->{after}")
 
 
 def test_touchdown_constraint_gradient_and_hessian(compiled):
@@ -75,20 +76,26 @@ def test_touchdown_constraint_gradient_and_hessian(compiled):
 def test_running_cost_derivatives(compiled):
     rng = np.random.default_rng(4)
     f = compiled.fn["running_cost"]
-    for mode, _ in _modes(SAMPLES // 10):
+    for mode, _ in _modes(SAMPLES):
         x, u, s, ref, w, dt = random_inputs("running_cost", rng, compiled.robot, mode)
         l, lx, lu, lxx, luu, lux = f(x, u, s, ref, w, dt)
-        assert_close(lx, fd_jacobian(lambda z: f(z, u, s, ref, w, dt)[0], x), "lx")
-        assert_close(lu, fd_jacobian(lambda z: f(x, z, s, ref, w, dt)[0], u), "lu")
-        assert_close(lxx, fd_jacobian(lambda z: f(z, u, s, ref, w, dt)[1], x), "lxx")
-        assert_close(luu, fd_jacobian(lambda z: f(x, z, s, ref, w, dt)[2], u), "luu")
-        assert_close(lux, fd_jacobian(lambda z: f(z, u, s, ref, w, dt)[2], x), "lux")
+        xu = np.concatenate([x, u])
+
+        def split(z):
+            return z[:24], z[24:]
+
+        grad = fd_jacobian(lambda z: f(*split(z), s, ref, w, dt)[0], xu)
+        assert_close(np.concatenate([lx, lu]), grad.ravel(), "lx, lu")
+        hess = fd_jacobian(lambda z: np.concatenate(f(*split(z), s, ref, w, dt)[1:3]), xu)
+        assert_close(lxx, hess[:24, :24], "lxx")
+        assert_close(luu, hess[24:, 24:], "luu")
+        assert_close(lux, hess[24:, :24], "lux")
 
 
 def test_terminal_cost_derivatives(compiled):
     rng = np.random.default_rng(5)
     f = compiled.fn["terminal_cost"]
-    for mode, _ in _modes(SAMPLES // 10):
+    for mode, _ in _modes(SAMPLES):
         x, s, ref, w = random_inputs("terminal_cost", rng, compiled.robot, mode)
         l, lx, lxx = f(x, s, ref, w)
         assert_close(lx, fd_jacobian(lambda z: f(z, s, ref, w)[0], x), "lx")
@@ -99,7 +106,7 @@ def test_grf_constraint_jacobian_and_barrier(compiled):
     rng = np.random.default_rng(6)
     fg, fb = compiled.fn["grf_constraints"], compiled.fn["grf_barrier"]
     inner = outer = 0
-    for mode, _ in _modes(SAMPLES // 10):
+    for mode, _ in _modes(SAMPLES):
         u, s = random_inputs("grf_constraints", rng, compiled.robot, mode)
         g, gu = fg(u, s)
         assert_close(gu, fd_jacobian(lambda z: fg(z, s)[0], u), "g_u")

@@ -37,7 +37,7 @@ def test_single_stance_leg_newton_euler(compiled, leg):
     rng = np.random.default_rng(leg)
     s = np.zeros(4)
     s[leg] = 1
-    for _ in range(20):
+    for _ in range(100):
         x = standing_state(rb, rng, s)
         u = np.zeros(24)
         lam = np.array([rng.uniform(-30, 30), rng.uniform(-30, 30), rng.uniform(0, 150)])

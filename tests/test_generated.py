@@ -3,6 +3,8 @@ each, and every (before, after) reset combination."""
 
 from __future__ import annotations
 
+import zlib
+
 import numpy as np
 import pytest
 
@@ -18,7 +20,7 @@ def _as_list(v):
 
 @pytest.mark.parametrize("fn", [f for f in CompiledModel.FUNCTIONS if f != "reset_map"])
 def test_generated_matches_symbolic(compiled, symbolic, fn):
-    rng = np.random.default_rng(hash(fn) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(fn.encode()))  # stable across runs
     worst = 0.0
     for mode in CONTACT_MODES:
         for _ in range(SAMPLES):

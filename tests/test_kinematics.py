@@ -187,7 +187,7 @@ def test_touchdown_reset_puts_foot_at_forward_kinematics(name):
     rng = np.random.default_rng(5)
     modes = [np.array(s, dtype=float) for s in itertools.product((0, 1), repeat=NLEG)]
     err = 0.0
-    for _ in range(3):
+    for _ in range(100):
         x = state(*random_pose(rng, rb))
         x[6:12] = rng.normal(size=6)  # body velocities must pass through untouched
         fk = [cm.foot_position(x, j, x[y_slice(j)]) for j in range(NLEG)]

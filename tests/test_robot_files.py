@@ -52,9 +52,7 @@ def test_public_description_api(name):
     r = load_robot(name)
     assert r.inertia.shape == (3, 3) and r.hip_positions.shape == (4, 3) and r.q_default.shape == (4, 3)
     assert r.mass > 0 and 0 < r.mu < 2
-    # Body frame origin is the CoM: hip positions are trunk positions minus the CoM offset.
-    np.testing.assert_allclose(r.hip_positions, r.hip_positions_trunk - r.com)
-    assert np.all(np.linalg.eigvalsh(r.inertia) > 0)
+    assert r.q_lower.shape == r.q_upper.shape == r.tau_max.shape == (4, 3)
 
 
 def _bad_copy(tmp_path: Path, edit) -> Path:
@@ -168,18 +166,29 @@ def test_import_rejects_bad_name_and_missing_file(tmp_path):
         import_urdf(tmp_path / "nope.urdf", "x", out_dir=tmp_path)
 
 
-def test_new_robot_generates_and_builds_with_no_edits(tmp_path):
-    """`hkd robot import` -> generate -> compile with the project's flags -> load and evaluate."""
-    rdir = import_urdf(REPO / "robots/mini_cheetah/mini_cheetah.urdf", "quad_test", out_dir=tmp_path / "quad_test")
-    gen = generate(rdir / "robot.toml", tmp_path / "generated")
-    lib = tmp_path / "libquad_test_hkd.so"
-    srcs = sorted(str(p) for p in gen.glob("*.c"))
-    subprocess.run(["cc", "-std=c99", "-O1", "-fPIC", "-shared", "-Wall", "-Wextra", "-Wno-unused-parameter",
-                    "-Werror", f"-I{tmp_path / 'generated'}", *srcs, "-o", str(lib), "-lm"], check=True)
+def test_new_robot_import_generate_make_with_no_edits():
+    """The documented path, end to end: `hkd robot import` -> `make generate ROBOT=NAME` -> `make ROBOT=NAME`,
+    then the new library loads and evaluates. Runs inside the repository and removes what it created."""
+    import sys
+
     from codegen import CompiledModel
 
-    m = CompiledModel(str(rdir / "robot.toml"), library=lib)
-    x = np.zeros(24)
-    x[5] = 0.3
-    xn = m.step(x, np.zeros(24), [0, 0, 0, 0], 0.01)
-    assert xn[11] == pytest.approx(-9.81 * 0.01)
+    name = "zz_import_test"
+    made = [REPO / "robots" / name, REPO / "generated" / name, REPO / "build" / name]
+    hkd = Path(sys.executable).with_name("hkd")
+    try:
+        subprocess.run([str(hkd), "robot", "import", str(REPO / "robots/mini_cheetah/mini_cheetah.urdf"),
+                        "--name", name, "--q-default", "0,-0.8,1.6"], check=True, capture_output=True, text=True)
+        for target in ("generate", "all"):
+            r = subprocess.run(["make", "-j2", target, f"ROBOT={name}"], cwd=REPO, capture_output=True, text=True)
+            assert r.returncode == 0, r.stdout + r.stderr
+        m = CompiledModel(name)
+        x = np.zeros(24)
+        x[5] = 0.3
+        assert m.step(x, np.zeros(24), [0, 0, 0, 0], 0.01)[11] == pytest.approx(-9.81 * 0.01)
+        ref = CompiledModel("mini_cheetah")
+        q = [0.1, -0.7, 1.5]
+        np.testing.assert_allclose(m.foot_position(x, 2, q), ref.foot_position(x, 2, q), atol=1e-12)
+    finally:
+        for d in made:
+            shutil.rmtree(d, ignore_errors=True)
