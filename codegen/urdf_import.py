@@ -123,6 +123,21 @@ def _rot(axis, angle: float) -> np.ndarray:
     return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
 
 
+def _precheck_xml(urdf: Path) -> None:
+    """Problems urdfdom reports only on stderr, turned into errors that name the joint."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.parse(urdf).getroot()
+    except ET.ParseError as e:
+        raise URDFImportError(urdf, f"not valid XML: {e}") from None
+    if root.tag != "robot":
+        raise URDFImportError(urdf, f"root element is <{root.tag}>, expected <robot>")
+    for j in root.iter("joint"):
+        if j.get("type") == "revolute" and j.find("limit") is None:
+            raise URDFImportError(urdf, f"joint {j.get('name')!r} has no position limits (<limit lower upper>)")
+
+
 def _fmt(v) -> str:
     if isinstance(v, (list, tuple, np.ndarray)):
         return "[" + ", ".join(_fmt(e) for e in v) + "]"
@@ -150,6 +165,7 @@ def import_urdf(
         raise URDFImportError(urdf, "file not found")
     if not name or not set(name) <= NAME_CHARS or name[0].isdigit():
         raise URDFImportError(urdf, f"robot name {name!r} must be a lower-case C identifier (a-z, 0-9, _)")
+    _precheck_xml(urdf)
     try:
         model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
         geom = pin.buildGeomFromUrdf(model, str(urdf), pin.COLLISION)

@@ -192,3 +192,17 @@ def test_new_robot_import_generate_make_with_no_edits():
     finally:
         for d in made:
             shutil.rmtree(d, ignore_errors=True)
+
+
+def test_import_rejects_foot_without_sphere_and_missing_limits(tmp_path):
+    def no_foot_sphere(t):  # drop FR_foot's collision sphere
+        return re.sub(r'(<link name="FR_foot">.*?)<collision>.*?</collision>', r"\1", t, flags=re.S)
+
+    with pytest.raises(URDFImportError, match="no sphere collision; pass --foot-radius"):
+        import_urdf(_urdf_edit(tmp_path, no_foot_sphere), "bad", out_dir=tmp_path / "out")
+
+    def no_limits(t):  # FR knee without a <limit> element
+        return re.sub(r'(<joint name="FR_calf_joint" type="revolute">.*?)<limit[^>]*/>', r"\1", t, flags=re.S)
+
+    with pytest.raises(URDFImportError, match="FR_calf_joint.*no (position|velocity/effort) limits"):
+        import_urdf(_urdf_edit(tmp_path, no_limits), "bad", out_dir=tmp_path / "out")
