@@ -7,7 +7,6 @@ from __future__ import annotations
 import itertools
 import subprocess
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -101,12 +100,9 @@ def check_robot(name: str, samples: int = 20, seed: int = 0) -> list[tuple[str, 
     return rows
 
 
-BUILD_DIR = Path(__file__).resolve().parent.parent / "build"
-
-
 def bench_robot(name: str, reps: int = 2000) -> list[tuple[str, float, float, float]]:
     """(function, pure C us, ctypes us, CasADi VM us) per generated function."""
-    from .compiled import CompiledModel
+    from .compiled import BUILD_DIR, CompiledModel
 
     exe = BUILD_DIR / name / "bench_model"
     c_times: dict[str, float] = {}

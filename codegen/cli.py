@@ -49,13 +49,14 @@ def cmd_import(a: argparse.Namespace) -> int:
 
 
 def _generate_all(robots: list[str], out_root: Path) -> None:
+    from .compiled import CompiledModel
     from .emit import generate
     from .robot import load_robot
 
     for r in robots:  # validate every robot file before writing anything
         load_robot(r)
     for r in robots:
-        bar = _progress(range(12), f"generate {r}")
+        bar = _progress(range(len(CompiledModel.FUNCTIONS)), f"generate {r}")
         generate(r, out_root, progress=lambda _k: bar.update(1))
         bar.close()
 

@@ -115,7 +115,7 @@ class CompiledModel:
         """World position of leg ``leg``'s foot-sphere centre for the body pose in x and joint angles q (3,)."""
         if leg not in range(NLEG):
             raise ValueError(f"leg must be 0..3 (FR, FL, RR, RL), got {leg}")
-        qa = np.tile(self.robot.q_default.reshape(-1), 1)
+        qa = self.robot.q_default.reshape(-1).copy()
         qa[3 * leg: 3 * leg + 3] = _vec(q, 3, "q")
         base = _vec(x, NX, "x")[0:6]
         return self.fn["foot_positions"](base, qa)[0][3 * leg: 3 * leg + 3]

@@ -75,11 +75,11 @@ def render_robot(desc: RobotDescription, functions: dict[str, ca.Function]) -> d
 
 def _write_function(f: ca.Function, prefixed: str, folder: Path) -> None:
     cg = ca.CodeGenerator(f"{prefixed}.c", CODEGEN_OPTS)
-    cg.add(_renamed(f, prefixed))
+    cg.add(renamed(f, prefixed))
     cg.generate(str(folder) + os.sep)
 
 
-def _renamed(f: ca.Function, new_name: str) -> ca.Function:
+def renamed(f: ca.Function, new_name: str) -> ca.Function:
     """The same function under the robot-prefixed C name."""
     sx_in = f.sx_in()
     return ca.Function(new_name, sx_in, f.call(sx_in), f.name_in(), f.name_out(), dict(cse=True))

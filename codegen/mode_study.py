@@ -16,7 +16,7 @@ from pathlib import Path
 import casadi as ca
 from mako.template import Template
 
-from .emit import CODEGEN_OPTS, TEMPLATES_DIR
+from .emit import CODEGEN_OPTS, TEMPLATES_DIR, renamed
 from .model import build_functions
 from .robot import load_robot
 
@@ -34,15 +34,12 @@ def _specialise(f: ca.Function, mode, name: str) -> ca.Function:
     return ca.Function(name, free, f.call(fixed), names, f.name_out(), dict(cse=True))
 
 
-def _compile(srcs: list[Path], out: Path) -> float:
+def _compile(srcs: list[Path]) -> float:
     """Compile with make -j2 semantics (two files at a time), -O2; returns wall seconds."""
     t0 = time.perf_counter()
     procs: list[subprocess.Popen] = []
-    objs = []
     for s in srcs:
-        o = s.with_suffix(".o")
-        objs.append(str(o))
-        procs.append(subprocess.Popen(["cc", "-std=c99", "-O2", "-c", str(s), "-o", str(o)]))
+        procs.append(subprocess.Popen(["cc", "-std=c99", "-O2", "-c", str(s), "-o", str(s.with_suffix(".o"))]))
         if len(procs) == 2:
             for p in procs:
                 p.wait()
@@ -61,8 +58,7 @@ def study(robot: str = "a1") -> list[dict]:
             funcs: list[ca.Function] = []
             for key in STUDIED:
                 if variant == "runtime s":
-                    funcs.append(ca.Function(f"rt_{key}", F[key].sx_in(), F[key].call(F[key].sx_in()),
-                                             F[key].name_in(), F[key].name_out(), dict(cse=True)))
+                    funcs.append(renamed(F[key], f"rt_{key}"))
                 else:
                     funcs += [_specialise(F[key], m, f"m{''.join(map(str, m))}_{key}") for m in MODES]
             tag = "rt" if variant == "runtime s" else "pm"
@@ -73,7 +69,7 @@ def study(robot: str = "a1") -> list[dict]:
                 cg.generate(str(d) + os.sep)
                 srcs.append(d / f"{f.name()}.c")
             size = sum(p.stat().st_size for p in srcs)
-            t_compile = _compile(srcs, d)
+            t_compile = _compile(srcs)
             # per-mode functions take one argument fewer (no s): the harness passes the same fixed inputs
             harness = d / f"bench_{tag}.c"
             reps = 20000

@@ -17,7 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import casadi as ca
-import numpy as np
 
 from .robot import RobotDescription
 
@@ -63,7 +62,7 @@ def rot_z(a):
 def rot_axis(axis, a):
     """Rotation about a constant unit axis (Rodrigues); exact axes give the sparse elementary rotations."""
     ax = tuple(float(v) for v in axis)
-    for k, (fn, e) in enumerate(((rot_x, (1, 0, 0)), (rot_y, (0, 1, 0)), (rot_z, (0, 0, 1)))):
+    for fn, e in ((rot_x, (1, 0, 0)), (rot_y, (0, 1, 0)), (rot_z, (0, 0, 1))):
         if ax == e:
             return fn(a)
         if ax == tuple(-v for v in e):

@@ -175,15 +175,7 @@ class _Reader:
                 self.get(field)
             except RobotFileError:
                 return default
-        v = self.get(field)
-        if not isinstance(v, list) or len(v) != 3:
-            self.fail(field, f"must be a list of 3 numbers, got {v!r}")
-        out = []
-        for i, e in enumerate(v):
-            if isinstance(e, bool) or not isinstance(e, (int, float)) or not math.isfinite(float(e)):
-                self.fail(f"{field}[{i}]", f"must be a finite number, got {e!r}")
-            out.append(float(e))
-        return (out[0], out[1], out[2])
+        return self.vec3_value(field, self.get(field))
 
     def mat3(self, field: str) -> tuple[tuple[float, float, float], ...]:
         v = self.get(field)
