@@ -23,6 +23,13 @@ TOOLS_CFLAGS := -std=c99 -O2 -Wall -Wextra -Werror -pedantic
 STRICT_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Werror -pedantic
 GEN_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Werror -Wno-unused-parameter
 INCLUDES := -Igenerated
+# The HS-DDP runtime (hand-written, robot-agnostic) is linked into every robot's library.
+RT_OPT ?= -O3 -march=native
+RT_CFLAGS := -std=c99 $(RT_OPT) -fPIC -Wall -Wextra -Werror -pedantic -Wshadow -Wstrict-prototypes
+RT_INCLUDES := -Iruntime_c/include -Igenerated
+RT_SRCS := $(wildcard runtime_c/src/*.c)
+RT_HDRS := $(wildcard runtime_c/src/*.h) runtime_c/include/hkd_mpc.h generated/hkd_model.h
+RT_OBJS := $(patsubst runtime_c/src/%.c,build/runtime/%.o,$(RT_SRCS))
 
 .PHONY: all venv generate check-generated test demo bench clean distclean
 all: $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.so build/$(r)/lib$(r)_hkd.a)
@@ -42,15 +49,19 @@ build/%_model.o: generated/%_model.c generated/hkd_model.h
 	@mkdir -p $(dir $@)
 	$(CC) $(STRICT_CFLAGS) $(INCLUDES) -I$(dir $<) -c $< -o $@
 
+build/runtime/%.o: runtime_c/src/%.c $(RT_HDRS)
+	@mkdir -p $(dir $@)
+	$(CC) $(RT_CFLAGS) $(RT_INCLUDES) -c $< -o $@
+
 build/%.o: generated/%.c
 	@mkdir -p $(dir $@)
 	$(CC) $(GEN_CFLAGS) $(INCLUDES) -c $< -o $@
 
 define ROBOT_LIB
 $(1)_OBJS := $$(patsubst generated/%.c,build/%.o,$$($(2)_GEN_SRCS) $$($(2)_MODEL_SRC))
-build/$(1)/lib$(1)_hkd.so: $$($(1)_OBJS)
+build/$(1)/lib$(1)_hkd.so: $$($(1)_OBJS) $$(RT_OBJS)
 	$$(CC) -shared -o $$@ $$^ -lm
-build/$(1)/lib$(1)_hkd.a: $$($(1)_OBJS)
+build/$(1)/lib$(1)_hkd.a: $$($(1)_OBJS) $$(RT_OBJS)
 	rm -f $$@ && ar rcs $$@ $$^
 build/$(1)/bench_model: runtime_c/tools/bench_model.c build/$(1)/lib$(1)_hkd.a
 	$$(CC) $$(TOOLS_CFLAGS) $$(INCLUDES) -DHKD_MODEL_FN=$(1)_model $$< build/$(1)/lib$(1)_hkd.a -lm -o $$@

@@ -1,0 +1,154 @@
+/* hkd_mpc.h: HS-DDP solver and MPC loop for the hybrid kinodynamic (HKD) model (paper Sec. V).
+ *
+ * The runtime is robot-agnostic: every call takes the generated model (`const hkd_model*`, e.g. `a1_model()`) and
+ * the solver data (`hkd_mpc*`). All memory is sized once by hkd_mpc_create; solve/replan never allocate, print or
+ * exit. Errors come back as hkd_status codes (hkd_status_message gives the text); on any error the previously
+ * published plan is left untouched.
+ *
+ * The problem (paper eq. 8), N steps of dt:
+ *   nodes k = 0..N with contact status contacts[k] (4 flags, leg order FR, FL, RR, RL); row N only enters the
+ *   terminal cost. Step k: x_pre = step(x_k, u_k, s_k, dt); x_{k+1} = reset_map(x_pre, s_k, s_{k+1}) where the
+ *   status changes (eqs. 2, 3), else x_pre. Touchdown (eq. 9): h_j(x_pre) = ground for every leg j that goes
+ *   swing -> stance at the end of step k (augmented Lagrangian). GRF pyramid: relaxed log barrier in the cost.
+ *   J = sum_k [running_cost_k + dt * grf_barrier_k] + terminal_cost_N.
+ *   Controls that do nothing in the current mode (GRF of a swing leg, joint-velocity command of a stance leg) are
+ *   eliminated: held at 0, their rows of K and k are 0, so each step solves a 12x12 Quu.
+ *
+ * Array conventions: row-major over nodes, each row the model's vector layout (hkd_model.h); matrices column-major.
+ */
+#ifndef HKD_MPC_H
+#define HKD_MPC_H
+
+#include <stddef.h>
+
+#include "hkd_model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum hkd_status {
+  HKD_SUCCESS = 0,            /* converged (init) or ran its fixed iterations (replan); plan published */
+  HKD_MAX_ITERATIONS,         /* init: iteration cap reached before the tolerances; best plan published */
+  HKD_ERR_NULL_ARGUMENT,      /* a required pointer is NULL */
+  HKD_ERR_INVALID_SETTINGS,   /* N < 1, dt <= 0 or not finite, or another setting out of range */
+  HKD_ERR_BUFFER_TOO_SMALL,   /* caller buffer smaller than hkd_mpc_memory_size() */
+  HKD_ERR_OUT_OF_MEMORY,      /* hkd_mpc_new could not allocate */
+  HKD_ERR_MODEL_MISMATCH,     /* the model passed is not the one the solver was created with */
+  HKD_ERR_BAD_SCHEDULE,       /* contact schedule has the wrong number of rows or a flag other than 0/1 */
+  HKD_ERR_NONFINITE_INPUT,    /* NaN or Inf in the state, reference, weights or time */
+  HKD_ERR_NOT_INITIALIZED,    /* replan before a successful init */
+  HKD_ERR_BAD_TIME,           /* replan time earlier than the previous plan's */
+  HKD_ERR_MODEL_EVAL,         /* a generated function returned an error */
+  HKD_ERR_REGULARIZATION,     /* Quu not positive definite even at the largest regularisation */
+  HKD_ERR_DIVERGED,           /* the rollout or its cost became non-finite or left the state bound */
+  HKD_STATUS_COUNT
+} hkd_status;
+
+/* Never NULL; "unknown status" for values outside the enum. */
+const char* hkd_status_message(int status);
+
+typedef struct hkd_settings {
+  int N;                    /* horizon steps (default 50) */
+  double dt;                /* step (default 0.01 s) */
+  double ground;            /* ground height in the touchdown constraint (default 0 m) */
+  double barrier_eps;       /* GRF barrier weight (default 0.01) */
+  double barrier_delta;     /* relaxation threshold of the barrier (default 0.1 N) */
+  int max_iterations;       /* DDP iterations of init (default 100, as in the paper) */
+  int replan_iterations;    /* DDP iterations per replan (default 3) */
+  double cost_tolerance;    /* inner stop: |merit change| <= cost_tolerance * (1 + |merit|) (default 1e-6) */
+  double constraint_tolerance; /* outer stop: max touchdown |h| (default 1e-3 m) */
+  double sigma_init;        /* AL penalty at start and after each replan's reset (default 50) */
+  double sigma_growth;      /* penalty factor when |h| stays above penalty_threshold (default 5) */
+  double sigma_max;         /* penalty cap (default 1e5) */
+  double penalty_threshold; /* |h| above which sigma grows at an AL update (default 0.01 m) */
+  double reg_init;          /* Levenberg-Marquardt mu on Quu at the first iteration (default 0) */
+  double reg_min;           /* mu below this snaps to 0 (default 1e-6) */
+  double reg_floor;         /* first nonzero mu after a failed factorisation (default 1e-3) */
+  double reg_max;           /* give up above this (default 1e8) */
+  double reg_increase;      /* mu <- max(reg_increase mu, reg_floor) on failure (default 4) */
+  double reg_decrease;      /* mu <- mu / reg_decrease on success (default 20) */
+  double ls_shrink;         /* line-search step factor (default 0.5) */
+  double ls_min_step;       /* smallest step tried (default 1e-4) */
+  double ls_armijo;         /* accept if merit change <= armijo * expected change (default 0.01) */
+  double state_bound;       /* |x_i| above this counts as divergence (default 1e4) */
+  int use_feedback_warm_start; /* replan's first rollout u = u* + K (x - x*), eq. (11) (default 1) */
+  int reuse_multipliers;    /* replan keeps the touchdown multipliers (Sec. V-B.2) (default 1) */
+} hkd_settings;
+
+void hkd_settings_default(hkd_settings* settings);
+
+/* The per-call problem data. contacts: n_nodes x 4 flags (0/1); refs: n_nodes x HKD_NREF; n_nodes must be N+1.
+ * w: HKD_NW running weights, w_terminal: HKD_NWT (layouts in hkd_model.h). */
+typedef struct hkd_problem {
+  int n_nodes;
+  const int* contacts;
+  const double* refs;
+  const double* w;
+  const double* w_terminal;
+} hkd_problem;
+
+typedef struct hkd_solve_info {
+  int status;                /* hkd_status */
+  int iterations;            /* DDP iterations (backward sweep + line search) */
+  int al_updates;            /* multiplier/penalty updates */
+  int line_search_failures;  /* iterations whose line search found no decrease */
+  double cost;               /* J of the plan (without AL terms) */
+  double merit;              /* J + sum lambda h + sigma/2 h^2 */
+  double max_violation;      /* max touchdown |h| of the plan, m (0 without touchdowns) */
+  double regularization;     /* final mu */
+  double solve_time;         /* wall time of the call, s */
+  double time_derivatives;   /* of which: evaluating the generated derivatives, s */
+  double time_backward;      /* backward sweep (Q assembly, factorisation, value update), s */
+  double time_forward;       /* forward rollouts of the line search, s */
+  long flops_backward;       /* floating-point operations of one backward sweep (last one) */
+} hkd_solve_info;
+
+typedef struct hkd_mpc hkd_mpc;
+
+/* Bytes needed for one solver (0 if the settings are invalid). */
+size_t hkd_mpc_memory_size(const hkd_model* model, const hkd_settings* settings);
+/* Lay the solver out in a caller buffer of at least hkd_mpc_memory_size() bytes, aligned to 16 bytes. */
+hkd_status hkd_mpc_create(const hkd_model* model, const hkd_settings* settings, void* buffer, size_t size,
+                          hkd_mpc** out);
+/* Same with one malloc (the only allocation of the library); release with hkd_mpc_free. */
+hkd_status hkd_mpc_new(const hkd_model* model, const hkd_settings* settings, hkd_mpc** out);
+void hkd_mpc_free(hkd_mpc* mpc);
+
+/* First solve from x0 (24) at time t, to convergence (up to settings.max_iterations). u_guess: N x 24 initial
+ * controls or NULL for the eq. (4) GRF reference with zero joint velocities. */
+hkd_status hkd_mpc_init(const hkd_model* model, hkd_mpc* mpc, const double* x0, double t,
+                        const hkd_problem* problem, const double* u_guess, hkd_solve_info* info);
+/* One MPC update (Sec. V-B) from the measured state at time t >= the previous plan's time: shift the plan by
+ * round((t - t_prev) / dt) steps, warm-start with eq. (11), reuse the multipliers, reset sigma, and run
+ * settings.replan_iterations DDP iterations (an AL update after each). The problem describes the new horizon. */
+hkd_status hkd_mpc_replan(const hkd_model* model, hkd_mpc* mpc, const double* x, double t,
+                          const hkd_problem* problem, hkd_solve_info* info);
+/* Change the MPC switches (eq. 11 warm start, multiplier reuse) between calls. */
+hkd_status hkd_mpc_set_switches(const hkd_model* model, hkd_mpc* mpc, int use_feedback_warm_start,
+                                int reuse_multipliers);
+
+/* The published plan (pointers stay valid for the solver's lifetime; contents change on the next success).
+ * X: (N+1) x 24, U: N x 24, K: N x (24 x 24, column-major, K[i + 24 j] = du_i / dx_j), k_ff: N x 24,
+ * lambda_td: N x 4 touchdown multipliers (nonzero only where a touchdown ends step k). */
+typedef struct hkd_plan {
+  int N;
+  double dt;
+  double t0;               /* time of node 0 */
+  const int* contacts;     /* (N+1) x 4 schedule the plan was solved for */
+  const double* X;
+  const double* U;
+  const double* K;
+  const double* k_ff;
+  const double* lambda_td;
+  const double* Vx0;       /* value gradient at node 0 (24): d(optimal merit)/d x0 at convergence */
+} hkd_plan;
+
+hkd_status hkd_mpc_get_plan(const hkd_model* model, const hkd_mpc* mpc, hkd_plan* plan);
+/* Settings the solver was created with. */
+const hkd_settings* hkd_mpc_settings(const hkd_mpc* mpc);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* HKD_MPC_H */

@@ -1,0 +1,25 @@
+/* hkd_alloc.c: the library's only allocation (one block per solver). Kept in its own translation unit so that
+ * `make check-alloc` can verify that no other runtime object references malloc/free. */
+#include <stdlib.h>
+
+#include "hkd_internal.h"
+
+hkd_status hkd_mpc_new(const hkd_model* model, const hkd_settings* settings, hkd_mpc** out) {
+  if (!model || !settings || !out) return HKD_ERR_NULL_ARGUMENT;
+  *out = NULL;
+  const size_t size = hkd_mpc_memory_size(model, settings);
+  if (size == 0) return HKD_ERR_INVALID_SETTINGS;
+  void* buffer = malloc(size);
+  if (!buffer) return HKD_ERR_OUT_OF_MEMORY;
+  hkd_status st = hkd_mpc_create(model, settings, buffer, size, out);
+  if (st != HKD_SUCCESS) {
+    free(buffer);
+    return st;
+  }
+  (*out)->owned = buffer;
+  return HKD_SUCCESS;
+}
+
+void hkd_mpc_free(hkd_mpc* mpc) {
+  if (mpc) free(mpc->owned);
+}

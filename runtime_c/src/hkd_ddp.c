@@ -1,0 +1,443 @@
+/* hkd_ddp.c: HS-DDP iterations (paper Sec. V-A): rollout, backward sweep across resets, line search, AL update. */
+#define _POSIX_C_SOURCE 199309L
+#include <math.h>
+#include <string.h>
+#include <time.h>
+
+#include "hkd_internal.h"
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int hkd_eval(hkd_mpc* d, hkd_function_id id, const double* const* in, double* const* out) {
+  const hkd_function* f = &d->model->fn[id];
+  for (int i = 0; i < f->n_in; ++i) d->arg[i] = in[i];
+  for (int i = 0; i < f->n_out; ++i) d->res[i] = out[i];
+  return f->eval(d->arg, d->res, d->iw, d->cw, 0);
+}
+
+/* Structural nonzeros of A and B: union over random points in every uniform contact mode and two mixed ones.
+ * An entry that is structurally nonzero is numerically zero at a random point with probability 0. */
+hkd_status hkd_probe_patterns(hkd_mpc* d) {
+  static const double modes[4][NL] = {{1, 1, 1, 1}, {0, 0, 0, 0}, {1, 0, 0, 1}, {0, 1, 1, 0}};
+  unsigned char ma[NXX], mb[NXX];
+  double x[NX], u[NU], dt = d->set.dt;
+  unsigned seed = 12345u;
+  memset(ma, 0, sizeof ma);
+  memset(mb, 0, sizeof mb);
+  for (int i = 0; i < NX; ++i) ma[i + NX * i] = 1; /* Euler step: A = I + dt df/dx */
+  for (int m = 0; m < 4; ++m) {
+    for (int rep = 0; rep < 3; ++rep) {
+      for (int i = 0; i < NX; ++i) {
+        seed = seed * 1103515245u + 12345u;
+        x[i] = 0.1 + 0.8 * (double)((seed >> 8) & 0xffff) / 65536.0;
+        seed = seed * 1103515245u + 12345u;
+        u[i] = 0.1 + 0.8 * (double)((seed >> 8) & 0xffff) / 65536.0;
+      }
+      const double* in[4] = {x, u, modes[m], &dt};
+      double* out[3] = {d->xtmp, d->A, d->B};
+      if (hkd_eval(d, HKD_FN_STEP_DERIVATIVES, in, out)) return HKD_ERR_MODEL_EVAL;
+      for (int i = 0; i < NXX; ++i) {
+        if (d->A[i] != 0.0) ma[i] = 1;
+        if (d->B[i] != 0.0) mb[i] = 1;
+      }
+    }
+  }
+  hkd_pattern* p[2] = {&d->pa, &d->pb};
+  const unsigned char* mk[2] = {ma, mb};
+  for (int t = 0; t < 2; ++t) {
+    int n = 0;
+    for (int c = 0; c < NX; ++c) {
+      p[t]->col_start[c] = n;
+      for (int r = 0; r < NX; ++r)
+        if (mk[t][r + NX * c]) p[t]->row[n++] = r;
+    }
+    p[t]->col_start[NX] = n;
+    p[t]->nnz = n;
+  }
+  return HKD_SUCCESS;
+}
+
+static int finite_bounded(const double* v, int n, double bound) {
+  for (int i = 0; i < n; ++i)
+    if (!(fabs(v[i]) <= bound)) return 0; /* false for NaN too */
+  return 1;
+}
+
+/* Objective and AL merit of t from its stored states, controls and residuals. */
+void hkd_merit(hkd_mpc* d, hkd_traj* t) {
+  double al = 0.0, viol = 0.0;
+  for (int k = 0; k < d->N; ++k)
+    for (int j = 0; j < NL; ++j)
+      if (d->td[NL * k + j]) {
+        double h = t->h[NL * k + j];
+        al += d->lam[NL * k + j] * h + 0.5 * d->sig[NL * k + j] * h * h;
+        if (fabs(h) > viol) viol = fabs(h);
+      }
+  t->merit = t->cost + al;
+  t->max_violation = viol;
+}
+
+/* Forward pass: u_k = ubar_k + alpha kff_k + K_k (x_k - xbar_k) around ref (eq. 11 when alpha = 0), rolled out
+ * through the hybrid dynamics; fills t's states, pre-reset states, residuals, cost and merit. ref may be t
+ * itself only with alpha = 0 and no feedback (a plain rollout of t->U). */
+hkd_status hkd_rollout(hkd_mpc* d, hkd_traj* t, const hkd_traj* ref, double alpha, int use_kff) {
+  const int N = d->N;
+  double dt = d->set.dt, cost = 0.0, dx[NX];
+  double* Xo = t->X;
+  for (int k = 0; k < N; ++k) {
+    const double* x = Xo + NX * k;
+    double* u = t->U + NU * k;
+    const double* s = d->s + NL * k;
+    if (ref != t) {
+      const double* Kk = d->K + NUX * k;
+      for (int i = 0; i < NX; ++i) dx[i] = x[i] - ref->X[NX * k + i];
+      for (int i = 0; i < NU; ++i) u[i] = ref->U[NU * k + i] + (use_kff ? alpha * d->kff[NU * k + i] : 0.0);
+      for (int j = 0; j < NX; ++j) {
+        double v = dx[j];
+        if (v == 0.0) continue;
+        const double* col = Kk + NU * j;
+        for (int i = 0; i < NU; ++i) u[i] += col[i] * v;
+      }
+    }
+    double* xpre = t->Xpre + NX * k;
+    {
+      const double* in[4] = {x, u, s, &dt};
+      double* out[1] = {xpre};
+      if (hkd_eval(d, HKD_FN_STEP, in, out)) return HKD_ERR_MODEL_EVAL;
+    }
+    {
+      const double* in[6] = {x, u, s, d->refs + HKD_NREF * k, d->w, &dt};
+      double* out[6] = {d->l1, d->lx, d->lu, d->lxx, d->luu, d->lux};
+      if (hkd_eval(d, HKD_FN_RUNNING_COST, in, out)) return HKD_ERR_MODEL_EVAL;
+      cost += d->l1[0];
+      const double* inb[4] = {u, s, &d->set.barrier_eps, &d->set.barrier_delta};
+      double* outb[3] = {d->l1, d->lu, d->luu};
+      if (hkd_eval(d, HKD_FN_GRF_BARRIER, inb, outb)) return HKD_ERR_MODEL_EVAL;
+      cost += dt * d->l1[0];
+    }
+    int any_td = 0;
+    for (int j = 0; j < NL; ++j) {
+      t->h[NL * k + j] = 0.0;
+      any_td |= d->td[NL * k + j];
+    }
+    if (any_td) {
+      double h[NL];
+      const double* in[2] = {xpre, &d->set.ground};
+      double* out[2] = {h, d->hx};
+      if (hkd_eval(d, HKD_FN_TOUCHDOWN_CONSTRAINT, in, out)) return HKD_ERR_MODEL_EVAL;
+      for (int j = 0; j < NL; ++j)
+        if (d->td[NL * k + j]) t->h[NL * k + j] = h[j];
+    }
+    double* xn = Xo + NX * (k + 1);
+    if (d->sw[k]) {
+      const double* in[3] = {xpre, s, s + NL};
+      double* out[2] = {xn, d->P};
+      if (hkd_eval(d, HKD_FN_RESET_MAP, in, out)) return HKD_ERR_MODEL_EVAL;
+    } else {
+      memcpy(xn, xpre, sizeof(double) * NX);
+    }
+    if (!finite_bounded(xn, NX, d->set.state_bound) || !finite_bounded(u, NU, 1e12)) return HKD_ERR_DIVERGED;
+  }
+  {
+    const double* in[4] = {Xo + NX * N, d->s + NL * N, d->refs + HKD_NREF * N, d->wt};
+    double* out[3] = {d->l1, d->lx, d->lxx};
+    if (hkd_eval(d, HKD_FN_TERMINAL_COST, in, out)) return HKD_ERR_MODEL_EVAL;
+    cost += d->l1[0];
+  }
+  if (!isfinite(cost)) return HKD_ERR_DIVERGED;
+  t->cost = cost;
+  hkd_merit(d, t);
+  return HKD_SUCCESS;
+}
+
+/* out (n) += M^T v over the pattern of M (24 x ncol): out_c += sum_r M[r,c] v[r]. */
+static void sparse_tmv(const hkd_pattern* p, const double* M, const double* v, double* out) {
+  for (int c = 0; c < NX; ++c) {
+    double acc = 0.0;
+    for (int e = p->col_start[c]; e < p->col_start[c + 1]; ++e) acc += M[p->row[e] + NX * c] * v[p->row[e]];
+    out[c] += acc;
+  }
+}
+
+/* One step of the backward sweep: given the value (vx, vxx) at x_pre_k (after reset and AL terms), assemble the
+ * reduced Q-function of step k, factor, and write K_k, kff_k and the value at node k into (Vx, Vxx).
+ * Returns -1 when Quu + mu I is not positive definite. Shapes: A, B, lxx, luu, lux 24x24 column-major. */
+static int backward_step(hkd_mpc* d, int k) {
+  const hkd_pattern *pa = &d->pa, *pb = &d->pb;
+  const int* act = d->active + NUA * k;
+  const double *A = d->A, *B = d->B, *vx = d->vx, *vxx = d->vxx;
+  double *M = d->M, *MT = d->MT, *VB = d->VB;
+  long fl = 0;
+
+  /* Qx = lx + A^T vx, Qxx = lxx + A^T vxx A with M = vxx A (sparse columns of A). */
+  memcpy(d->Qx, d->lx, sizeof(double) * NX);
+  sparse_tmv(pa, A, vx, d->Qx);
+  for (int c = 0; c < NX; ++c) {
+    double* mc = M + NX * c;
+    memset(mc, 0, sizeof(double) * NX);
+    for (int e = pa->col_start[c]; e < pa->col_start[c + 1]; ++e) {
+      const int r = pa->row[e];
+      const double a = A[r + NX * c];
+      const double* vr = vxx + NX * r; /* vxx symmetric: column r = row r */
+      for (int i = 0; i < NX; ++i) mc[i] += vr[i] * a;
+    }
+  }
+  for (int c = 0; c < NX; ++c)
+    for (int r = 0; r < NX; ++r) MT[c + NX * r] = M[r + NX * c];
+  memcpy(d->Qxx, d->lxx, sizeof(double) * NXX);
+  for (int c = 0; c < NX; ++c) { /* Qxx[:,c] += sum_r M^T[:,r] A[r,c] */
+    double* qc = d->Qxx + NX * c;
+    for (int e = pa->col_start[c]; e < pa->col_start[c + 1]; ++e) {
+      const int r = pa->row[e];
+      const double a = A[r + NX * c];
+      const double* mr = MT + NX * r;
+      for (int i = 0; i < NX; ++i) qc[i] += mr[i] * a;
+    }
+  }
+  fl += 2L * NX * pa->nnz * 2 + 2L * pa->nnz;
+
+  /* Reduced control blocks: Qu = lu + B^T vx, VB = vxx B, Quu = luu + B^T VB, Qux = lux + B^T M. */
+  int nnzb = 0;
+  for (int a = 0; a < NUA; ++a) {
+    const int ca = act[a];
+    double acc = d->lu[ca];
+    double* vb = VB + NX * a;
+    memset(vb, 0, sizeof(double) * NX);
+    for (int e = pb->col_start[ca]; e < pb->col_start[ca + 1]; ++e) {
+      const int r = pb->row[e];
+      const double b = B[r + NX * ca];
+      acc += b * vx[r];
+      const double* vr = vxx + NX * r;
+      for (int i = 0; i < NX; ++i) vb[i] += vr[i] * b;
+    }
+    nnzb += pb->col_start[ca + 1] - pb->col_start[ca];
+    d->Qu[a] = acc;
+  }
+  for (int a2 = 0; a2 < NUA; ++a2) {
+    const int c2 = act[a2];
+    for (int a1 = 0; a1 < NUA; ++a1) {
+      const int c1 = act[a1];
+      double acc = d->luu[c1 + NU * c2];
+      for (int e = pb->col_start[c1]; e < pb->col_start[c1 + 1]; ++e) acc += B[pb->row[e] + NX * c1] * VB[pb->row[e] + NX * a2];
+      d->Quu[a1 + NUA * a2] = acc;
+    }
+  }
+  for (int c = 0; c < NX; ++c) {
+    const double* mc = M + NX * c;
+    for (int a1 = 0; a1 < NUA; ++a1) {
+      const int c1 = act[a1];
+      double acc = d->lux[c1 + NU * c];
+      for (int e = pb->col_start[c1]; e < pb->col_start[c1 + 1]; ++e) acc += B[pb->row[e] + NX * c1] * mc[pb->row[e]];
+      d->Qux[a1 + NUA * c] = acc;
+    }
+  }
+  fl += 2L * NX * nnzb * 2 + 2L * NUA * nnzb + 2L * NX * nnzb;
+
+  /* Factor Quu + mu I (Levenberg-Marquardt), then kff = -Quu^-1 Qu, K = -Quu^-1 Qux. */
+  memcpy(d->L, d->Quu, sizeof(double) * NUA * NUA);
+  for (int a = 0; a < NUA; ++a) d->L[a + NUA * a] += d->reg;
+  if (hkd_cholesky(NUA, d->L)) return -1;
+  for (int a = 0; a < NUA; ++a) d->kr[a] = -d->Qu[a];
+  for (int i = 0; i < NUA * NX; ++i) d->Kr[i] = -d->Qux[i];
+  hkd_chol_solve(NUA, d->L, d->kr, 1);
+  hkd_chol_solve(NUA, d->L, d->Kr, NX);
+  fl += NUA * NUA * NUA / 3 + 2L * NUA * NUA * (NX + 1) * 2 / 2 * 2;
+
+  /* Expected change of the merit: d1 = sum k^T Qu, d2 = sum k^T Quu k. */
+  for (int a1 = 0; a1 < NUA; ++a1) {
+    d->d1 += d->kr[a1] * d->Qu[a1];
+    double q = 0.0;
+    for (int a2 = 0; a2 < NUA; ++a2) q += d->Quu[a1 + NUA * a2] * d->kr[a2];
+    d->d2 += d->kr[a1] * q;
+  }
+
+  /* Value at node k: Vx = Qx + Qux^T k, Vxx = Qxx + Qux^T K (symmetrised). */
+  for (int c = 0; c < NX; ++c) {
+    double acc = d->Qx[c];
+    for (int a = 0; a < NUA; ++a) acc += d->Qux[a + NUA * c] * d->kr[a];
+    d->Vx[c] = acc;
+  }
+  for (int c = 0; c < NX; ++c)
+    for (int r = c; r < NX; ++r) {
+      double acc = 0.5 * (d->Qxx[r + NX * c] + d->Qxx[c + NX * r]);
+      const double *qr = d->Qux + NUA * r, *kc = d->Kr + NUA * c, *qc = d->Qux + NUA * c, *kr = d->Kr + NUA * r;
+      for (int a = 0; a < NUA; ++a) acc += 0.5 * (qr[a] * kc[a] + qc[a] * kr[a]);
+      d->Vxx[r + NX * c] = d->Vxx[c + NX * r] = acc;
+    }
+  fl += 2L * NUA * NX + 4L * NUA * NX * (NX + 1) / 2;
+
+  /* Scatter the reduced gains into the full control space (inactive rows stay 0). */
+  double* kff = d->kff + NU * k;
+  double* K = d->K + NUX * k;
+  memset(kff, 0, sizeof(double) * NU);
+  memset(K, 0, sizeof(double) * NUX);
+  for (int a = 0; a < NUA; ++a) {
+    kff[act[a]] = d->kr[a];
+    for (int c = 0; c < NX; ++c) K[act[a] + NU * c] = d->Kr[a + NUA * c];
+  }
+  d->flops += fl;
+  return 0;
+}
+
+/* Evaluate every derivative of step k at the nominal trajectory into the scratch blocks. */
+static hkd_status step_derivatives(hkd_mpc* d, int k) {
+  const double dt = d->set.dt;
+  const double *x = d->nom.X + NX * k, *u = d->nom.U + NU * k, *s = d->s + NL * k;
+  {
+    const double* in[4] = {x, u, s, &dt};
+    double* out[3] = {d->xtmp, d->A, d->B};
+    if (hkd_eval(d, HKD_FN_STEP_DERIVATIVES, in, out)) return HKD_ERR_MODEL_EVAL;
+  }
+  {
+    const double* in[6] = {x, u, s, d->refs + HKD_NREF * k, d->w, &dt};
+    double* out[6] = {d->l1, d->lx, d->lu, d->lxx, d->luu, d->lux};
+    if (hkd_eval(d, HKD_FN_RUNNING_COST, in, out)) return HKD_ERR_MODEL_EVAL;
+  }
+  { /* barrier (scaled by dt, as in the objective) added into lu, luu */
+    double bu[NU];
+    const double* in[4] = {u, s, &d->set.barrier_eps, &d->set.barrier_delta};
+    double* out[3] = {d->l1 + 1, bu, d->M};
+    if (hkd_eval(d, HKD_FN_GRF_BARRIER, in, out)) return HKD_ERR_MODEL_EVAL;
+    for (int i = 0; i < NU; ++i) d->lu[i] += dt * bu[i];
+    for (int i = 0; i < NXX; ++i) d->luu[i] += dt * d->M[i];
+  }
+  return HKD_SUCCESS;
+}
+
+/* Value (vx, vxx) at x_pre_k from the value (Vx, Vxx) at node k+1: through the reset map (first order,
+ * G = P^T G', H = P^T H' P; Sec. V-A) and the touchdown AL terms (lambda + sigma h) h_x and
+ * sigma h_x^T h_x + sum (lambda + sigma h) h_xx. */
+static hkd_status value_before_switch(hkd_mpc* d, int k) {
+  const double* s = d->s + NL * k;
+  const double* xpre = d->nom.Xpre + NX * k;
+  if (d->sw[k]) {
+    const double* in[3] = {xpre, s, s + NL};
+    double* out[2] = {d->xtmp, d->P};
+    if (hkd_eval(d, HKD_FN_RESET_MAP, in, out)) return HKD_ERR_MODEL_EVAL;
+    const double* P = d->P;
+    for (int c = 0; c < NX; ++c) {
+      double acc = 0.0;
+      for (int r = 0; r < NX; ++r) acc += P[r + NX * c] * d->Vx[r];
+      d->vx[c] = acc;
+    }
+    for (int c = 0; c < NX; ++c) /* M = Vxx P */
+      for (int i = 0; i < NX; ++i) {
+        double acc = 0.0;
+        for (int r = 0; r < NX; ++r) acc += d->Vxx[i + NX * r] * P[r + NX * c];
+        d->M[i + NX * c] = acc;
+      }
+    for (int c = 0; c < NX; ++c)
+      for (int i = 0; i < NX; ++i) {
+        double acc = 0.0;
+        for (int r = 0; r < NX; ++r) acc += P[r + NX * i] * d->M[r + NX * c];
+        d->vxx[i + NX * c] = acc;
+      }
+    d->flops += 4L * NXX * NX;
+  } else {
+    memcpy(d->vx, d->Vx, sizeof(double) * NX);
+    memcpy(d->vxx, d->Vxx, sizeof(double) * NXX);
+  }
+  double wgt[NL];
+  int any = 0;
+  for (int j = 0; j < NL; ++j) {
+    wgt[j] = 0.0;
+    if (d->td[NL * k + j]) {
+      wgt[j] = d->lam[NL * k + j] + d->sig[NL * k + j] * d->nom.h[NL * k + j];
+      any = 1;
+    }
+  }
+  if (any) {
+    double h[NL];
+    const double* in[2] = {xpre, &d->set.ground};
+    double* out[2] = {h, d->hx};
+    if (hkd_eval(d, HKD_FN_TOUCHDOWN_CONSTRAINT, in, out)) return HKD_ERR_MODEL_EVAL;
+    const double* inh[2] = {xpre, wgt};
+    double* outh[1] = {d->hxx};
+    if (hkd_eval(d, HKD_FN_TOUCHDOWN_HESSIAN, inh, outh)) return HKD_ERR_MODEL_EVAL;
+    for (int j = 0; j < NL; ++j) {
+      if (!d->td[NL * k + j]) continue;
+      const double sg = d->sig[NL * k + j];
+      for (int c = 0; c < NX; ++c) {
+        const double hc = d->hx[j + NL * c];
+        d->vx[c] += wgt[j] * hc;
+        for (int r = 0; r < NX; ++r) d->vxx[r + NX * c] += sg * d->hx[j + NL * r] * hc;
+      }
+    }
+    for (int i = 0; i < NXX; ++i) d->vxx[i] += d->hxx[i];
+  }
+  return HKD_SUCCESS;
+}
+
+/* Backward sweep (Sec. V-A) around the nominal; raises mu and restarts on a failed factorisation. */
+hkd_status backward_sweep(hkd_mpc* d, double* t_deriv) {
+  const int N = d->N;
+  for (;;) {
+    double td = 0.0;
+    d->d1 = d->d2 = 0.0;
+    d->flops = 0;
+    { /* terminal value */
+      const double* in[4] = {d->nom.X + NX * N, d->s + NL * N, d->refs + HKD_NREF * N, d->wt};
+      double* out[3] = {d->l1, d->Vx, d->Vxx};
+      if (hkd_eval(d, HKD_FN_TERMINAL_COST, in, out)) return HKD_ERR_MODEL_EVAL;
+    }
+    int failed = 0;
+    for (int k = N - 1; k >= 0; --k) {
+      double t0 = now_s();
+      hkd_status st = step_derivatives(d, k);
+      if (st == HKD_SUCCESS) st = value_before_switch(d, k);
+      td += now_s() - t0;
+      if (st != HKD_SUCCESS) return st;
+      if (backward_step(d, k)) {
+        failed = 1;
+        break;
+      }
+    }
+    *t_deriv += td;
+    if (!failed) {
+      if (!finite_bounded(d->Vx, NX, 1e300) || !(d->d1 == d->d1)) return HKD_ERR_DIVERGED;
+      memcpy(d->Vx0, d->Vx, sizeof(double) * NX);
+      return HKD_SUCCESS;
+    }
+    d->reg = fmax(d->reg * d->set.reg_increase, d->set.reg_floor);
+    if (d->reg > d->set.reg_max) return HKD_ERR_REGULARIZATION;
+  }
+}
+
+/* Backtracking line search on the AL merit with the expected-decrease (Armijo) test. On acceptance the candidate
+ * becomes the nominal. */
+hkd_status hkd_line_search(hkd_mpc* d, int* accepted, double* t_forward) {
+  double t0 = now_s();
+  *accepted = 0;
+  memcpy(d->cand.X, d->nom.X, sizeof(double) * NX); /* same initial state */
+  for (double alpha = 1.0; alpha >= d->set.ls_min_step; alpha *= d->set.ls_shrink) {
+    hkd_status st = hkd_rollout(d, &d->cand, &d->nom, alpha, 1);
+    if (st == HKD_ERR_MODEL_EVAL) return st;
+    if (st != HKD_SUCCESS) continue; /* diverged at this step length: shorten */
+    const double expected = alpha * d->d1 + 0.5 * alpha * alpha * d->d2;
+    const double change = d->cand.merit - d->nom.merit;
+    if (change <= d->set.ls_armijo * expected || (expected > -1e-12 && change <= 1e-12)) {
+      hkd_traj tmp = d->nom;
+      d->nom = d->cand;
+      d->cand = tmp;
+      *accepted = 1;
+      break;
+    }
+  }
+  *t_forward += now_s() - t0;
+  return HKD_SUCCESS;
+}
+
+/* Multiplier and penalty update for every touchdown: lambda += sigma h; sigma *= growth while |h| is large. */
+void hkd_al_update(hkd_mpc* d) {
+  for (int i = 0; i < d->N * NL; ++i) {
+    if (!d->td[i]) continue;
+    const double h = d->nom.h[i];
+    d->lam[i] += d->sig[i] * h;
+    if (fabs(h) > d->set.penalty_threshold) d->sig[i] = fmin(d->sig[i] * d->set.sigma_growth, d->set.sigma_max);
+  }
+  hkd_merit(d, &d->nom);
+}

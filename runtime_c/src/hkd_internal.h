@@ -1,0 +1,93 @@
+/* hkd_internal.h: solver data layout shared by the runtime's translation units (not installed). */
+#ifndef HKD_INTERNAL_H
+#define HKD_INTERNAL_H
+
+#include "hkd_mpc.h"
+
+enum {
+  NX = HKD_NX,
+  NU = HKD_NU,
+  NL = HKD_NLEG,
+  NUA = 12,            /* active controls per step: 3 per leg, GRF in stance or joint velocity in swing */
+  NXX = HKD_NX * HKD_NX,
+  NUX = HKD_NU * HKD_NX
+};
+
+/* One trajectory: nominal or line-search candidate. */
+typedef struct hkd_traj {
+  double* X;     /* (N+1) x NX */
+  double* U;     /* N x NU */
+  double* Xpre;  /* N x NX  pre-reset states x_pre_k = step(x_k, u_k) */
+  double* h;     /* N x NL  touchdown residuals h_j(x_pre_k) (0 where leg j does not touch down) */
+  double cost;   /* J */
+  double merit;  /* J + sum lambda h + sigma/2 h^2 */
+  double max_violation;
+} hkd_traj;
+
+/* Sparsity of a 24x24 block as a column-compressed list (probed once at create). */
+typedef struct hkd_pattern {
+  int col_start[NX + 1];
+  int row[NXX];
+  int nnz;
+} hkd_pattern;
+
+struct hkd_mpc {
+  const hkd_model* model;
+  hkd_settings set;
+  int N;
+
+  /* problem of the current solve */
+  int* contacts;        /* (N+1) x NL */
+  unsigned char* td;    /* N x NL: leg j touches down at the end of step k (eq. 9 applies) */
+  unsigned char* sw;    /* N: contact status changes at the end of step k (reset map applies) */
+  int* active;          /* N x NUA: indices of the active controls of step k */
+  double* s;            /* (N+1) x NL contact flags as doubles (generated functions take doubles) */
+  double* refs;         /* (N+1) x HKD_NREF */
+  double w[HKD_NW], wt[HKD_NWT];
+
+  /* solver state */
+  hkd_traj nom, cand;
+  double* kff;          /* N x NU  feedforward (zero on inactive controls) */
+  double* K;            /* N x NUX feedback gains, column-major per step (zero rows on inactive controls) */
+  double* lam;          /* N x NL  touchdown multipliers */
+  double* sig;          /* N x NL  touchdown penalties */
+  double Vx0[NX];       /* value gradient at node 0 of the last backward sweep */
+  double reg;           /* Levenberg-Marquardt mu */
+  double d1, d2;        /* expected change: alpha d1 + alpha^2 / 2 d2 */
+  long flops;
+
+  /* published plan */
+  int has_plan;
+  double plan_t;
+  int* plan_contacts;   /* (N+1) x NL */
+  double *plan_X, *plan_U, *plan_K, *plan_kff, *plan_lam, plan_Vx0[NX];
+
+  /* per-step scratch of the backward sweep (column-major) */
+  double *A, *B, *P, *lxx, *luu, *lux, *hxx, *M, *MT, *VB;
+  double *lx, *lu, *vx, *vxx, *Qx, *Qxx, *Qu, *Quu, *Qux, *L, *Kr, *kr, *hx, *xtmp, *Vx, *Vxx;
+  double l1[4];         /* scalar outputs */
+
+  /* generated-function call work */
+  const double** arg;
+  double** res;
+  int* iw;
+  double* cw;
+
+  hkd_pattern pa, pb;   /* structural nonzeros of A and B (step_derivatives) */
+  void* owned;          /* set by hkd_mpc_new */
+};
+
+/* hkd_ddp.c */
+int hkd_eval(hkd_mpc* d, hkd_function_id id, const double* const* in, double* const* out);
+hkd_status hkd_probe_patterns(hkd_mpc* d);
+hkd_status hkd_rollout(hkd_mpc* d, hkd_traj* t, const hkd_traj* ref, double alpha, int use_kff);
+void hkd_merit(hkd_mpc* d, hkd_traj* t);
+hkd_status backward_sweep(hkd_mpc* d, double* t_deriv);
+hkd_status hkd_line_search(hkd_mpc* d, int* accepted, double* t_forward);
+void hkd_al_update(hkd_mpc* d);
+
+/* hkd_linalg.c: small dense kernels, column-major */
+int hkd_cholesky(int n, double* a);                                /* lower factor in place; -1 if not PD */
+void hkd_chol_solve(int n, const double* L, double* b, int nrhs);  /* b (n x nrhs) <- A^-1 b */
+
+#endif /* HKD_INTERNAL_H */

@@ -1,0 +1,37 @@
+/* hkd_linalg.c: the few dense kernels the backward sweep needs (n <= 24, column-major). */
+#include <math.h>
+
+#include "hkd_internal.h"
+
+int hkd_cholesky(int n, double* a) {
+  for (int j = 0; j < n; ++j) {
+    double d = a[j + n * j];
+    for (int k = 0; k < j; ++k) d -= a[j + n * k] * a[j + n * k];
+    if (!(d > 0.0) || !isfinite(d)) return -1; /* also catches NaN */
+    d = sqrt(d);
+    a[j + n * j] = d;
+    for (int i = j + 1; i < n; ++i) {
+      double v = a[i + n * j];
+      for (int k = 0; k < j; ++k) v -= a[i + n * k] * a[j + n * k];
+      a[i + n * j] = v / d;
+    }
+    for (int i = 0; i < j; ++i) a[i + n * j] = 0.0; /* keep the upper triangle clean */
+  }
+  return 0;
+}
+
+void hkd_chol_solve(int n, const double* L, double* b, int nrhs) {
+  for (int c = 0; c < nrhs; ++c) {
+    double* x = b + n * c;
+    for (int i = 0; i < n; ++i) { /* L y = b */
+      double v = x[i];
+      for (int k = 0; k < i; ++k) v -= L[i + n * k] * x[k];
+      x[i] = v / L[i + n * i];
+    }
+    for (int i = n - 1; i >= 0; --i) { /* L^T x = y */
+      double v = x[i];
+      for (int k = i + 1; k < n; ++k) v -= L[k + n * i] * x[k];
+      x[i] = v / L[i + n * i];
+    }
+  }
+}
