@@ -287,8 +287,8 @@ def dynamics_defects(robot: RobotDescription, x0: ArrayLike, X: ArrayLike, U: Ar
 
 @dataclass(frozen=True)
 class ReferenceSolution:
-    """ipopt's answer. ``touchdown_multipliers`` are ipopt's lam_g of the eq. (9) rows, in :func:`touchdowns`
-    order, for the Lagrangian J + lam^T h: the AL multipliers of HS-DDP should converge to them."""
+    """The NLP solver's answer. ``touchdown_multipliers`` are the solver's lam_g of the eq. (9) rows, in
+    :func:`touchdowns` order, for the Lagrangian J + lam^T h: the AL multipliers of HS-DDP should converge to them."""
 
     X: Array  # (N+1, 24)
     U: Array  # (N, 24)
@@ -300,25 +300,51 @@ class ReferenceSolution:
     touchdown_violation: float  # max |h| over touchdowns, 0 if none
     touchdown_multipliers: Array
     dynamics_defect: float  # max |defect|, X_0 - x0 included
-    status: str  # ipopt return_status, e.g. "Solve_Succeeded"
+    status: str  # ipopt return_status, e.g. "Solve_Succeeded"; fatrop: "Solve_Succeeded" or "Failed (...)"
     iterations: int
-    solve_time: float  # wall time of the ipopt call, s
+    solve_time: float  # wall time of the solver call, s
     build_time: float  # wall time to build the NLP and the solver, s
+    solver: str = "ipopt"  # "ipopt" or "fatrop"
 
     @property
     def success(self) -> bool:
         return self.status == "Solve_Succeeded"
 
 
+SOLVERS = ("ipopt", "fatrop")
+
+
+def _solver_status(name: str, stats: dict) -> str:
+    """ipopt: its return_status string. fatrop reports an integer return_status (0 on success): map casadi's
+    ``success`` flag onto ipopt's "Solve_Succeeded", anything else to "Failed (...)" with the raw codes."""
+    rs = stats.get("return_status")
+    if isinstance(rs, str):
+        return rs
+    if stats.get("success", False):
+        return "Solve_Succeeded"
+    return f"Failed ({name} return_status {rs}, {stats.get('unified_return_status', '?')})"
+
+
 def solve_reference(robot: RobotDescription, x0: ArrayLike, contacts: ArrayLike, refs: ArrayLike,
                     settings: OCPSettings = OCPSettings(),
-                    warm_start: ReferenceSolution | tuple[ArrayLike, ArrayLike] | None = None) -> ReferenceSolution:
-    """Solve the OCP of the module docstring (paper eq. 8) with ipopt, exact Hessian.
+                    warm_start: ReferenceSolution | tuple[ArrayLike, ArrayLike] | None = None,
+                    solver: str = "ipopt") -> ReferenceSolution:
+    """Solve the OCP of the module docstring (paper eq. 8) with ipopt or fatrop, exact Hessian.
 
     The NLP is built in SX from the symbolic functions with the schedule substituted, so each step is specialised
-    to its mode. Variables are stacked [X_0, U_0, X_1, U_1, ..., X_N]; constraints are the N dynamics defects
-    followed by the touchdown rows. ``warm_start``: (X, U) or a previous solution; default :func:`initial_guess`
-    ("hold"). Only primal values are warm-started."""
+    to its mode. Variables are stacked [X_0, U_0, X_1, U_1, ..., X_N] for both solvers.
+
+    X_0 = x0 by equal variable bounds for both solvers. ``solver="ipopt"``: constraints are the N dynamics defects
+    followed by the touchdown rows. ``solver="fatrop"``: fatrop's stage structure (found by
+    ``structure_detection="auto"``) needs the constraints interleaved per stage: for each k the defect
+    X_{k+1} - transition(X_k, U_k), then the touchdown rows of step k (they depend on X_k, U_k only). CasADi's
+    fatrop interface turns the equal bounds on X_0 into equality rows of stage 0 itself. Same NLP up to the row
+    order, hence the same optimum.
+
+    ``warm_start``: (X, U) or a previous solution; default :func:`initial_guess` ("hold"). Only primal values are
+    warm-started. ``settings.tol`` and ``settings.max_iter`` go to either solver."""
+    if solver not in SOLVERS:
+        raise ValueError(f"solve_reference: solver must be one of {SOLVERS}, got {solver!r}")
     st = settings
     t_build = time.perf_counter()
     F = _functions(robot)
@@ -333,24 +359,40 @@ def solve_reference(robot: RobotDescription, x0: ArrayLike, contacts: ArrayLike,
     X = [ca.SX.sym(f"X{k}", NX) for k in range(st.N + 1)]
     U = [ca.SX.sym(f"U{k}", NU) for k in range(st.N)]
     z = ca.vertcat(*[v for k in range(st.N) for v in (X[k], U[k])], X[st.N])
-    defects, h = [], []
     td = touchdowns(c)
+    defects, h_by_step = [], [[] for _ in range(st.N)]
     for k in range(st.N):
         x_pre, x_next = _transition(F, X[k], U[k], c, k, st.dt)
         defects.append(X[k + 1] - x_next)
         for kk, j in td:
             if kk == k:
-                h.append(F["touchdown_constraint"](x_pre, st.ground)[0][j])
-    g = ca.vertcat(*defects, *h)
+                h_by_step[k].append(F["touchdown_constraint"](x_pre, st.ground)[0][j])
     running, barrier, terminal = _objective_terms(F, X, U, c, refs, st)
     f_terms = ca.Function("terms", [z], [running, barrier, terminal])
 
     lbx = np.full(z.numel(), -np.inf)
     ubx = np.full(z.numel(), np.inf)
-    lbx[:NX] = ubx[:NX] = x0  # X_0 = x0
-    opts = {"ipopt.tol": st.tol, "ipopt.max_iter": st.max_iter, "ipopt.print_level": 0, "print_time": False,
-            "ipopt.sb": "yes"}
-    solver = ca.nlpsol("hkd_reference", "ipopt", {"x": z, "f": running + barrier + terminal, "g": g}, opts)
+    lbx[:NX] = ubx[:NX] = x0  # X_0 = x0 (fatrop turns equal bounds into stage-0 equality rows itself)
+    if solver == "ipopt":
+        g = ca.vertcat(*defects, *[hi for hk in h_by_step for hi in hk])
+        td_rows = np.arange(st.N * NX, st.N * NX + len(td))
+        opts = {"ipopt.tol": st.tol, "ipopt.max_iter": st.max_iter, "ipopt.print_level": 0, "print_time": False,
+                "ipopt.sb": "yes"}
+    else:
+        rows, td_rows = [], []
+        for k in range(st.N):  # stage k: defect X_{k+1} - transition(X_k, U_k), then the touchdown rows of step k
+            rows.append(defects[k])
+            for hi in h_by_step[k]:
+                td_rows.append(sum(r.numel() for r in rows))
+                rows.append(hi)
+        g = ca.vertcat(*rows)
+        td_rows = np.array(td_rows, dtype=int)
+        # "equality" (all rows are equalities) is required by structure_detection="auto"; fatrop.print_level 0
+        # silences fatrop's banner, iteration log and timing table, print_time casadi's own timing table.
+        opts = {"structure_detection": "auto", "equality": [True] * g.numel(), "print_time": False,
+                "fatrop.tol": st.tol, "fatrop.max_iter": st.max_iter, "fatrop.print_level": 0}
+    name = "hkd_reference" if solver == "ipopt" else "hkd_reference_fatrop"
+    nlp_solver = ca.nlpsol(name, solver, {"x": z, "f": running + barrier + terminal, "g": g}, opts)
     build_time = time.perf_counter() - t_build
 
     if warm_start is None:
@@ -364,9 +406,9 @@ def solve_reference(robot: RobotDescription, x0: ArrayLike, contacts: ArrayLike,
     z0 = np.concatenate([v for k in range(st.N) for v in (Xg[k], Ug[k])] + [Xg[st.N]])
 
     t_solve = time.perf_counter()
-    res = solver(x0=z0, lbx=lbx, ubx=ubx, lbg=0, ubg=0)
+    res = nlp_solver(x0=z0, lbx=lbx, ubx=ubx, lbg=0, ubg=0)
     solve_time = time.perf_counter() - t_solve
-    stats = solver.stats()
+    stats = nlp_solver.stats()
 
     zs = np.asarray(res["x"]).ravel()
     stride = NX + NU
@@ -374,12 +416,12 @@ def solve_reference(robot: RobotDescription, x0: ArrayLike, contacts: ArrayLike,
     Us = np.array([zs[k * stride + NX: (k + 1) * stride] for k in range(st.N)])
     r, b, t = (float(v) for v in f_terms(zs))
     hres = touchdown_residuals(robot, Xs, Us, c, st)
-    lam = np.asarray(res["lam_g"]).ravel()[st.N * NX:]
+    lam = np.asarray(res["lam_g"]).ravel()[td_rows]
     return ReferenceSolution(
         X=Xs, U=Us, cost=r + b + t, running_cost=r, barrier_cost=b, terminal_cost=t,
         touchdowns=tuple(td), touchdown_violation=float(np.max(np.abs(hres))) if len(hres) else 0.0,
         touchdown_multipliers=lam,
         dynamics_defect=float(np.max(np.abs(dynamics_defects(robot, x0, Xs, Us, c, st)))),
-        status=str(stats["return_status"]), iterations=int(stats["iter_count"]),
-        solve_time=solve_time, build_time=build_time,
+        status=_solver_status(solver, stats), iterations=int(stats["iter_count"]),
+        solve_time=solve_time, build_time=build_time, solver=solver,
     )

@@ -110,3 +110,55 @@ def test_standing_optimum_does_not_depend_on_the_guess(robot, standing):
     other = solve_reference(robot, x0, c, refs, SETTINGS, warm_start=initial_guess(robot, x0, c, SETTINGS, "rollout"))
     assert other.status == "Solve_Succeeded"
     assert other.cost == pytest.approx(sol.cost, rel=1e-8, abs=1e-8)
+
+
+# ---- fatrop: same OCP, stage-structured ordering; must agree with ipopt ------------------------------------------
+@pytest.fixture(scope="module")
+def a1():
+    return load_robot("a1")
+
+
+def _fatrop_vs_ipopt(robot, contacts, settings):
+    x0 = standing_state(robot)
+    refs = make_reference(robot, x0, contacts, settings)
+    ip = solve_reference(robot, x0, contacts, refs, settings)
+    fa = solve_reference(robot, x0, contacts, refs, settings, solver="fatrop")
+    print(f"{robot.name} N={settings.N}: ipopt {ip.iterations} it {ip.solve_time:.3f} s, "
+          f"fatrop {fa.iterations} it {fa.solve_time:.3f} s, J = {ip.cost:.10g} / {fa.cost:.10g}")
+    assert ip.solver == "ipopt" and fa.solver == "fatrop"
+    assert ip.success and fa.success, (ip.status, fa.status)
+    assert fa.status == "Solve_Succeeded"
+    assert fa.cost == pytest.approx(ip.cost, rel=1e-6)
+    assert np.max(np.abs(fa.X - ip.X)) < 1e-4
+    assert fa.dynamics_defect < 1e-8
+    assert fa.touchdowns == ip.touchdowns
+    assert fa.touchdown_violation < 1e-6
+    return ip, fa
+
+
+def test_fatrop_matches_ipopt_standing(a1):
+    st = OCPSettings(N=20)
+    ip, fa = _fatrop_vs_ipopt(a1, standing_schedule(st.N), st)
+    assert fa.touchdowns == () and fa.touchdown_multipliers.shape == (0,)
+
+
+def test_fatrop_matches_ipopt_trot_with_touchdown(a1):
+    st = OCPSettings(N=30)
+    c = trot_schedule(st.N, stance_steps=15, lead_in=5)
+    assert touchdowns(c) == [(19, 1), (19, 2)]  # inside the horizon
+    ip, fa = _fatrop_vs_ipopt(a1, c, st)
+    # the interleaved constraint rows of fatrop are mapped back to touchdowns() order
+    assert fa.touchdown_multipliers.shape == (2,)
+    np.testing.assert_allclose(fa.touchdown_multipliers, ip.touchdown_multipliers, rtol=1e-4, atol=1e-6)
+    assert np.all(np.abs(ip.touchdown_multipliers) > 1e-3)  # active: the comparison means something
+
+
+def test_fatrop_reports_failure_and_unknown_solver(a1):
+    st = OCPSettings(N=20, max_iter=1)
+    c = trot_schedule(st.N, stance_steps=10, lead_in=5)
+    x0 = standing_state(a1)
+    refs = make_reference(a1, x0, c, st)
+    fa = solve_reference(a1, x0, c, refs, st, solver="fatrop")
+    assert not fa.success and fa.status.startswith("Failed")
+    with pytest.raises(ValueError, match="'snopt'"):
+        solve_reference(a1, x0, c, refs, st, solver="snopt")

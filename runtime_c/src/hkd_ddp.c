@@ -169,20 +169,25 @@ static void sparse_tmv(const hkd_pattern* p, const double* M, const double* v, d
 static int backward_step(hkd_mpc* d, int k) {
   const hkd_pattern *pa = &d->pa, *pb = &d->pb;
   const int* act = d->active + NUA * k;
-  const double *A = d->A, *B = d->B, *vx = d->vx, *vxx = d->vxx;
-  double *M = d->M, *MT = d->MT, *VB = d->VB;
+  const double* restrict A = d->A;
+  const double* restrict B = d->B;
+  const double* restrict vx = d->vx;
+  const double* restrict vxx = d->vxx;
+  double* restrict M = d->M;
+  double* restrict MT = d->MT;
+  double* restrict VB = d->VB;
   long fl = 0;
 
   /* Qx = lx + A^T vx, Qxx = lxx + A^T vxx A with M = vxx A (sparse columns of A). */
   memcpy(d->Qx, d->lx, sizeof(double) * NX);
   sparse_tmv(pa, A, vx, d->Qx);
   for (int c = 0; c < NX; ++c) {
-    double* mc = M + NX * c;
+    double* restrict mc = M + NX * c;
     memset(mc, 0, sizeof(double) * NX);
     for (int e = pa->col_start[c]; e < pa->col_start[c + 1]; ++e) {
       const int r = pa->row[e];
       const double a = A[r + NX * c];
-      const double* vr = vxx + NX * r; /* vxx symmetric: column r = row r */
+      const double* restrict vr = vxx + NX * r; /* vxx symmetric: column r = row r */
       for (int i = 0; i < NX; ++i) mc[i] += vr[i] * a;
     }
   }
@@ -190,11 +195,11 @@ static int backward_step(hkd_mpc* d, int k) {
     for (int r = 0; r < NX; ++r) MT[c + NX * r] = M[r + NX * c];
   memcpy(d->Qxx, d->lxx, sizeof(double) * NXX);
   for (int c = 0; c < NX; ++c) { /* Qxx[:,c] += sum_r M^T[:,r] A[r,c] */
-    double* qc = d->Qxx + NX * c;
+    double* restrict qc = d->Qxx + NX * c;
     for (int e = pa->col_start[c]; e < pa->col_start[c + 1]; ++e) {
       const int r = pa->row[e];
       const double a = A[r + NX * c];
-      const double* mr = MT + NX * r;
+      const double* restrict mr = MT + NX * r;
       for (int i = 0; i < NX; ++i) qc[i] += mr[i] * a;
     }
   }
@@ -237,38 +242,64 @@ static int backward_step(hkd_mpc* d, int k) {
   }
   fl += 2L * NX * nnzb * 2 + 2L * NUA * nnzb + 2L * NX * nnzb;
 
-  /* Factor Quu + mu I (Levenberg-Marquardt), then kff = -Quu^-1 Qu, K = -Quu^-1 Qux. */
-  memcpy(d->L, d->Quu, sizeof(double) * NUA * NUA);
-  for (int a = 0; a < NUA; ++a) d->L[a + NUA * a] += d->reg;
-  if (hkd_cholesky(NUA, d->L)) return -1;
-  for (int a = 0; a < NUA; ++a) d->kr[a] = -d->Qu[a];
-  for (int i = 0; i < NUA * NX; ++i) d->Kr[i] = -d->Qux[i];
-  hkd_chol_solve(NUA, d->L, d->kr, 1);
-  hkd_chol_solve(NUA, d->L, d->Kr, NX);
-  fl += NUA * NUA * NUA / 3 + 2L * NUA * NUA * (NX + 1) * 2 / 2 * 2;
-
-  /* Expected change of the merit: d1 = sum k^T Qu, d2 = sum k^T Quu k. */
+  /* Factor Quu + mu I = L L^T (Levenberg-Marquardt), then with R = [Qu | Qux] (12 x 25, row-major so the
+   * substitutions run over contiguous rows): W = L^-1 R gives the value update, L^-T W = Quu^-1 R the gains. */
+  double* restrict L = d->L;
+  double* restrict R = d->R;
+  memcpy(L, d->Quu, sizeof(double) * NUA * NUA);
+  for (int a = 0; a < NUA; ++a) L[a + NUA * a] += d->reg;
+  if (hkd_cholesky(NUA, L)) return -1;
+  for (int a = 0; a < NUA; ++a) {
+    R[NR * a] = d->Qu[a];
+    for (int c = 0; c < NX; ++c) R[NR * a + 1 + c] = d->Qux[a + NUA * c];
+  }
+  for (int i = 0; i < NUA; ++i) { /* forward substitution, row by row */
+    double* restrict ri = R + NR * i;
+    for (int k2 = 0; k2 < i; ++k2) {
+      const double l = L[i + NUA * k2];
+      const double* restrict rk = R + NR * k2;
+      for (int c = 0; c < NR; ++c) ri[c] -= l * rk[c];
+    }
+    const double inv = 1.0 / L[i + NUA * i];
+    for (int c = 0; c < NR; ++c) ri[c] *= inv;
+  }
+  /* Value at node k: Vx = Qx - W_u^T W_0, Vxx = Qxx - W_u^T W_u (= Qx + Qux^T k, Qxx + Qux^T K). */
+  double* restrict Vx = d->Vx;
+  double* restrict Vxx = d->Vxx;
+  const double* restrict Qxx = d->Qxx;
+  for (int c = 0; c < NX; ++c) {
+    Vx[c] = d->Qx[c];
+    for (int r = 0; r < NX; ++r) Vxx[r + NX * c] = 0.5 * (Qxx[r + NX * c] + Qxx[c + NX * r]);
+  }
+  for (int a = 0; a < NUA; ++a) {
+    const double* restrict wa = R + NR * a;
+    for (int c = 0; c < NX; ++c) {
+      const double wc = wa[1 + c];
+      Vx[c] -= wc * wa[0];
+      double* restrict vc = Vxx + NX * c;
+      for (int r = 0; r < NX; ++r) vc[r] -= wa[1 + r] * wc;
+    }
+  }
+  /* Back substitution gives Quu^-1 [Qu | Qux]; then kff, K and the expected change d1 = k^T Qu,
+   * d2 = k^T Quu k (unregularised Quu). */
+  for (int i = NUA - 1; i >= 0; --i) { /* back substitution L^T X = W */
+    double* restrict ri = R + NR * i;
+    for (int k2 = i + 1; k2 < NUA; ++k2) {
+      const double l = L[k2 + NUA * i];
+      const double* restrict rk = R + NR * k2;
+      for (int c = 0; c < NR; ++c) ri[c] -= l * rk[c];
+    }
+    const double inv = 1.0 / L[i + NUA * i];
+    for (int c = 0; c < NR; ++c) ri[c] *= inv;
+  }
+  for (int a = 0; a < NUA; ++a) d->kr[a] = -R[NR * a];
   for (int a1 = 0; a1 < NUA; ++a1) {
     d->d1 += d->kr[a1] * d->Qu[a1];
     double q = 0.0;
     for (int a2 = 0; a2 < NUA; ++a2) q += d->Quu[a1 + NUA * a2] * d->kr[a2];
     d->d2 += d->kr[a1] * q;
   }
-
-  /* Value at node k: Vx = Qx + Qux^T k, Vxx = Qxx + Qux^T K (symmetrised). */
-  for (int c = 0; c < NX; ++c) {
-    double acc = d->Qx[c];
-    for (int a = 0; a < NUA; ++a) acc += d->Qux[a + NUA * c] * d->kr[a];
-    d->Vx[c] = acc;
-  }
-  for (int c = 0; c < NX; ++c)
-    for (int r = c; r < NX; ++r) {
-      double acc = 0.5 * (d->Qxx[r + NX * c] + d->Qxx[c + NX * r]);
-      const double *qr = d->Qux + NUA * r, *kc = d->Kr + NUA * c, *qc = d->Qux + NUA * c, *kr = d->Kr + NUA * r;
-      for (int a = 0; a < NUA; ++a) acc += 0.5 * (qr[a] * kc[a] + qc[a] * kr[a]);
-      d->Vxx[r + NX * c] = d->Vxx[c + NX * r] = acc;
-    }
-  fl += 2L * NUA * NX + 4L * NUA * NX * (NX + 1) / 2;
+  fl += NUA * NUA * NUA / 3 + 2L * NUA * NUA * NR + 2L * NUA * NXX + 2L * NUA * NX + 2L * NUA * NUA;
 
   /* Scatter the reduced gains into the full control space (inactive rows stay 0). */
   double* kff = d->kff + NU * k;
@@ -277,7 +308,7 @@ static int backward_step(hkd_mpc* d, int k) {
   memset(K, 0, sizeof(double) * NUX);
   for (int a = 0; a < NUA; ++a) {
     kff[act[a]] = d->kr[a];
-    for (int c = 0; c < NX; ++c) K[act[a] + NU * c] = d->Kr[a + NUA * c];
+    for (int c = 0; c < NX; ++c) K[act[a] + NU * c] = -R[NR * a + 1 + c];
   }
   d->flops += fl;
   return 0;

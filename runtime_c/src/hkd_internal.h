@@ -10,7 +10,8 @@ enum {
   NL = HKD_NLEG,
   NUA = 12,            /* active controls per step: 3 per leg, GRF in stance or joint velocity in swing */
   NXX = HKD_NX * HKD_NX,
-  NUX = HKD_NU * HKD_NX
+  NUX = HKD_NU * HKD_NX,
+  NR = 1 + HKD_NX       /* columns of [Qu | Qux] */
 };
 
 /* One trajectory: nominal or line-search candidate. */
@@ -64,7 +65,7 @@ struct hkd_mpc {
 
   /* per-step scratch of the backward sweep (column-major) */
   double *A, *B, *P, *lxx, *luu, *lux, *hxx, *M, *MT, *VB;
-  double *lx, *lu, *vx, *vxx, *Qx, *Qxx, *Qu, *Quu, *Qux, *L, *Kr, *kr, *hx, *xtmp, *Vx, *Vxx;
+  double *lx, *lu, *vx, *vxx, *Qx, *Qxx, *Qu, *Quu, *Qux, *L, *R, *kr, *hx, *xtmp, *Vx, *Vxx;
   double l1[4];         /* scalar outputs */
 
   /* generated-function call work */
@@ -88,6 +89,5 @@ void hkd_al_update(hkd_mpc* d);
 
 /* hkd_linalg.c: small dense kernels, column-major */
 int hkd_cholesky(int n, double* a);                                /* lower factor in place; -1 if not PD */
-void hkd_chol_solve(int n, const double* L, double* b, int nrhs);  /* b (n x nrhs) <- A^-1 b */
 
 #endif /* HKD_INTERNAL_H */

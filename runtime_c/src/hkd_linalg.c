@@ -19,19 +19,3 @@ int hkd_cholesky(int n, double* a) {
   }
   return 0;
 }
-
-void hkd_chol_solve(int n, const double* L, double* b, int nrhs) {
-  for (int c = 0; c < nrhs; ++c) {
-    double* x = b + n * c;
-    for (int i = 0; i < n; ++i) { /* L y = b */
-      double v = x[i];
-      for (int k = 0; k < i; ++k) v -= L[i + n * k] * x[k];
-      x[i] = v / L[i + n * i];
-    }
-    for (int i = n - 1; i >= 0; --i) { /* L^T x = y */
-      double v = x[i];
-      for (int k = i + 1; k < n; ++k) v -= L[k + n * i] * x[k];
-      x[i] = v / L[i + n * i];
-    }
-  }
-}

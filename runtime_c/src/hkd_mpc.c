@@ -125,7 +125,7 @@ static void layout(arena* a, const hkd_model* m, int N, hkd_mpc* d) {
   d->Quu = TAKE_D(a, NUA * NUA);
   d->L = TAKE_D(a, NUA * NUA);
   d->Qux = TAKE_D(a, NUA * NX);
-  d->Kr = TAKE_D(a, NUA * NX);
+  d->R = TAKE_D(a, NUA * NR);
   d->hx = TAKE_D(a, NL * NX);
   d->arg = (const double**)take(a, sizeof(double*) * (size_t)(m->max_sz_arg + 1));
   d->res = (double**)take(a, sizeof(double*) * (size_t)(m->max_sz_res + 1));
