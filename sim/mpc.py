@@ -114,9 +114,12 @@ def _dptr(a: np.ndarray):
 
 
 class MPC:
-    """One HS-DDP solver for one robot. ``settings`` keys override the C defaults (see ``Settings``)."""
+    """One HS-DDP solver for one robot. ``settings`` keys override the C defaults (see ``Settings``).
 
-    def __init__(self, robot: str, library: Path | None = None, **settings):
+    ``model``: address of another ``hkd_model`` to solve with this library's runtime (tests use a hand-made
+    linear-quadratic model); by default the robot's generated ``<robot>_model()``."""
+
+    def __init__(self, robot: str, library: Path | None = None, model: int | None = None, **settings):
         self.robot = load_robot(robot)
         name = self.robot.name
         path = Path(library) if library else BUILD_DIR / name / f"lib{name}_hkd.so"
@@ -124,7 +127,7 @@ class MPC:
             raise FileNotFoundError(f"{path} not found: build it with `make ROBOT={name}`")
         lib = self._lib = C.CDLL(str(path))
         getattr(lib, f"{name}_model").restype = C.c_void_p
-        self._model = C.c_void_p(getattr(lib, f"{name}_model")())
+        self._model = C.c_void_p(model if model is not None else getattr(lib, f"{name}_model")())
         lib.hkd_settings_default.argtypes = [C.POINTER(Settings)]
         lib.hkd_status_message.restype = C.c_char_p
         lib.hkd_status_message.argtypes = [C.c_int]

@@ -116,7 +116,8 @@ hkd_status hkd_mpc_new(const hkd_model* model, const hkd_settings* settings, hkd
 void hkd_mpc_free(hkd_mpc* mpc);
 
 /* First solve from x0 (24) at time t, to convergence (up to settings.max_iterations). u_guess: N x 24 initial
- * controls or NULL for the eq. (4) GRF reference with zero joint velocities. */
+ * controls, or NULL for zero joint velocities and, per step, the stance GRFs nearest the eq. (4) reference that
+ * balance gravity with zero moment about the CoM (contact points from the foothold reference). */
 hkd_status hkd_mpc_init(const hkd_model* model, hkd_mpc* mpc, const double* x0, double t,
                         const hkd_problem* problem, const double* u_guess, hkd_solve_info* info);
 /* One MPC update (Sec. V-B) from the measured state at time t >= the previous plan's time: shift the plan by

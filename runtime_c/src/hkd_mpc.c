@@ -222,6 +222,55 @@ static void sanitize_controls(hkd_mpc* d) {
   }
 }
 
+/* Default first guess: per step, the stance GRFs closest to the eq. (4) reference that balance gravity with zero
+ * moment about the CoM, contact points from the stance-foothold reference (foot-sphere centre minus r z).
+ * lambda = lambda_ref + G^T (G G^T + eps I)^-1 (b - G lambda_ref), G = [I ...; [r_j]x ...] (6 x 12),
+ * b = (0, 0, m g, 0, 0, 0). A plain eq. (4) guess pitches the body over when the footholds are not centred on the
+ * CoM, and DDP's first rollout then starts far away (A1: into a worse local minimum). */
+static void balanced_grf_guess(hkd_mpc* d) {
+  const double r = d->model->foot_radius, mg = d->model->mass * 9.81;
+  for (int k = 0; k < d->N; ++k) {
+    const int* c = d->contacts + NL * k;
+    const double* ref = d->refs + HKD_NREF * k;
+    double* u = d->nom.U + NU * k;
+    double G[6 * 12], GG[36], e[6];
+    memset(G, 0, sizeof G);
+    int n = 0;
+    for (int j = 0; j < NL; ++j) {
+      if (!c[j]) continue;
+      ++n;
+      const double px = ref[24 + 3 * j], py = ref[25 + 3 * j], pz = ref[26 + 3 * j] - r;
+      const double cross[3][3] = {{0, -pz, py}, {pz, 0, -px}, {-py, px, 0}};
+      for (int a = 0; a < 3; ++a) {
+        G[a + 6 * (3 * j + a)] = 1.0;
+        for (int b = 0; b < 3; ++b) G[3 + a + 6 * (3 * j + b)] = cross[a][b];
+      }
+    }
+    for (int i = 0; i < 12; ++i) u[i] = ref[36 + i];
+    if (n == 0) continue;
+    for (int a = 0; a < 6; ++a) {
+      e[a] = a == 2 ? mg : 0.0;
+      for (int i = 0; i < 12; ++i) e[a] -= G[a + 6 * i] * u[i];
+      for (int b = 0; b < 6; ++b) {
+        double acc = a == b ? 1e-9 : 0.0;
+        for (int i = 0; i < 12; ++i) acc += G[a + 6 * i] * G[b + 6 * i];
+        GG[a + 6 * b] = acc;
+      }
+    }
+    if (hkd_cholesky(6, GG)) continue; /* keep the eq. (4) guess */
+    for (int i = 0; i < 6; ++i) { /* GG y = e */
+      for (int k2 = 0; k2 < i; ++k2) e[i] -= GG[i + 6 * k2] * e[k2];
+      e[i] /= GG[i + 6 * i];
+    }
+    for (int i = 5; i >= 0; --i) {
+      for (int k2 = i + 1; k2 < 6; ++k2) e[i] -= GG[k2 + 6 * i] * e[k2];
+      e[i] /= GG[i + 6 * i];
+    }
+    for (int i = 0; i < 12; ++i)
+      for (int a = 0; a < 6; ++a) u[i] += G[a + 6 * i] * e[a];
+  }
+}
+
 static void publish(hkd_mpc* d, double t) {
   const int N = d->N;
   memcpy(d->plan_contacts, d->contacts, sizeof(int) * (size_t)(N + 1) * NL);
@@ -295,8 +344,7 @@ hkd_status hkd_mpc_init(const hkd_model* model, hkd_mpc* d, const double* x0, do
     memcpy(d->nom.U, u_guess, sizeof(double) * (size_t)N * NU);
   } else {
     memset(d->nom.U, 0, sizeof(double) * (size_t)N * NU);
-    for (int k = 0; k < N; ++k) /* eq. (4) */
-      memcpy(d->nom.U + NU * k, d->refs + HKD_NREF * k + 36, sizeof(double) * 12);
+    balanced_grf_guess(d);
   }
   sanitize_controls(d);
   for (int i = 0; i < N * NL; ++i) {
