@@ -23,6 +23,8 @@ TOOLS_CFLAGS := -std=c99 -O2 -Wall -Wextra -Werror -pedantic
 STRICT_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Werror -pedantic
 GEN_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Werror -Wno-unused-parameter
 INCLUDES := -Igenerated
+ASAN_CFLAGS := -std=c99 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all \
+  -Wall -Wextra -Wno-unused-parameter
 # The HS-DDP runtime (hand-written, robot-agnostic) is linked into every robot's library.
 RT_OPT ?= -O3 -march=native
 RT_CFLAGS := -std=c99 $(RT_OPT) -fPIC -Wall -Wextra -Werror -pedantic -Wshadow -Wstrict-prototypes
@@ -31,7 +33,7 @@ RT_SRCS := $(wildcard runtime_c/src/*.c)
 RT_HDRS := $(wildcard runtime_c/src/*.h) runtime_c/include/hkd_mpc.h generated/hkd_model.h
 RT_OBJS := $(patsubst runtime_c/src/%.c,build/runtime/%.o,$(RT_SRCS))
 
-.PHONY: all venv generate check-generated test demo bench clean distclean
+.PHONY: all venv generate check-generated test test-c test-asan demo bench clean distclean
 all: $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.so build/$(r)/lib$(r)_hkd.a)
 
 # --- Python environment ---------------------------------------------------------------------------------------
@@ -53,6 +55,10 @@ build/runtime/%.o: runtime_c/src/%.c $(RT_HDRS)
 	@mkdir -p $(dir $@)
 	$(CC) $(RT_CFLAGS) $(RT_INCLUDES) -c $< -o $@
 
+build/asan/%.o: generated/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(ASAN_CFLAGS) -O0 $(INCLUDES) -I$(dir $<) -c $< -o $@
+
 build/%.o: generated/%.c
 	@mkdir -p $(dir $@)
 	$(CC) $(GEN_CFLAGS) $(INCLUDES) -c $< -o $@
@@ -63,6 +69,13 @@ build/$(1)/lib$(1)_hkd.so: $$($(1)_OBJS) $$(RT_OBJS)
 	$$(CC) -shared -o $$@ $$^ -lm
 build/$(1)/lib$(1)_hkd.a: $$($(1)_OBJS) $$(RT_OBJS)
 	rm -f $$@ && ar rcs $$@ $$^
+build/$(1)/test_runtime: runtime_c/tests/test_runtime.c build/$(1)/lib$(1)_hkd.a
+	$$(CC) $$(TOOLS_CFLAGS) $$(RT_INCLUDES) -DHKD_MODEL_FN=$(1)_model $$< build/$(1)/lib$(1)_hkd.a -lm -o $$@
+# Sanitizer build in build/asan/: runtime and C tests at -O1, generated model at -O0 (10x faster to compile).
+$(1)_ASAN_OBJS := $$(patsubst generated/%.c,build/asan/%.o,$$($(2)_GEN_SRCS) $$($(2)_MODEL_SRC))
+build/asan/$(1)/test_runtime: runtime_c/tests/test_runtime.c $$(RT_SRCS) $$(RT_HDRS) $$($(1)_ASAN_OBJS)
+	@mkdir -p $$(dir $$@)
+	$$(CC) $$(ASAN_CFLAGS) -O1 $$(RT_INCLUDES) -DHKD_MODEL_FN=$(1)_model $$< $$(RT_SRCS) $$($(1)_ASAN_OBJS) -lm -o $$@
 build/$(1)/bench_model: runtime_c/tools/bench_model.c build/$(1)/lib$(1)_hkd.a
 	$$(CC) $$(TOOLS_CFLAGS) $$(INCLUDES) -DHKD_MODEL_FN=$(1)_model $$< build/$(1)/lib$(1)_hkd.a -lm -o $$@
 endef
@@ -75,7 +88,13 @@ generate: $(STAMP)
 check-generated: $(STAMP)
 	$(VPY) -m codegen.cli check-generated
 
-test: $(STAMP) all
+# C tests of the runtime, plain and under AddressSanitizer + UndefinedBehaviorSanitizer; make test runs both.
+test-c: $(foreach r,$(ROBOT),build/$(r)/test_runtime)
+	@for r in $(ROBOT); do build/$$r/test_runtime || exit 1; done
+test-asan: $(foreach r,$(ROBOT),build/asan/$(r)/test_runtime)
+	@for r in $(ROBOT); do ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 build/asan/$$r/test_runtime || exit 1; done
+
+test: $(STAMP) all test-c test-asan
 	$(VPY) -m pytest
 
 demo: $(STAMP)

@@ -1,0 +1,211 @@
+/* test_runtime: C-level tests of the HS-DDP runtime for one robot, run plain and under ASan + UBSan
+ * (make test-c, make test-asan). Builds a standing and a trot problem from the model alone, solves, replans along
+ * the plan with a perturbation, and checks every error path leaves the published plan untouched.
+ * Exit status 0 when every check passes; each failed check prints one line. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hkd_mpc.h"
+
+#ifndef HKD_MODEL_FN
+#error "define HKD_MODEL_FN, e.g. -DHKD_MODEL_FN=a1_model"
+#endif
+const hkd_model* HKD_MODEL_FN(void);
+
+static int failures = 0;
+#define CHECK(cond, ...)                                                   \
+  do {                                                                     \
+    if (!(cond)) {                                                         \
+      ++failures;                                                          \
+      printf("FAIL %s:%d: %s: ", __FILE__, __LINE__, #cond);               \
+      printf(__VA_ARGS__);                                                 \
+      printf("\n");                                                        \
+    }                                                                      \
+  } while (0)
+
+enum { N = 50, NODES = N + 1 };
+
+typedef struct problem_data {
+  int contacts[NODES * HKD_NLEG];
+  double refs[NODES * HKD_NREF];
+  double w[HKD_NW], wt[HKD_NWT];
+  double x0[HKD_NX];
+  hkd_problem p;
+} problem_data;
+
+static void call(const hkd_model* m, int id, const double** in, double** out) {
+  static double work[8192];
+  static int iwork[512];
+  const double* arg[16];
+  double* res[16];
+  for (int i = 0; i < m->fn[id].n_in; ++i) arg[i] = in[i];
+  for (int i = 0; i < m->fn[id].n_out; ++i) res[i] = out[i];
+  if (m->max_sz_w > 8192 || m->max_sz_iw > 512 || m->fn[id].eval(arg, res, iwork, work, 0)) {
+    printf("FAIL: model function %s\n", m->fn[id].name);
+    exit(2);
+  }
+}
+
+/* Default weights of codegen.reference_ocp.default_weights (authors' table, our layout). */
+static void weights(double* w, double* wt) {
+  const double qb[12] = {5, 4, 1, 1, 1, 30, 0.2, 0.2, 0.2, 4, 1, 0.5};
+  const double qbt[12] = {2, 1, 1, 1, 1, 20, 0.3, 0.3, 0.3, 1, 3, 1};
+  for (int i = 0; i < 12; ++i) {
+    w[i] = qb[i];
+    wt[i] = 20.0 * qbt[i];
+  }
+  for (int i = 0; i < 3; ++i) {
+    w[12 + i] = 0.2;
+    w[18 + i] = 0.2;
+    w[21 + i] = 0.1;
+    wt[12 + i] = 0.2;
+  }
+  w[15] = 60, w[16] = 20, w[17] = 0;
+  wt[15] = 1200, wt[16] = 400, wt[17] = 0;
+  w[24] = 1e-3;
+}
+
+/* trot: 0 = stand; else 5 steps four legs, then FR+RL and FL+RR for 25 steps each. */
+static void make_problem(const hkd_model* m, int trot, problem_data* d) {
+  double base[6] = {0, 0, 0, 0, 0, 0}, feet[12];
+  const double* in[2] = {base, m->q_default};
+  double* out[1] = {feet};
+  call(m, HKD_FN_FOOT_POSITIONS, in, out);
+  for (int k = 0; k < NODES; ++k)
+    for (int j = 0; j < HKD_NLEG; ++j) {
+      int s = 1;
+      if (trot && k >= 5) s = ((k - 5) / 25) % 2 == 0 ? (j == 0 || j == 3) : (j == 1 || j == 2);
+      d->contacts[HKD_NLEG * k + j] = s;
+    }
+  memset(d->x0, 0, sizeof d->x0);
+  d->x0[5] = m->standing_height + m->com_in_trunk[2]; /* CoM height */
+  for (int j = 0; j < HKD_NLEG; ++j)
+    for (int i = 0; i < 3; ++i) d->x0[12 + 3 * j + i] = (i == 2 ? d->x0[5] : 0.0) + feet[3 * j + i];
+  for (int k = 0; k < NODES; ++k) {
+    double* r = d->refs + HKD_NREF * k;
+    double s[4];
+    memset(r, 0, sizeof(double) * HKD_NREF);
+    r[5] = d->x0[5];
+    for (int i = 0; i < 12; ++i) {
+      r[12 + i] = m->q_default[i];
+      r[24 + i] = feet[i];
+    }
+    for (int j = 0; j < 4; ++j) s[j] = d->contacts[HKD_NLEG * k + j];
+    const double* gin[1] = {s};
+    double* gout[1] = {r + 36};
+    call(m, HKD_FN_GRF_REFERENCE, gin, gout);
+  }
+  weights(d->w, d->wt);
+  d->p.n_nodes = NODES;
+  d->p.contacts = d->contacts;
+  d->p.refs = d->refs;
+  d->p.w = d->w;
+  d->p.w_terminal = d->wt;
+}
+
+static int plan_equal(const hkd_plan* a, const double* X, const double* U, double t0) {
+  return memcmp(a->X, X, sizeof(double) * NODES * HKD_NX) == 0 && memcmp(a->U, U, sizeof(double) * N * HKD_NU) == 0 &&
+         a->t0 == t0;
+}
+
+static void solve_and_replan(const hkd_model* m, hkd_mpc* mpc, int trot) {
+  static problem_data d;
+  hkd_solve_info info;
+  hkd_plan plan;
+  make_problem(m, trot, &d);
+  int st = hkd_mpc_init(m, mpc, d.x0, 0.0, &d.p, NULL, &info);
+  CHECK(st == HKD_SUCCESS, "%s init: %s", trot ? "trot" : "stand", hkd_status_message(st));
+  CHECK(info.iterations >= 1 && isfinite(info.cost), "iterations %d cost %g", info.iterations, info.cost);
+  CHECK(hkd_mpc_get_plan(m, mpc, &plan) == HKD_SUCCESS, "get_plan");
+  double x[HKD_NX];
+  for (int step = 1; step <= 20; ++step) {
+    memcpy(x, plan.X + HKD_NX, sizeof x); /* next planned state, perturbed */
+    x[6] += 0.02 * ((step % 3) - 1);
+    x[9] += 0.01;
+    st = hkd_mpc_replan(m, mpc, x, 0.01 * step, &d.p, &info);
+    CHECK(st == HKD_SUCCESS, "replan %d: %s", step, hkd_status_message(st));
+    CHECK(info.iterations == 3, "replan iterations %d", info.iterations);
+    hkd_mpc_get_plan(m, mpc, &plan);
+  }
+}
+
+static void error_paths(const hkd_model* m, hkd_mpc* mpc) {
+  static problem_data d;
+  static double X[NODES * HKD_NX], U[N * HKD_NU];
+  hkd_plan plan;
+  hkd_solve_info info;
+  make_problem(m, 1, &d);
+  CHECK(hkd_mpc_get_plan(m, mpc, &plan) == HKD_SUCCESS, "plan before error tests");
+  memcpy(X, plan.X, sizeof X);
+  memcpy(U, plan.U, sizeof U);
+  const double t0 = plan.t0;
+  double x[HKD_NX];
+  memcpy(x, d.x0, sizeof x);
+  x[4] = NAN;
+  CHECK(hkd_mpc_replan(m, mpc, x, t0 + 0.01, &d.p, &info) == HKD_ERR_NONFINITE_INPUT, "NaN state");
+  x[4] = INFINITY;
+  CHECK(hkd_mpc_replan(m, mpc, x, t0 + 0.01, &d.p, &info) == HKD_ERR_NONFINITE_INPUT, "Inf state");
+  x[4] = 0.0;
+  CHECK(hkd_mpc_replan(m, mpc, x, NAN, &d.p, &info) == HKD_ERR_NONFINITE_INPUT, "NaN time");
+  d.p.n_nodes = N;
+  CHECK(hkd_mpc_replan(m, mpc, x, t0 + 0.01, &d.p, &info) == HKD_ERR_BAD_SCHEDULE, "short schedule");
+  d.p.n_nodes = NODES;
+  d.contacts[7] = 3;
+  CHECK(hkd_mpc_replan(m, mpc, x, t0 + 0.01, &d.p, &info) == HKD_ERR_BAD_SCHEDULE, "flag 3");
+  d.contacts[7] = 1;
+  d.refs[100] = NAN;
+  CHECK(hkd_mpc_replan(m, mpc, x, t0 + 0.01, &d.p, &info) == HKD_ERR_NONFINITE_INPUT, "NaN reference");
+  d.refs[100] = 0.0;
+  CHECK(hkd_mpc_replan(m, mpc, x, t0 - 1.0, &d.p, &info) == HKD_ERR_BAD_TIME, "time backwards");
+  CHECK(hkd_mpc_replan(m, mpc, NULL, t0 + 0.01, &d.p, &info) == HKD_ERR_NULL_ARGUMENT, "NULL state");
+  CHECK(hkd_mpc_replan(m, NULL, x, t0 + 0.01, &d.p, &info) == HKD_ERR_NULL_ARGUMENT, "NULL solver");
+  hkd_model other = *m;
+  CHECK(hkd_mpc_replan(&other, mpc, x, t0 + 0.01, &d.p, &info) == HKD_ERR_MODEL_MISMATCH, "other model");
+  x[9] = 1e5; /* beyond the state bound */
+  CHECK(hkd_mpc_replan(m, mpc, x, t0 + 0.01, &d.p, &info) == HKD_ERR_DIVERGED, "divergence");
+  hkd_mpc_get_plan(m, mpc, &plan);
+  CHECK(plan_equal(&plan, X, U, t0), "an error changed the published plan");
+}
+
+int main(void) {
+  const hkd_model* m = HKD_MODEL_FN();
+  hkd_settings s;
+  hkd_settings_default(&s);
+
+  /* settings and buffer checks */
+  hkd_settings bad = s;
+  bad.dt = -0.01;
+  CHECK(hkd_mpc_memory_size(m, &bad) == 0, "negative dt sized");
+  hkd_mpc* mpc = NULL;
+  CHECK(hkd_mpc_new(m, &bad, &mpc) == HKD_ERR_INVALID_SETTINGS && mpc == NULL, "negative dt accepted");
+  bad = s;
+  bad.N = 0;
+  CHECK(hkd_mpc_new(m, &bad, &mpc) == HKD_ERR_INVALID_SETTINGS, "N = 0 accepted");
+  const size_t size = hkd_mpc_memory_size(m, &s);
+  CHECK(size > 0, "memory size");
+  char* buffer = malloc(size);
+  CHECK(hkd_mpc_create(m, &s, buffer, size - 64, &mpc) == HKD_ERR_BUFFER_TOO_SMALL, "small buffer accepted");
+  /* caller buffer at an odd address: the solver aligns itself and still fits */
+  char* big = malloc(size + 16);
+  CHECK(hkd_mpc_create(m, &s, big + 1, size + 15, &mpc) == HKD_SUCCESS, "odd buffer");
+  solve_and_replan(m, mpc, 0);
+  free(big);
+  CHECK(hkd_mpc_create(m, &s, buffer, size, &mpc) == HKD_SUCCESS, "caller buffer");
+  hkd_plan plan;
+  CHECK(hkd_mpc_get_plan(m, mpc, &plan) == HKD_ERR_NOT_INITIALIZED, "plan before init");
+  solve_and_replan(m, mpc, 1);
+  error_paths(m, mpc);
+  free(buffer);
+
+  CHECK(hkd_mpc_new(m, &s, &mpc) == HKD_SUCCESS, "new");
+  solve_and_replan(m, mpc, 1);
+  hkd_mpc_free(mpc);
+  hkd_mpc_free(NULL);
+
+  for (int i = 0; i < HKD_STATUS_COUNT; ++i) CHECK(strcmp(hkd_status_message(i), "unknown status") != 0, "%d", i);
+  CHECK(strcmp(hkd_status_message(HKD_STATUS_COUNT), "unknown status") == 0, "out of range");
+  printf("%s: %s (%d failures)\n", m->name, failures ? "FAILED" : "ok", failures);
+  return failures ? 1 : 0;
+}
