@@ -139,11 +139,15 @@ def touchdowns(contacts: ArrayLike) -> list[tuple[int, int]]:
 def nominal_footholds(robot: RobotDescription) -> Array:
     """(4, 3) foot-sphere centres of the standing pose relative to the CoM, world-aligned at zero attitude.
 
-    This is FW_j(0, 0, q_default_j): under the hip, displaced outwards by the abad link, at z = r - h_stand (the
-    sphere touches flat ground). Chosen over the bare hip position so that the standing state, the stance foothold
-    reference and a touchdown at q_default all agree (zero tracking error at the nominal pose)."""
+    This is FW_j(0, 0, q_default_j) -- under the hip, displaced outwards by the abad link, at z = r - h_stand (the
+    sphere touches flat ground) -- with the pattern shifted horizontally so that its centre lies under the CoM.
+    With footholds centred on the CoM the equal GRFs of eq. (4) produce no moment; A1's hips sit 1.7 cm ahead of
+    its CoM, and without the shift every stance phase pitches the body forward (-0.3 rad in a standing solve).
+    The shift is at most a few centimetres, so a touchdown at q_default still lands close to the reference."""
     F = _functions(robot)
-    return np.asarray(F["foot_positions"](np.zeros(6), robot.q_default.ravel())).reshape(NLEG, 3)
+    feet = np.asarray(F["foot_positions"](np.zeros(6), robot.q_default.ravel())).reshape(NLEG, 3)
+    feet[:, 0:2] -= feet[:, 0:2].mean(axis=0)
+    return feet
 
 
 def standing_state(robot: RobotDescription, contact: ArrayLike = (1, 1, 1, 1)) -> Array:

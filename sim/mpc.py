@@ -41,6 +41,7 @@ class Settings(C.Structure):
         ("reg_init", C.c_double), ("reg_min", C.c_double), ("reg_floor", C.c_double), ("reg_max", C.c_double),
         ("reg_increase", C.c_double), ("reg_decrease", C.c_double), ("ls_shrink", C.c_double),
         ("ls_min_step", C.c_double), ("ls_armijo", C.c_double), ("state_bound", C.c_double),
+        ("exact_touchdown_hessian", C.c_int),
         ("use_feedback_warm_start", C.c_int), ("reuse_multipliers", C.c_int),
     ]
 
@@ -56,7 +57,8 @@ class _Problem(C.Structure):
 class _Info(C.Structure):
     _fields_ = [("status", C.c_int), ("iterations", C.c_int), ("al_updates", C.c_int),
                 ("line_search_failures", C.c_int), ("cost", C.c_double), ("merit", C.c_double),
-                ("max_violation", C.c_double), ("regularization", C.c_double), ("solve_time", C.c_double),
+                ("max_violation", C.c_double), ("regularization", C.c_double),
+                ("regularization_retries", C.c_long), ("solve_time", C.c_double),
                 ("time_derivatives", C.c_double), ("time_backward", C.c_double), ("time_forward", C.c_double),
                 ("flops_backward", C.c_long)]
 
@@ -78,6 +80,7 @@ class SolveInfo:
     merit: float
     max_violation: float
     regularization: float
+    regularization_retries: int
     solve_time: float  # s, the C call
     time_derivatives: float
     time_backward: float

@@ -62,7 +62,8 @@ typedef struct hkd_settings {
   double sigma_growth;      /* penalty factor when |h| stays above penalty_threshold (default 5) */
   double sigma_max;         /* penalty cap (default 1e5) */
   double penalty_threshold; /* |h| above which sigma grows at an AL update (default 0.01 m) */
-  double reg_init;          /* Levenberg-Marquardt mu on Quu at the first iteration (default 0) */
+  double reg_init;          /* Levenberg-Marquardt mu on Quu at the first iteration (default 0); a step whose
+                               Quu + mu I is not positive definite retries with a raised mu of its own */
   double reg_min;           /* mu below this snaps to 0 (default 1e-6) */
   double reg_floor;         /* first nonzero mu after a failed factorisation (default 1e-3) */
   double reg_max;           /* give up above this (default 1e8) */
@@ -72,6 +73,7 @@ typedef struct hkd_settings {
   double ls_min_step;       /* smallest step tried (default 1e-4) */
   double ls_armijo;         /* accept if merit change <= armijo * expected change (default 0.01) */
   double state_bound;       /* |x_i| above this counts as divergence (default 1e4) */
+  int exact_touchdown_hessian; /* add (lambda + sigma h) h_xx to the AL Hessian (default 0: Gauss-Newton) */
   int use_feedback_warm_start; /* replan's first rollout u = u* + K (x - x*), eq. (11) (default 1) */
   int reuse_multipliers;    /* replan keeps the touchdown multipliers (Sec. V-B.2) (default 1) */
 } hkd_settings;
@@ -96,7 +98,8 @@ typedef struct hkd_solve_info {
   double cost;               /* J of the plan (without AL terms) */
   double merit;              /* J + sum lambda h + sigma/2 h^2 */
   double max_violation;      /* max touchdown |h| of the plan, m (0 without touchdowns) */
-  double regularization;     /* final mu */
+  double regularization;     /* final mu (largest of the global one and the per-step ones of the last sweep) */
+  long regularization_retries; /* Cholesky retries with a raised per-step mu during the call */
   double solve_time;         /* wall time of the call, s */
   double time_derivatives;   /* of which: evaluating the generated derivatives, s */
   double time_backward;      /* backward sweep (Q assembly, factorisation, value update), s */

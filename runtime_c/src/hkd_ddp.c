@@ -246,9 +246,18 @@ static int backward_step(hkd_mpc* d, int k) {
    * substitutions run over contiguous rows): W = L^-1 R gives the value update, L^-T W = Quu^-1 R the gains. */
   double* restrict L = d->L;
   double* restrict R = d->R;
-  memcpy(L, d->Quu, sizeof(double) * NUA * NUA);
-  for (int a = 0; a < NUA; ++a) L[a + NUA * a] += d->reg;
-  if (hkd_cholesky(NUA, L)) return -1;
+  /* An indefinite Quu (the AL Hessian term can make it so) raises mu for this step only and refactors; the
+   * Q-function is not reassembled and the sweep goes on. */
+  double mu = d->reg;
+  for (;;) {
+    memcpy(L, d->Quu, sizeof(double) * NUA * NUA);
+    for (int a = 0; a < NUA; ++a) L[a + NUA * a] += mu;
+    if (!hkd_cholesky(NUA, L)) break;
+    mu = fmax(mu * d->set.reg_increase, d->set.reg_floor);
+    ++d->reg_retries;
+    if (mu > d->set.reg_max) return -1;
+  }
+  if (mu > d->reg_step_max) d->reg_step_max = mu;
   for (int a = 0; a < NUA; ++a) {
     R[NR * a] = d->Qu[a];
     for (int c = 0; c < NX; ++c) R[NR * a + 1 + c] = d->Qux[a + NUA * c];
@@ -340,8 +349,9 @@ static hkd_status step_derivatives(hkd_mpc* d, int k) {
 }
 
 /* Value (vx, vxx) at x_pre_k from the value (Vx, Vxx) at node k+1: through the reset map (first order,
- * G = P^T G', H = P^T H' P; Sec. V-A) and the touchdown AL terms (lambda + sigma h) h_x and
- * sigma h_x^T h_x + sum (lambda + sigma h) h_xx. */
+ * G = P^T G', H = P^T H' P; Sec. V-A) and the touchdown AL terms: gradient (lambda + sigma h) h_x, Hessian
+ * sigma h_x^T h_x (Gauss-Newton, positive semidefinite like the rest of the iLQR model) plus, only with
+ * settings.exact_touchdown_hessian, sum (lambda + sigma h) h_xx, which can make Quu indefinite. */
 static hkd_status value_before_switch(hkd_mpc* d, int k) {
   const double* s = d->s + NL * k;
   const double* xpre = d->nom.Xpre + NX * k;
@@ -349,25 +359,40 @@ static hkd_status value_before_switch(hkd_mpc* d, int k) {
     const double* in[3] = {xpre, s, s + NL};
     double* out[2] = {d->xtmp, d->P};
     if (hkd_eval(d, HKD_FN_RESET_MAP, in, out)) return HKD_ERR_MODEL_EVAL;
-    const double* P = d->P;
+    /* P is the identity except the rows of the switching legs: multiply by its nonzeros only.
+     * vx = P^T Vx, M = Vxx P, vxx = P^T Vxx P = M^T P (Vxx symmetric). */
+    const double* restrict P = d->P;
+    const double* restrict V = d->Vxx;
+    double* restrict M = d->M;
+    double* restrict MT = d->MT;
+    long nnz = 0;
     for (int c = 0; c < NX; ++c) {
       double acc = 0.0;
-      for (int r = 0; r < NX; ++r) acc += P[r + NX * c] * d->Vx[r];
+      double* restrict mc = M + NX * c;
+      memset(mc, 0, sizeof(double) * NX);
+      for (int r = 0; r < NX; ++r) {
+        const double pv = P[r + NX * c];
+        if (pv == 0.0) continue;
+        ++nnz;
+        acc += pv * d->Vx[r];
+        const double* restrict vr = V + NX * r;
+        for (int i = 0; i < NX; ++i) mc[i] += vr[i] * pv;
+      }
       d->vx[c] = acc;
     }
-    for (int c = 0; c < NX; ++c) /* M = Vxx P */
-      for (int i = 0; i < NX; ++i) {
-        double acc = 0.0;
-        for (int r = 0; r < NX; ++r) acc += d->Vxx[i + NX * r] * P[r + NX * c];
-        d->M[i + NX * c] = acc;
-      }
     for (int c = 0; c < NX; ++c)
-      for (int i = 0; i < NX; ++i) {
-        double acc = 0.0;
-        for (int r = 0; r < NX; ++r) acc += P[r + NX * i] * d->M[r + NX * c];
-        d->vxx[i + NX * c] = acc;
+      for (int r = 0; r < NX; ++r) MT[c + NX * r] = M[r + NX * c];
+    for (int c = 0; c < NX; ++c) {
+      double* restrict vc = d->vxx + NX * c;
+      memset(vc, 0, sizeof(double) * NX);
+      for (int r = 0; r < NX; ++r) {
+        const double pv = P[r + NX * c];
+        if (pv == 0.0) continue;
+        const double* restrict mr = MT + NX * r;
+        for (int i = 0; i < NX; ++i) vc[i] += mr[i] * pv;
       }
-    d->flops += 4L * NXX * NX;
+    }
+    d->flops += 4L * NX * nnz + 2L * nnz;
   } else {
     memcpy(d->vx, d->Vx, sizeof(double) * NX);
     memcpy(d->vxx, d->Vxx, sizeof(double) * NXX);
@@ -386,9 +411,12 @@ static hkd_status value_before_switch(hkd_mpc* d, int k) {
     const double* in[2] = {xpre, &d->set.ground};
     double* out[2] = {h, d->hx};
     if (hkd_eval(d, HKD_FN_TOUCHDOWN_CONSTRAINT, in, out)) return HKD_ERR_MODEL_EVAL;
-    const double* inh[2] = {xpre, wgt};
-    double* outh[1] = {d->hxx};
-    if (hkd_eval(d, HKD_FN_TOUCHDOWN_HESSIAN, inh, outh)) return HKD_ERR_MODEL_EVAL;
+    if (d->set.exact_touchdown_hessian) {
+      const double* inh[2] = {xpre, wgt};
+      double* outh[1] = {d->hxx};
+      if (hkd_eval(d, HKD_FN_TOUCHDOWN_HESSIAN, inh, outh)) return HKD_ERR_MODEL_EVAL;
+      for (int i = 0; i < NXX; ++i) d->vxx[i] += d->hxx[i];
+    }
     for (int j = 0; j < NL; ++j) {
       if (!d->td[NL * k + j]) continue;
       const double sg = d->sig[NL * k + j];
@@ -398,44 +426,40 @@ static hkd_status value_before_switch(hkd_mpc* d, int k) {
         for (int r = 0; r < NX; ++r) d->vxx[r + NX * c] += sg * d->hx[j + NL * r] * hc;
       }
     }
-    for (int i = 0; i < NXX; ++i) d->vxx[i] += d->hxx[i];
   }
   return HKD_SUCCESS;
 }
 
-/* Backward sweep (Sec. V-A) around the nominal; raises mu and restarts on a failed factorisation. */
+/* Backward sweep (Sec. V-A) around the nominal, from the terminal cost to node 0. */
 hkd_status backward_sweep(hkd_mpc* d, double* t_deriv) {
   const int N = d->N;
-  for (;;) {
-    double td = 0.0;
-    d->d1 = d->d2 = 0.0;
-    d->flops = 0;
-    { /* terminal value */
-      const double* in[4] = {d->nom.X + NX * N, d->s + NL * N, d->refs + HKD_NREF * N, d->wt};
-      double* out[3] = {d->l1, d->Vx, d->Vxx};
-      if (hkd_eval(d, HKD_FN_TERMINAL_COST, in, out)) return HKD_ERR_MODEL_EVAL;
-    }
-    int failed = 0;
-    for (int k = N - 1; k >= 0; --k) {
-      double t0 = now_s();
-      hkd_status st = step_derivatives(d, k);
-      if (st == HKD_SUCCESS) st = value_before_switch(d, k);
-      td += now_s() - t0;
-      if (st != HKD_SUCCESS) return st;
-      if (backward_step(d, k)) {
-        failed = 1;
-        break;
-      }
-    }
-    *t_deriv += td;
-    if (!failed) {
-      if (!finite_bounded(d->Vx, NX, 1e300) || !(d->d1 == d->d1)) return HKD_ERR_DIVERGED;
-      memcpy(d->Vx0, d->Vx, sizeof(double) * NX);
-      return HKD_SUCCESS;
-    }
-    d->reg = fmax(d->reg * d->set.reg_increase, d->set.reg_floor);
-    if (d->reg > d->set.reg_max) return HKD_ERR_REGULARIZATION;
+  double td = 0.0;
+  d->d1 = d->d2 = 0.0;
+  d->flops = 0;
+  d->reg_step_max = 0.0;
+  { /* terminal value */
+    const double* in[4] = {d->nom.X + NX * N, d->s + NL * N, d->refs + HKD_NREF * N, d->wt};
+    double* out[3] = {d->l1, d->Vx, d->Vxx};
+    if (hkd_eval(d, HKD_FN_TERMINAL_COST, in, out)) return HKD_ERR_MODEL_EVAL;
   }
+  for (int k = N - 1; k >= 0; --k) {
+    double t0 = now_s();
+    hkd_status st = step_derivatives(d, k);
+    if (st == HKD_SUCCESS) st = value_before_switch(d, k);
+    td += now_s() - t0;
+    if (st != HKD_SUCCESS) {
+      *t_deriv += td;
+      return st;
+    }
+    if (backward_step(d, k)) {
+      *t_deriv += td;
+      return HKD_ERR_REGULARIZATION;
+    }
+  }
+  *t_deriv += td;
+  if (!finite_bounded(d->Vx, NX, 1e300) || !(d->d1 == d->d1)) return HKD_ERR_DIVERGED;
+  memcpy(d->Vx0, d->Vx, sizeof(double) * NX);
+  return HKD_SUCCESS;
 }
 
 /* Backtracking line search on the AL merit with the expected-decrease (Armijo) test. On acceptance the candidate

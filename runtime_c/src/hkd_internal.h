@@ -53,7 +53,9 @@ struct hkd_mpc {
   double* lam;          /* N x NL  touchdown multipliers */
   double* sig;          /* N x NL  touchdown penalties */
   double Vx0[NX];       /* value gradient at node 0 of the last backward sweep */
-  double reg;           /* Levenberg-Marquardt mu */
+  double reg;           /* Levenberg-Marquardt mu (global: raised by failed line searches) */
+  double reg_step_max;  /* largest per-step mu of the last sweep */
+  long reg_retries;     /* refactorisations with a raised mu, this call */
   double d1, d2;        /* expected change: alpha d1 + alpha^2 / 2 d2 */
   long flops;
 

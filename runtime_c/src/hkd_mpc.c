@@ -54,6 +54,7 @@ void hkd_settings_default(hkd_settings* s) {
   s->ls_min_step = 1e-4;
   s->ls_armijo = 0.01;
   s->state_bound = 1e4;
+  s->exact_touchdown_hessian = 0;
   s->use_feedback_warm_start = 1;
   s->reuse_multipliers = 1;
 }
@@ -294,7 +295,8 @@ static void fill_info(const hkd_mpc* d, hkd_solve_info* info, int status, int it
   info->cost = d->nom.cost;
   info->merit = d->nom.merit;
   info->max_violation = d->nom.max_violation;
-  info->regularization = d->reg;
+  info->regularization = fmax(d->reg, d->reg_step_max);
+  info->regularization_retries = d->reg_retries;
   info->solve_time = now_s() - t0;
   info->time_derivatives = tder;
   info->time_backward = tbwd - tder;
@@ -338,6 +340,7 @@ hkd_status hkd_mpc_init(const hkd_model* model, hkd_mpc* d, const double* x0, do
   if (u_guess && !all_finite(u_guess, N * NU)) return HKD_ERR_NONFINITE_INPUT;
   hkd_status st = load_problem(d, x0, t, p);
   if (st != HKD_SUCCESS) return st;
+  d->reg_retries = 0;
 
   memcpy(d->nom.X, x0, sizeof(double) * NX);
   if (u_guess) {
@@ -398,6 +401,7 @@ hkd_status hkd_mpc_replan(const hkd_model* model, hkd_mpc* d, const double* x, d
   if (t < d->plan_t - 1e-9) return HKD_ERR_BAD_TIME;
   hkd_status st = load_problem(d, x, t, p);
   if (st != HKD_SUCCESS) return st;
+  d->reg_retries = 0;
 
   /* Shift the published plan by the elapsed steps; the tail repeats the last step. */
   double steps = floor((t - d->plan_t) / d->set.dt + 0.5);

@@ -1,0 +1,175 @@
+"""Gait library and gait composer (paper Sec. III-A).
+
+A motion is data: a list of segments, each naming a gait and its duration, desired height offset, forward and lateral
+velocity and yaw rate (``sim/motions/<name>.toml``). Periodic gaits are phase-based (period, duty factor, per-leg
+phase offset); ``jump`` (four-leg push-off) and ``flight`` are time-based. :func:`gait_composer` strings the segments
+into one contact schedule per leg over time. Leg order FR, FL, RR, RL; 1 = stance.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from bisect import bisect_right
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+MOTIONS_DIR = Path(__file__).resolve().parent / "motions"
+
+
+@dataclass(frozen=True)
+class Gait:
+    """Phase-based gait: leg j is in stance while ((t - t_start) / period + offset_j) mod 1 < duty."""
+
+    name: str
+    period: float  # s
+    duty: float  # stance fraction of the period
+    offsets: tuple[float, float, float, float] = (0, 0, 0, 0)  # FR, FL, RR, RL phase offsets
+    fixed: tuple[int, int, int, int] | None = None  # time-based segments: this contact for the whole segment
+
+    def contact(self, tau: float) -> NDArray[np.int_]:
+        if self.fixed is not None:
+            return np.array(self.fixed, dtype=int)
+        if self.duty >= 1.0:
+            return np.ones(4, dtype=int)
+        if self.duty <= 0.0:
+            return np.zeros(4, dtype=int)
+        ph = np.mod(tau / self.period + np.asarray(self.offsets), 1.0)
+        return (ph < self.duty - 1e-9).astype(int)
+
+    @property
+    def stance_time(self) -> float:
+        return self.duty * self.period
+
+
+# Timings follow the authors' references (original-implementation.md): flying trot and bound 0.16 s stance + 0.04 s
+# flight; plain trot 0.25 s per pair.
+GAITS: dict[str, Gait] = {g.name: g for g in (
+    Gait("stand", 1.0, 1.0, (0, 0, 0, 0)),
+    Gait("trot", 0.5, 0.5, (0, 0.5, 0.5, 0)),
+    Gait("flying_trot", 0.4, 0.4, (0, 0.5, 0.5, 0)),
+    Gait("pace", 0.5, 0.5, (0, 0.5, 0, 0.5)),
+    Gait("bound", 0.4, 0.4, (0, 0, 0.5, 0.5)),
+    Gait("pronk", 0.5, 0.5, (0, 0, 0, 0)),
+    # time-based segments
+    Gait("jump", 1.0, 1.0, fixed=(1, 1, 1, 1)),  # four-leg push-off for the segment's duration
+    Gait("flight", 1.0, 0.0, fixed=(0, 0, 0, 0)),  # all legs in the air
+    Gait("diagonal", 1.0, 0.5, fixed=(1, 0, 0, 1)),  # FR + RL stance (mixed-gait hopping)
+    Gait("other_diagonal", 1.0, 0.5, fixed=(0, 1, 1, 0)),  # FL + RR stance
+)}
+
+
+class MotionFileError(ValueError):
+    """A motion file or segment list is invalid; the message names the file, segment and field."""
+
+
+@dataclass(frozen=True)
+class Segment:
+    gait: str
+    duration: float  # s
+    height_offset: float = 0.0  # desired CoM height relative to the robot's standing CoM height, m
+    vx: float = 0.0  # forward velocity (body heading), m/s
+    vy: float = 0.0  # lateral velocity, m/s
+    yaw_rate: float = 0.0  # rad/s
+
+
+SEGMENT_FIELDS = {"gait": str, "duration": float, "height_offset": float, "vx": float, "vy": float,
+                  "yaw_rate": float}
+
+
+@dataclass(frozen=True)
+class Motion:
+    """Segments laid end to end from t = 0; after the last one its gait and commands continue."""
+
+    name: str
+    segments: tuple[Segment, ...]
+    starts: tuple[float, ...] = field(init=False)
+
+    def __post_init__(self) -> None:
+        t, starts = 0.0, []
+        for s in self.segments:
+            starts.append(t)
+            t += s.duration
+        object.__setattr__(self, "starts", tuple(starts))
+
+    @property
+    def duration(self) -> float:
+        return self.starts[-1] + self.segments[-1].duration
+
+    def index(self, t: float) -> int:
+        return max(0, min(len(self.segments) - 1, bisect_right(self.starts, t + 1e-9) - 1))
+
+    def segment(self, t: float) -> Segment:
+        return self.segments[self.index(t)]
+
+    def contact(self, t: float) -> NDArray[np.int_]:
+        i = self.index(t)
+        return GAITS[self.segments[i].gait].contact(t - self.starts[i])
+
+    def schedule(self, t0: float, n_nodes: int, dt: float) -> NDArray[np.int_]:
+        """(n_nodes, 4) contact flags of the steps starting at t0 + k dt (sampled mid-step)."""
+        return np.array([self.contact(t0 + (k + 0.5) * dt) for k in range(n_nodes)], dtype=int)
+
+    def stance_time(self, t: float) -> float:
+        """Nominal stance duration of the gait active at t (for the Raibert heuristic)."""
+        seg = self.segment(t)
+        g = GAITS[seg.gait]
+        if g.fixed is not None:
+            return seg.duration
+        return g.stance_time if 0.0 < g.duty < 1.0 else 0.2
+
+
+def gait_composer(segments, name: str = "motion", source: str = "<segments>") -> Motion:
+    """Validate ``segments`` (Segment objects or dicts with the SEGMENT_FIELDS keys) and compose a Motion."""
+    out = []
+    if not segments:
+        raise MotionFileError(f"{source}: no segments")
+    for i, s in enumerate(segments):
+        if isinstance(s, Segment):
+            d = s.__dict__.copy()
+        elif isinstance(s, dict):
+            d = dict(s)
+        else:
+            raise MotionFileError(f"{source}: segment {i}: expected a table, got {type(s).__name__}")
+        unknown = set(d) - set(SEGMENT_FIELDS)
+        if unknown:
+            raise MotionFileError(f"{source}: segment {i}: unknown field(s) {sorted(unknown)}; "
+                                  f"known: {sorted(SEGMENT_FIELDS)}")
+        for key in ("gait", "duration"):
+            if key not in d:
+                raise MotionFileError(f"{source}: segment {i}: missing field {key!r}")
+        if d["gait"] not in GAITS:
+            raise MotionFileError(f"{source}: segment {i}: gait {d['gait']!r} unknown; known: {sorted(GAITS)}")
+        for key, typ in SEGMENT_FIELDS.items():
+            if key in d and typ is float:
+                v = d[key]
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                    raise MotionFileError(f"{source}: segment {i}: field {key!r} must be a finite number, got {v!r}")
+                d[key] = float(v)
+        if d["duration"] <= 0:
+            raise MotionFileError(f"{source}: segment {i}: field 'duration' must be > 0, got {d['duration']}")
+        out.append(Segment(**d))
+    return Motion(name=name, segments=tuple(out))
+
+
+def list_motions() -> list[str]:
+    return sorted(p.stem for p in MOTIONS_DIR.glob("*.toml"))
+
+
+def load_motion(name_or_path: str | Path) -> Motion:
+    """A motion by name (``sim/motions/<name>.toml``) or path. The file has ``[[segments]]`` tables."""
+    p = Path(name_or_path)
+    if not p.suffix:
+        p = MOTIONS_DIR / f"{name_or_path}.toml"
+    if not p.is_file():
+        raise MotionFileError(f"{p}: no such motion file; available: {', '.join(list_motions())}")
+    try:
+        data = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as e:
+        raise MotionFileError(f"{p}: not valid TOML: {e}") from None
+    if "segments" not in data:
+        raise MotionFileError(f"{p}: missing [[segments]]")
+    return gait_composer(data["segments"], name=p.stem, source=str(p))

@@ -1,0 +1,108 @@
+"""Reference generator (paper Sec. III-A): per-step references of the MPC horizon from a motion and the state.
+
+- Body: constant height and velocities per segment; x, y and yaw integrated from the commanded velocities, starting
+  at the measured position and yaw of each replan; zero roll, pitch and roll/pitch rates.
+- Swing legs: joint angles at the standing pose (q_default).
+- Stance legs: the foothold of each coming stance phase from :func:`raibert_foothold`; a leg already in stance keeps
+  its measured foothold. The reference is stored relative to the CoM reference of each step (p_f - p).
+- GRF: paper eq. (4), m g over the number of stance legs.
+
+Everything per robot comes from its description (mass, standing pose, foot radius); the cost is the same for all.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from codegen.model import GRAVITY, NLEG, NREF
+from codegen.reference_ocp import nominal_footholds
+from codegen.robot import RobotDescription
+
+from .gaits import Motion
+
+Array = NDArray[np.float64]
+
+
+def rot_z(yaw: float) -> Array:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def raibert_foothold(p_hip: Array, v_ref: Array, v_measured: Array, stance_time: float, height: float) -> Array:
+    """Raibert heuristic: hip position under the body at touchdown + v_ref T_stance / 2 + sqrt(h/g)(v - v_ref),
+    in the horizontal plane (2,) -> (2,). The feedback term steps towards a velocity error to cancel it."""
+    return p_hip + 0.5 * stance_time * v_ref + math.sqrt(max(height, 0.0) / GRAVITY) * (v_measured - v_ref)
+
+
+@dataclass
+class ReferenceGenerator:
+    robot: RobotDescription
+    motion: Motion
+    N: int = 50
+    dt: float = 0.01
+    ground: float = 0.0
+    feedback: bool = True  # Raibert velocity-feedback term
+    nominal: Array = field(init=False)  # (4, 3) foot-sphere centres relative to the CoM at the standing pose
+
+    def __post_init__(self) -> None:
+        self.nominal = nominal_footholds(self.robot)
+        self.height0 = self.robot.standing_com_height
+
+    def body(self, t0: float, x: Array) -> Array:
+        """(N+1, 12) body reference [theta, p, omega, v] of the nodes t0 + k dt."""
+        out = np.zeros((self.N + 1, 12))
+        p = np.array([x[3], x[4], 0.0])
+        yaw = float(x[2])
+        for k in range(self.N + 1):
+            seg = self.motion.segment(t0 + (k + 0.5) * self.dt)
+            v = rot_z(yaw) @ np.array([seg.vx, seg.vy, 0.0])
+            p[2] = self.ground + self.height0 + seg.height_offset
+            out[k, 0:3] = (0.0, 0.0, yaw)
+            out[k, 3:6] = p
+            out[k, 6:9] = (0.0, 0.0, seg.yaw_rate)
+            out[k, 9:12] = v
+            p = p + self.dt * v
+            yaw += self.dt * seg.yaw_rate
+        return out
+
+    def __call__(self, t0: float, x: Array) -> tuple[NDArray[np.int_], Array]:
+        """(contacts (N+1, 4), refs (N+1, 48)) for the horizon starting at t0 from the measured state x (24,)."""
+        x = np.asarray(x, dtype=float)
+        c = self.motion.schedule(t0, self.N + 1, self.dt)
+        refs = np.zeros((self.N + 1, NREF))
+        body = self.body(t0, x)
+        refs[:, 0:12] = body
+        refs[:, 12:24] = self.robot.q_default.reshape(-1)
+        r = self.robot.foot_radius
+        v_meas = x[9:11]
+        for j in range(NLEG):
+            k = 0
+            while k <= self.N:
+                if not c[k, j]:
+                    refs[k, 24 + 3 * j: 27 + 3 * j] = self.nominal[j]
+                    k += 1
+                    continue
+                end = k
+                while end <= self.N and c[end, j]:
+                    end += 1
+                if k == 0:  # the current stance (the state is built with the schedule's status at t0)
+                    foot = x[12 + 3 * j: 15 + 3 * j].copy()
+                else:
+                    yaw = body[k, 2]
+                    hip = body[k, 3:5] + (rot_z(yaw) @ self.nominal[j])[0:2]
+                    t_st = (end - k) * self.dt if end <= self.N else self.motion.stance_time(t0 + k * self.dt)
+                    v_ref = body[k, 9:11]
+                    xy = raibert_foothold(hip, v_ref, v_meas if self.feedback else v_ref, t_st,
+                                          body[k, 5] - self.ground)
+                    foot = np.array([xy[0], xy[1], self.ground + r])
+                for kk in range(k, min(end, self.N + 1)):
+                    refs[kk, 24 + 3 * j: 27 + 3 * j] = foot - body[kk, 3:6]
+                k = end
+        n = np.maximum(c.sum(axis=1), 1)
+        for j in range(NLEG):
+            refs[:, 36 + 3 * j + 2] = c[:, j] * self.robot.mass * GRAVITY / n  # eq. (4)
+        return c, refs
