@@ -6,7 +6,8 @@
 #   make check-generated       regenerate into a temporary folder and fail on any difference
 #   make test                  set up, build, and run every test (what CI runs)
 #   make demo                  set up, regenerate, build, and print a C-vs-symbolic check summary
-#   make bench                 evaluation-speed benchmark of the generated functions
+#   make bench                 speed of the generated functions, then MPC replans vs CasADi + fatrop / ipopt
+#   make test-c / test-asan    C tests of the runtime, plain / with AddressSanitizer + UBSan (part of make test)
 
 PYTHON ?= python3
 VENV := .venv
@@ -105,6 +106,7 @@ demo: $(STAMP)
 bench: $(STAMP) all $(foreach r,$(ROBOT),build/$(r)/bench_model)
 	$(VPY) -m codegen.cli bench $(ROBOT)
 	$(VPY) -m codegen.mode_study
+	OPENBLAS_NUM_THREADS=1 $(VPY) -m sim.bench --robot $(ROBOT)
 
 clean:
 	rm -rf build

@@ -8,25 +8,30 @@ and ipopt from the same symbolic model, and the ratios are printed. Writes ``bui
 
 from __future__ import annotations
 
-import argparse
-import json
-import platform
-import time
-from pathlib import Path
+import os
 
-import numpy as np
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # numpy's BLAS threads spin and steal the solver's core
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import platform  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
 from tqdm import tqdm
 
-from codegen.compiled import BUILD_DIR, CompiledModel
-from codegen.reference_ocp import OCPSettings, default_weights, solve_reference, standing_state
-from codegen.robot import load_robot
+from codegen.compiled import BUILD_DIR, CompiledModel  # noqa: E402
+from codegen.reference_ocp import OCPSettings, solve_reference, standing_state  # noqa: E402
+from codegen.robot import load_robot  # noqa: E402
 
-from .gaits import load_motion
-from .mpc import MPC
-from .reference import ReferenceGenerator
+from .config import load_config  # noqa: E402
+from .gaits import load_motion  # noqa: E402
+from .mpc import MPC  # noqa: E402
+from .reference import ReferenceGenerator  # noqa: E402
 
 PEAK_GFLOPS = 32.0  # one core of this machine: AVX2 + FMA at about 2 GHz (issue 3)
-CASES = (("trot", 1.0), ("run_jump_run", 1.55))  # motion, time of the horizon solved by all three solvers
+CASES = (("trot", 1.0), ("run_jump_run", 1.75))  # motion, time of the horizon solved by all three solvers
 
 
 def machine() -> str:
@@ -58,15 +63,16 @@ def run_case(robot_name: str, motion_name: str, t_compare: float, steps: int, se
     robot = load_robot(robot_name)
     motion = load_motion(motion_name)
     model = CompiledModel(robot_name)
-    w, wt = default_weights()
-    gen = ReferenceGenerator(robot, motion)
+    cfg = load_config()
+    w, wt = cfg.w, cfg.w_terminal
+    gen = ReferenceGenerator(robot, motion, N=cfg.N, dt=cfg.dt)
     rng = np.random.default_rng(seed)
-    mpc = MPC(robot_name)
+    mpc = MPC(robot_name, **cfg.mpc_settings())
     dt, N = mpc.settings.dt, mpc.N
 
-    c, refs = gen(0.0, standing_state(robot, motion.contact(0.5 * dt)))
-    x = standing_state(robot, c[0])
+    x = standing_state(robot, motion.contact(0.5 * dt))
     c, refs = gen(0.0, x)
+    start = (x.copy(), c.copy(), refs.copy())
     first = mpc.init(x, 0.0, c, refs, w, wt)
     if not first.ok:
         raise RuntimeError(f"{robot_name}/{motion_name}: first solve failed: {first.status_name}")
@@ -81,10 +87,13 @@ def run_case(robot_name: str, motion_name: str, t_compare: float, steps: int, se
         x[6:12] += rng.normal(0.0, [0.02, 0.02, 0.02, 0.01, 0.01, 0.01])  # rad/s, m/s per step
         t = i * dt
         c, refs = gen(t, x)
+        if snapshot is None and t >= t_compare - 1e-9:
+            previous = (np.vstack([plan.X[1:], plan.X[-1:]]), np.vstack([plan.U[1:], plan.U[-1:]]))
+            previous[0][0] = x
         info = mpc.replan(x, t, c, refs, w, wt)
         infos.append(info)
         if snapshot is None and t >= t_compare - 1e-9:
-            snapshot = (x.copy(), c.copy(), refs.copy(), t)
+            snapshot = (x.copy(), c.copy(), refs.copy(), t, previous, info)
     ok = [i for i in infos if i.ok]
     it = np.array([i.iterations for i in ok], dtype=float)
     per_iter = np.array([i.solve_time for i in ok]) / it
@@ -92,24 +101,37 @@ def run_case(robot_name: str, motion_name: str, t_compare: float, steps: int, se
              for k in ("derivatives", "backward", "forward")}
     flops = int(np.median([i.flops_backward for i in ok]))
 
-    # the same OCP, cold, three ways
-    xs, cs, rs, ts = snapshot
-    st = OCPSettings(N=N, dt=dt, tol=1e-6)
+    # The same OCPs three ways: the first-solve problem (t = 0) and one horizon in the middle of the run, cold
+    # (ipopt/fatrop from their default "hold" guess, HS-DDP from its balanced-GRF rollout), and the mid-run one
+    # warm: fatrop from the previous plan shifted by one step, HS-DDP as the replan itself.
+    st = OCPSettings(N=N, dt=dt, eps=cfg.barrier_eps, delta=cfg.barrier_delta, w=w, w_terminal=wt, tol=1e-6)
 
-    def ddp():
-        m = MPC(robot_name)
-        r = m.init(xs, ts, cs, rs, w, wt)
-        return r.solve_time, r
-
-    def reference(solver):
+    def ddp(x_, t_, c_, r_):
         def run():
-            r = solve_reference(robot, xs, cs, rs, st, solver=solver)
+            r = MPC(robot_name, **cfg.mpc_settings()).init(x_, t_, c_, r_, w, wt)
             return r.solve_time, r
         return run
 
-    ddp_ms, ddp_info = best_of(ddp, repeats)
-    fatrop_ms, fatrop_sol = best_of(reference("fatrop"), repeats)
-    ipopt_ms, ipopt_sol = best_of(reference("ipopt"), repeats)
+    def reference(solver, x_, c_, r_, warm=None):
+        def run():
+            r = solve_reference(robot, x_, c_, r_, st, solver=solver, warm_start=warm)
+            return r.solve_time, r
+        return run
+
+    x_first, c_first, r_first = start
+    compare = {}
+    for tag, (x_, c_, r_, t_) in (("first", (x_first, c_first, r_first, 0.0)), ("mid", snapshot[:4])):
+        d_ms, d_info = best_of(ddp(x_, t_, c_, r_), repeats)
+        f_ms, f_sol = best_of(reference("fatrop", x_, c_, r_), repeats)
+        i_ms, i_sol = best_of(reference("ipopt", x_, c_, r_), repeats)
+        compare[tag] = {"ddp_ms": d_ms * 1e3, "ddp_cost": d_info.cost, "ddp_iterations": d_info.iterations,
+                        "ddp_status": d_info.status_name, "fatrop_ms": f_ms * 1e3, "fatrop_cost": f_sol.cost,
+                        "fatrop_iterations": f_sol.iterations, "ipopt_ms": i_ms * 1e3, "ipopt_cost": i_sol.cost,
+                        "ipopt_iterations": i_sol.iterations}
+    Xw, Uw = snapshot[4]
+    fw_ms, fw_sol = best_of(reference("fatrop", *snapshot[:3], warm=(Xw, Uw)), repeats)
+    compare["mid"].update({"fatrop_warm_ms": fw_ms * 1e3, "fatrop_warm_cost": fw_sol.cost,
+                           "ddp_replan_ms": snapshot[5].solve_time * 1e3, "ddp_replan_cost": snapshot[5].cost})
     statuses = {}
     for i in infos:
         statuses[i.status_name] = statuses.get(i.status_name, 0) + 1
@@ -122,13 +144,48 @@ def run_case(robot_name: str, motion_name: str, t_compare: float, steps: int, se
         "flops_backward_per_iteration": flops,
         "backward_gflops": flops / (split["backward"] * 1e-3) / 1e9,
         "backward_peak_fraction": flops / (split["backward"] * 1e-3) / (PEAK_GFLOPS * 1e9),
-        "first_solve_ms": first.solve_time * 1e3,
-        "compare_t": ts,
-        "ddp_cold_ms": ddp_ms * 1e3, "ddp_cold_iterations": ddp_info.iterations, "ddp_cold_cost": ddp_info.cost,
-        "fatrop_ms": fatrop_ms * 1e3, "fatrop_cost": fatrop_sol.cost, "fatrop_iterations": fatrop_sol.iterations,
-        "ipopt_ms": ipopt_ms * 1e3, "ipopt_cost": ipopt_sol.cost, "ipopt_iterations": ipopt_sol.iterations,
+        "replan_p99_ms": float(np.percentile([i.solve_time for i in ok], 99) * 1e3),
+        "first_solve_ms": compare["first"]["ddp_ms"],
+        "fatrop_ms": compare["first"]["fatrop_ms"],
+        "ipopt_ms": compare["first"]["ipopt_ms"],
+        "compare": compare, "compare_mid_t": snapshot[3],
         "max_violation_max": float(max(i.max_violation for i in ok)),
     }
+
+
+VARIANTS = (("default: eliminated controls, sparse A/B", {}),
+            ("all 24 controls in the sweep", {"eliminate_inactive": 0}),
+            ("dense A/B products", {"sparse_kernels": 0}),
+            ("both", {"eliminate_inactive": 0, "sparse_kernels": 0}))
+
+
+def variant_study(robot_name: str, motion_name: str, steps: int) -> list[dict]:
+    """Replan time of the solver variants on one run (same references and noise): the effect of eliminating the
+    controls a mode cannot use and of the sparse kernels."""
+    out = []
+    for label, extra in VARIANTS:
+        robot, motion, model, cfg = load_robot(robot_name), load_motion(motion_name), CompiledModel(robot_name), \
+            load_config()
+        gen = ReferenceGenerator(robot, motion, N=cfg.N, dt=cfg.dt)
+        rng = np.random.default_rng(0)
+        mpc = MPC(robot_name, **cfg.mpc_settings(), **extra)
+        x = standing_state(robot, motion.contact(0.5 * cfg.dt))
+        c, refs = gen(0.0, x)
+        mpc.init(x, 0.0, c, refs, cfg.w, cfg.w_terminal)
+        times, costs = [], []
+        for i in range(1, steps + 1):
+            plan = mpc.plan()
+            x = model.step(x, plan.U[0] + plan.K[0] @ (x - plan.X[0]), plan.contacts[0], cfg.dt)
+            if np.any(plan.contacts[1] != plan.contacts[0]):
+                x = model.reset(x, plan.contacts[0], plan.contacts[1])
+            x[6:12] += rng.normal(0.0, [0.02, 0.02, 0.02, 0.01, 0.01, 0.01])
+            c, refs = gen(i * cfg.dt, x)
+            info = mpc.replan(x, i * cfg.dt, c, refs, cfg.w, cfg.w_terminal)
+            times.append(info.solve_time)
+            costs.append(info.cost)
+        out.append({"variant": label, "settings": extra, "replan_median_ms": float(np.median(times) * 1e3),
+                    "replan_mean_ms": float(np.mean(times) * 1e3), "mean_cost": float(np.mean(costs))})
+    return out
 
 
 def print_table(cases: list[dict]) -> None:
@@ -141,14 +198,22 @@ def print_table(cases: list[dict]) -> None:
               f"{r['min']:6.3f} {c['iterations_mean']:7.2f} {c['iteration_ms']:6.3f} {s['derivatives']:6.3f} "
               f"{s['backward']:6.3f} {s['forward']:6.3f} {c['backward_gflops']:5.1f} "
               f"{100 * c['backward_peak_fraction']:4.1f}% {c['first_solve_ms']:6.2f}")
-    print("\nsame OCP (one horizon of the run), cold, best of repeats, ms [cost]:")
-    print(f"{'robot':13s} {'motion':13s} {'HS-DDP':>16s} {'fatrop':>16s} {'ipopt':>16s} {'fatrop/DDP':>10s} "
-          f"{'ipopt/DDP':>9s} {'fatrop/replan':>13s}")
+    print("\nsame OCP, three solvers, best of repeats: ms [cost]; first = the t = 0 problem, mid = a horizon of the run")
+    print(f"{'robot':13s} {'motion':13s} {'OCP':5s} {'HS-DDP':>18s} {'fatrop':>18s} {'ipopt':>18s} "
+          f"{'fatrop/DDP':>10s} {'ipopt/DDP':>9s}")
     for c in cases:
-        print(f"{c['robot']:13s} {c['schedule']:13s} {c['ddp_cold_ms']:7.2f} [{c['ddp_cold_cost']:6.3f}] "
-              f"{c['fatrop_ms']:7.2f} [{c['fatrop_cost']:6.3f}] {c['ipopt_ms']:7.2f} [{c['ipopt_cost']:6.3f}] "
-              f"{c['fatrop_ms'] / c['ddp_cold_ms']:10.1f} {c['ipopt_ms'] / c['ddp_cold_ms']:9.1f} "
-              f"{c['fatrop_ms'] / c['replan_ms']['mean']:13.1f}")
+        for tag in ("first", "mid"):
+            v = c["compare"][tag]
+            print(f"{c['robot']:13s} {c['schedule']:13s} {tag:5s} {v['ddp_ms']:8.2f} [{v['ddp_cost']:7.2f}] "
+                  f"{v['fatrop_ms']:8.2f} [{v['fatrop_cost']:7.2f}] {v['ipopt_ms']:8.2f} [{v['ipopt_cost']:7.2f}] "
+                  f"{v['fatrop_ms'] / v['ddp_ms']:10.1f} {v['ipopt_ms'] / v['ddp_ms']:9.1f}")
+    print("\nMPC use, mid-run horizon: HS-DDP replan (3 iterations) vs fatrop warm-started from the shifted plan")
+    for c in cases:
+        v = c["compare"]["mid"]
+        print(f"{c['robot']:13s} {c['schedule']:13s} replan {v['ddp_replan_ms']:6.2f} ms [{v['ddp_replan_cost']:7.2f}]"
+              f"  fatrop warm {v['fatrop_warm_ms']:6.2f} ms [{v['fatrop_warm_cost']:7.2f}]"
+              f"  ratio {v['fatrop_warm_ms'] / v['ddp_replan_ms']:5.1f}x;"
+              f"  fatrop cold / mean replan {v['fatrop_ms'] / c['replan_ms']['mean']:5.1f}x")
 
 
 def main(argv=None) -> int:
@@ -161,11 +226,17 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     t0 = time.time()
     cases = [run_case(r, m, tc, args.steps, args.seed, args.repeats) for r in args.robot for m, tc in CASES]
-    result = {"machine": machine(), "peak_gflops_assumed": PEAK_GFLOPS, "cases": cases}
+    variants = variant_study(args.robot[0], "trot", min(args.steps, 300))
+    result = {"machine": machine(), "peak_gflops_assumed": PEAK_GFLOPS, "cases": cases, "variants": variants}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=2))
     print(f"machine: {result['machine']} (one core; solver's own timer)")
     print_table(cases)
+    print(f"\nsolver variants, {args.robot[0]} trot, {min(args.steps, 300)} replans:")
+    base = variants[0]["replan_median_ms"]
+    for v in variants:
+        print(f"  {v['variant']:42s} median {v['replan_median_ms']:6.3f} ms  ({v['replan_median_ms'] / base:4.2f}x)"
+              f"  mean cost {v['mean_cost']:.4f}")
     print(f"\nwrote {args.out} in {time.time() - t0:.0f} s")
     return 0
 

@@ -41,7 +41,7 @@ class Settings(C.Structure):
         ("reg_init", C.c_double), ("reg_min", C.c_double), ("reg_floor", C.c_double), ("reg_max", C.c_double),
         ("reg_increase", C.c_double), ("reg_decrease", C.c_double), ("ls_shrink", C.c_double),
         ("ls_min_step", C.c_double), ("ls_armijo", C.c_double), ("state_bound", C.c_double),
-        ("exact_touchdown_hessian", C.c_int),
+        ("exact_touchdown_hessian", C.c_int), ("eliminate_inactive", C.c_int), ("sparse_kernels", C.c_int),
         ("use_feedback_warm_start", C.c_int), ("reuse_multipliers", C.c_int),
     ]
 

@@ -21,6 +21,7 @@ from codegen.reference_ocp import (
 )
 from conftest import ROBOTS
 from lq_model import LQModel, lq_reference, random_lq
+from sim.config import load_config
 from sim.mpc import MPC, STATUS, STATUS_NAMES
 
 SET = OCPSettings()
@@ -67,9 +68,13 @@ def test_lq_one_sweep_matches_dense_kkt(seed):
 
 # ---- the HKD OCP against CasADi + ipopt ---------------------------------------------------------------------------
 @pytest.mark.parametrize("robot_name", ROBOTS)
-@pytest.mark.parametrize("sched", ["stand", "trot"])
-def test_converged_solution_matches_ipopt(robot_name, sched):
+@pytest.mark.parametrize("sched,weights", [("stand", "authors"), ("trot", "authors"), ("trot", "controller")])
+def test_converged_solution_matches_ipopt(robot_name, sched, weights):
+    """authors: the weight table of original-implementation.md; controller: sim/controller.toml (what runs)."""
     robot, st, c, x0, refs = case(robot_name, sched, vx=0.3 if sched == "trot" else 0.0)
+    if weights == "controller":
+        cfg = load_config()
+        st = OCPSettings(N=st.N, w=cfg.w, w_terminal=cfg.w_terminal)
     m = MPC(robot_name, constraint_tolerance=1e-4)
     info = m.init(x0, 0.0, c, refs, st.w, st.w_terminal)
     assert info.status == STATUS["SUCCESS"], info

@@ -74,6 +74,9 @@ typedef struct hkd_settings {
   double ls_armijo;         /* accept if merit change <= armijo * expected change (default 0.01) */
   double state_bound;       /* |x_i| above this counts as divergence (default 1e4) */
   int exact_touchdown_hessian; /* add (lambda + sigma h) h_xx to the AL Hessian (default 0: Gauss-Newton) */
+  int eliminate_inactive;   /* drop controls without effect in the mode from the sweep (default 1); with 0 all 24
+                               stay, regularised only by the w_inactive cost (for the speed comparison) */
+  int sparse_kernels;       /* use the structural nonzeros of A and B (default 1); 0 = dense products */
   int use_feedback_warm_start; /* replan's first rollout u = u* + K (x - x*), eq. (11) (default 1) */
   int reuse_multipliers;    /* replan keeps the touchdown multipliers (Sec. V-B.2) (default 1) */
 } hkd_settings;

@@ -46,6 +46,10 @@ hkd_status hkd_probe_patterns(hkd_mpc* d) {
       }
     }
   }
+  if (!d->set.sparse_kernels) { /* dense variant, for the benchmark comparison */
+    memset(ma, 1, sizeof ma);
+    memset(mb, 1, sizeof mb);
+  }
   hkd_pattern* p[2] = {&d->pa, &d->pb};
   const unsigned char* mk[2] = {ma, mb};
   for (int t = 0; t < 2; ++t) {
@@ -168,7 +172,8 @@ static void sparse_tmv(const hkd_pattern* p, const double* M, const double* v, d
  * Returns -1 when Quu + mu I is not positive definite. Shapes: A, B, lxx, luu, lux 24x24 column-major. */
 static int backward_step(hkd_mpc* d, int k) {
   const hkd_pattern *pa = &d->pa, *pb = &d->pb;
-  const int* act = d->active + NUA * k;
+  const int nua = d->nua;
+  const int* act = d->active + nua * k;
   const double* restrict A = d->A;
   const double* restrict B = d->B;
   const double* restrict vx = d->vx;
@@ -207,7 +212,7 @@ static int backward_step(hkd_mpc* d, int k) {
 
   /* Reduced control blocks: Qu = lu + B^T vx, VB = vxx B, Quu = luu + B^T VB, Qux = lux + B^T M. */
   int nnzb = 0;
-  for (int a = 0; a < NUA; ++a) {
+  for (int a = 0; a < nua; ++a) {
     const int ca = act[a];
     double acc = d->lu[ca];
     double* vb = VB + NX * a;
@@ -222,25 +227,25 @@ static int backward_step(hkd_mpc* d, int k) {
     nnzb += pb->col_start[ca + 1] - pb->col_start[ca];
     d->Qu[a] = acc;
   }
-  for (int a2 = 0; a2 < NUA; ++a2) {
+  for (int a2 = 0; a2 < nua; ++a2) {
     const int c2 = act[a2];
-    for (int a1 = 0; a1 < NUA; ++a1) {
+    for (int a1 = 0; a1 < nua; ++a1) {
       const int c1 = act[a1];
       double acc = d->luu[c1 + NU * c2];
       for (int e = pb->col_start[c1]; e < pb->col_start[c1 + 1]; ++e) acc += B[pb->row[e] + NX * c1] * VB[pb->row[e] + NX * a2];
-      d->Quu[a1 + NUA * a2] = acc;
+      d->Quu[a1 + nua * a2] = acc;
     }
   }
   for (int c = 0; c < NX; ++c) {
     const double* mc = M + NX * c;
-    for (int a1 = 0; a1 < NUA; ++a1) {
+    for (int a1 = 0; a1 < nua; ++a1) {
       const int c1 = act[a1];
       double acc = d->lux[c1 + NU * c];
       for (int e = pb->col_start[c1]; e < pb->col_start[c1 + 1]; ++e) acc += B[pb->row[e] + NX * c1] * mc[pb->row[e]];
-      d->Qux[a1 + NUA * c] = acc;
+      d->Qux[a1 + nua * c] = acc;
     }
   }
-  fl += 2L * NX * nnzb * 2 + 2L * NUA * nnzb + 2L * NX * nnzb;
+  fl += 2L * NX * nnzb * 2 + 2L * nua * nnzb + 2L * NX * nnzb;
 
   /* Factor Quu + mu I = L L^T (Levenberg-Marquardt), then with R = [Qu | Qux] (12 x 25, row-major so the
    * substitutions run over contiguous rows): W = L^-1 R gives the value update, L^-T W = Quu^-1 R the gains. */
@@ -250,26 +255,26 @@ static int backward_step(hkd_mpc* d, int k) {
    * Q-function is not reassembled and the sweep goes on. */
   double mu = d->reg;
   for (;;) {
-    memcpy(L, d->Quu, sizeof(double) * NUA * NUA);
-    for (int a = 0; a < NUA; ++a) L[a + NUA * a] += mu;
-    if (!hkd_cholesky(NUA, L)) break;
+    memcpy(L, d->Quu, sizeof(double) * nua * nua);
+    for (int a = 0; a < nua; ++a) L[a + nua * a] += mu;
+    if (!hkd_cholesky(nua, L)) break;
     mu = fmax(mu * d->set.reg_increase, d->set.reg_floor);
     ++d->reg_retries;
     if (mu > d->set.reg_max) return -1;
   }
   if (mu > d->reg_step_max) d->reg_step_max = mu;
-  for (int a = 0; a < NUA; ++a) {
+  for (int a = 0; a < nua; ++a) {
     R[NR * a] = d->Qu[a];
-    for (int c = 0; c < NX; ++c) R[NR * a + 1 + c] = d->Qux[a + NUA * c];
+    for (int c = 0; c < NX; ++c) R[NR * a + 1 + c] = d->Qux[a + nua * c];
   }
-  for (int i = 0; i < NUA; ++i) { /* forward substitution, row by row */
+  for (int i = 0; i < nua; ++i) { /* forward substitution, row by row */
     double* restrict ri = R + NR * i;
     for (int k2 = 0; k2 < i; ++k2) {
-      const double l = L[i + NUA * k2];
+      const double l = L[i + nua * k2];
       const double* restrict rk = R + NR * k2;
       for (int c = 0; c < NR; ++c) ri[c] -= l * rk[c];
     }
-    const double inv = 1.0 / L[i + NUA * i];
+    const double inv = 1.0 / L[i + nua * i];
     for (int c = 0; c < NR; ++c) ri[c] *= inv;
   }
   /* Value at node k: Vx = Qx - W_u^T W_0, Vxx = Qxx - W_u^T W_u (= Qx + Qux^T k, Qxx + Qux^T K). */
@@ -280,7 +285,7 @@ static int backward_step(hkd_mpc* d, int k) {
     Vx[c] = d->Qx[c];
     for (int r = 0; r < NX; ++r) Vxx[r + NX * c] = 0.5 * (Qxx[r + NX * c] + Qxx[c + NX * r]);
   }
-  for (int a = 0; a < NUA; ++a) {
+  for (int a = 0; a < nua; ++a) {
     const double* restrict wa = R + NR * a;
     for (int c = 0; c < NX; ++c) {
       const double wc = wa[1 + c];
@@ -291,31 +296,31 @@ static int backward_step(hkd_mpc* d, int k) {
   }
   /* Back substitution gives Quu^-1 [Qu | Qux]; then kff, K and the expected change d1 = k^T Qu,
    * d2 = k^T Quu k (unregularised Quu). */
-  for (int i = NUA - 1; i >= 0; --i) { /* back substitution L^T X = W */
+  for (int i = nua - 1; i >= 0; --i) { /* back substitution L^T X = W */
     double* restrict ri = R + NR * i;
-    for (int k2 = i + 1; k2 < NUA; ++k2) {
-      const double l = L[k2 + NUA * i];
+    for (int k2 = i + 1; k2 < nua; ++k2) {
+      const double l = L[k2 + nua * i];
       const double* restrict rk = R + NR * k2;
       for (int c = 0; c < NR; ++c) ri[c] -= l * rk[c];
     }
-    const double inv = 1.0 / L[i + NUA * i];
+    const double inv = 1.0 / L[i + nua * i];
     for (int c = 0; c < NR; ++c) ri[c] *= inv;
   }
-  for (int a = 0; a < NUA; ++a) d->kr[a] = -R[NR * a];
-  for (int a1 = 0; a1 < NUA; ++a1) {
+  for (int a = 0; a < nua; ++a) d->kr[a] = -R[NR * a];
+  for (int a1 = 0; a1 < nua; ++a1) {
     d->d1 += d->kr[a1] * d->Qu[a1];
     double q = 0.0;
-    for (int a2 = 0; a2 < NUA; ++a2) q += d->Quu[a1 + NUA * a2] * d->kr[a2];
+    for (int a2 = 0; a2 < nua; ++a2) q += d->Quu[a1 + nua * a2] * d->kr[a2];
     d->d2 += d->kr[a1] * q;
   }
-  fl += NUA * NUA * NUA / 3 + 2L * NUA * NUA * NR + 2L * NUA * NXX + 2L * NUA * NX + 2L * NUA * NUA;
+  fl += nua * nua * nua / 3 + 2L * nua * nua * NR + 2L * nua * NXX + 2L * nua * NX + 2L * nua * nua;
 
   /* Scatter the reduced gains into the full control space (inactive rows stay 0). */
   double* kff = d->kff + NU * k;
   double* K = d->K + NUX * k;
   memset(kff, 0, sizeof(double) * NU);
   memset(K, 0, sizeof(double) * NUX);
-  for (int a = 0; a < NUA; ++a) {
+  for (int a = 0; a < nua; ++a) {
     kff[act[a]] = d->kr[a];
     for (int c = 0; c < NX; ++c) K[act[a] + NU * c] = -R[NR * a + 1 + c];
   }

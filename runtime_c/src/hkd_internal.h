@@ -9,6 +9,7 @@ enum {
   NU = HKD_NU,
   NL = HKD_NLEG,
   NUA = 12,            /* active controls per step: 3 per leg, GRF in stance or joint velocity in swing */
+  NUMAX = HKD_NU,      /* without elimination (settings.eliminate_inactive = 0) all 24 stay in the sweep */
   NXX = HKD_NX * HKD_NX,
   NUX = HKD_NU * HKD_NX,
   NR = 1 + HKD_NX       /* columns of [Qu | Qux] */
@@ -41,7 +42,8 @@ struct hkd_mpc {
   int* contacts;        /* (N+1) x NL */
   unsigned char* td;    /* N x NL: leg j touches down at the end of step k (eq. 9 applies) */
   unsigned char* sw;    /* N: contact status changes at the end of step k (reset map applies) */
-  int* active;          /* N x NUA: indices of the active controls of step k */
+  int nua;              /* controls kept per step: NUA, or NUMAX without elimination */
+  int* active;          /* N x nua: indices of the controls kept at step k */
   double* s;            /* (N+1) x NL contact flags as doubles (generated functions take doubles) */
   double* refs;         /* (N+1) x HKD_NREF */
   double w[HKD_NW], wt[HKD_NWT];

@@ -55,6 +55,8 @@ void hkd_settings_default(hkd_settings* s) {
   s->ls_armijo = 0.01;
   s->state_bound = 1e4;
   s->exact_touchdown_hessian = 0;
+  s->eliminate_inactive = 1;
+  s->sparse_kernels = 1;
   s->use_feedback_warm_start = 1;
   s->reuse_multipliers = 1;
 }
@@ -98,7 +100,7 @@ static void layout(arena* a, const hkd_model* m, int N, hkd_mpc* d) {
   d->contacts = (int*)take(a, sizeof(int) * (size_t)(N + 1) * NL);
   d->td = (unsigned char*)take(a, (size_t)N * NL);
   d->sw = (unsigned char*)take(a, (size_t)N);
-  d->active = (int*)take(a, sizeof(int) * (size_t)N * NUA);
+  d->active = (int*)take(a, sizeof(int) * (size_t)N * NUMAX);
   d->s = TAKE_D(a, (N + 1) * NL);
   d->refs = TAKE_D(a, (N + 1) * HKD_NREF);
   hkd_traj* tr[2] = {&d->nom, &d->cand};
@@ -123,10 +125,10 @@ static void layout(arena* a, const hkd_model* m, int N, hkd_mpc* d) {
   for (size_t i = 0; i < sizeof blocks / sizeof blocks[0]; ++i) *blocks[i] = TAKE_D(a, NXX);
   double** vecs[] = {&d->lx, &d->lu, &d->vx, &d->Qx, &d->Qu, &d->kr, &d->xtmp, &d->Vx};
   for (size_t i = 0; i < sizeof vecs / sizeof vecs[0]; ++i) *vecs[i] = TAKE_D(a, NX);
-  d->Quu = TAKE_D(a, NUA * NUA);
-  d->L = TAKE_D(a, NUA * NUA);
-  d->Qux = TAKE_D(a, NUA * NX);
-  d->R = TAKE_D(a, NUA * NR);
+  d->Quu = TAKE_D(a, NUMAX * NUMAX);
+  d->L = TAKE_D(a, NUMAX * NUMAX);
+  d->Qux = TAKE_D(a, NUMAX * NX);
+  d->R = TAKE_D(a, NUMAX * NR);
   d->hx = TAKE_D(a, NL * NX);
   d->arg = (const double**)take(a, sizeof(double*) * (size_t)(m->max_sz_arg + 1));
   d->res = (double**)take(a, sizeof(double*) * (size_t)(m->max_sz_res + 1));
@@ -159,6 +161,7 @@ hkd_status hkd_mpc_create(const hkd_model* model, const hkd_settings* settings, 
   d->set = *settings;
   d->N = settings->N;
   d->owned = NULL;
+  d->nua = settings->eliminate_inactive ? NUA : NUMAX;
   hkd_status st = hkd_probe_patterns(d);
   if (st != HKD_SUCCESS) return st;
   *out = d;
@@ -205,14 +208,18 @@ static hkd_status load_problem(hkd_mpc* d, const double* x, double t, const hkd_
       d->td[NL * k + j] = (unsigned char)(c[j] == 0 && cn[j] == 1);
       if (c[j] != cn[j]) d->sw[k] = 1;
       /* active controls: the leg's GRF in stance, its joint-velocity command in swing */
-      for (int i = 0; i < 3; ++i) d->active[NUA * k + 3 * j + i] = (c[j] ? 3 * j : 12 + 3 * j) + i;
+      if (d->nua == NUA)
+        for (int i = 0; i < 3; ++i) d->active[NUA * k + 3 * j + i] = (c[j] ? 3 * j : 12 + 3 * j) + i;
     }
+    if (d->nua != NUA)
+      for (int i = 0; i < NUMAX; ++i) d->active[NUMAX * k + i] = i;
   }
   return HKD_SUCCESS;
 }
 
 /* Zero the controls a mode cannot use (they are eliminated from the sweep). */
 static void sanitize_controls(hkd_mpc* d) {
+  if (d->nua != NUA) return;
   for (int k = 0; k < d->N; ++k) {
     double* u = d->nom.U + NU * k;
     const int* c = d->contacts + NL * k;
