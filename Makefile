@@ -1,7 +1,7 @@
 # HKD-MPC toolchain. `make` builds the C libraries from the committed generated/ code (no Python needed);
 # `make demo` and `make test` also create the Python environment on first use.
 #
-#   make [ROBOT=a1]            build build/<robot>/lib<robot>_hkd.{a,so}
+#   make [ROBOT=a1]            build build/<robot>/lib<robot>_hkd.{a,so} and build/libhkd_runtime.a
 #   make generate [ROBOT=a1]   regenerate generated/<robot>/ from robots/<robot>/robot.toml
 #   make check-generated       regenerate into a temporary folder and fail on any difference
 #   make test                  set up, build, and run every test (what CI runs)
@@ -28,14 +28,19 @@ ASAN_CFLAGS := -std=c99 -g -fno-omit-frame-pointer -fsanitize=address,undefined 
   -Wall -Wextra -Wno-unused-parameter
 # The HS-DDP runtime (hand-written, robot-agnostic) is linked into every robot's library.
 RT_OPT ?= -O3 -march=native
-RT_CFLAGS := -std=c99 $(RT_OPT) -fPIC -Wall -Wextra -Werror -pedantic -Wshadow -Wstrict-prototypes
+RT_CFLAGS := -std=c99 $(RT_OPT) -fPIC -fvisibility=hidden -Wall -Wextra -Werror -pedantic -Wshadow -Wstrict-prototypes
 RT_INCLUDES := -Iruntime_c/include -Igenerated
 RT_SRCS := $(wildcard runtime_c/src/*.c)
 RT_HDRS := $(wildcard runtime_c/src/*.h) runtime_c/include/hkd_mpc.h generated/hkd_model.h
 RT_OBJS := $(patsubst runtime_c/src/%.c,build/runtime/%.o,$(RT_SRCS))
 
 .PHONY: all venv generate check-generated test test-c test-asan demo bench clean distclean
-all: $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.so build/$(r)/lib$(r)_hkd.a)
+all: build/libhkd_runtime.a $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.so build/$(r)/lib$(r)_hkd.a)
+
+# Static libraries: one runtime for any number of robot models (link libhkd_runtime.a + lib<robot>_hkd.a ...).
+# Shared libraries: lib<robot>_hkd.so bundles its model with the runtime, for ctypes.
+build/libhkd_runtime.a: $(RT_OBJS)
+	rm -f $@ && ar rcs $@ $^
 
 # --- Python environment ---------------------------------------------------------------------------------------
 $(STAMP): pyproject.toml
@@ -68,10 +73,11 @@ define ROBOT_LIB
 $(1)_OBJS := $$(patsubst generated/%.c,build/%.o,$$($(2)_GEN_SRCS) $$($(2)_MODEL_SRC))
 build/$(1)/lib$(1)_hkd.so: $$($(1)_OBJS) $$(RT_OBJS)
 	$$(CC) -shared -o $$@ $$^ -lm
-build/$(1)/lib$(1)_hkd.a: $$($(1)_OBJS) $$(RT_OBJS)
+build/$(1)/lib$(1)_hkd.a: $$($(1)_OBJS)
 	rm -f $$@ && ar rcs $$@ $$^
-build/$(1)/test_runtime: runtime_c/tests/test_runtime.c build/$(1)/lib$(1)_hkd.a
-	$$(CC) $$(TOOLS_CFLAGS) $$(RT_INCLUDES) -DHKD_MODEL_FN=$(1)_model $$< build/$(1)/lib$(1)_hkd.a -lm -o $$@
+build/$(1)/test_runtime: runtime_c/tests/test_runtime.c build/$(1)/lib$(1)_hkd.a build/libhkd_runtime.a
+	$$(CC) $$(TOOLS_CFLAGS) $$(RT_INCLUDES) -DHKD_MODEL_FN=$(1)_model $$< build/$(1)/lib$(1)_hkd.a \
+	  build/libhkd_runtime.a -lm -o $$@
 # Sanitizer build in build/asan/: runtime and C tests at -O1, generated model at -O0 (10x faster to compile).
 $(1)_ASAN_OBJS := $$(patsubst generated/%.c,build/asan/%.o,$$($(2)_GEN_SRCS) $$($(2)_MODEL_SRC))
 build/asan/$(1)/test_runtime: runtime_c/tests/test_runtime.c $$(RT_SRCS) $$(RT_HDRS) $$($(1)_ASAN_OBJS)

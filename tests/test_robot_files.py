@@ -115,11 +115,15 @@ def test_generation_is_deterministic_and_matches_committed(tmp_path):
 
 
 def test_exported_symbols_are_prefixed():
+    """Generated symbols carry the robot name; the runtime exports only its hkd_ API (internals are hidden)."""
     for r in ROBOTS:
         lib = REPO / "build" / r / f"lib{r}_hkd.so"
         out = subprocess.run(["nm", "-D", "--defined-only", str(lib)], capture_output=True, text=True, check=True)
         syms = [line.split()[-1] for line in out.stdout.splitlines() if line.split()[1] in "TDRB"]
-        assert syms and all(s.startswith(f"{r}_") for s in syms), [s for s in syms if not s.startswith(f"{r}_")]
+        bad = [s for s in syms if not (s.startswith(f"{r}_") or s.startswith("hkd_mpc") or
+                                       s in ("hkd_status_message", "hkd_settings_default"))]
+        assert syms and not bad, bad
+        assert "backward_sweep" not in syms and "hkd_eval" not in syms
 
 
 def _urdf_edit(tmp_path: Path, edit) -> Path:

@@ -27,6 +27,13 @@
 extern "C" {
 #endif
 
+/* The runtime is compiled with -fvisibility=hidden; only these entry points are exported from a shared library. */
+#if defined(__GNUC__)
+#define HKD_API __attribute__((visibility("default")))
+#else
+#define HKD_API
+#endif
+
 typedef enum hkd_status {
   HKD_SUCCESS = 0,            /* converged (init) or ran its fixed iterations (replan); plan published */
   HKD_MAX_ITERATIONS,         /* init: iteration cap reached before the tolerances; best plan published */
@@ -46,7 +53,7 @@ typedef enum hkd_status {
 } hkd_status;
 
 /* Never NULL; "unknown status" for values outside the enum. */
-const char* hkd_status_message(int status);
+HKD_API const char* hkd_status_message(int status);
 
 typedef struct hkd_settings {
   int N;                    /* horizon steps (default 50) */
@@ -81,7 +88,7 @@ typedef struct hkd_settings {
   int reuse_multipliers;    /* replan keeps the touchdown multipliers (Sec. V-B.2) (default 1) */
 } hkd_settings;
 
-void hkd_settings_default(hkd_settings* settings);
+HKD_API void hkd_settings_default(hkd_settings* settings);
 
 /* The per-call problem data. contacts: n_nodes x 4 flags (0/1); refs: n_nodes x HKD_NREF; n_nodes must be N+1.
  * w: HKD_NW running weights, w_terminal: HKD_NWT (layouts in hkd_model.h). */
@@ -113,26 +120,26 @@ typedef struct hkd_solve_info {
 typedef struct hkd_mpc hkd_mpc;
 
 /* Bytes needed for one solver (0 if the settings are invalid). */
-size_t hkd_mpc_memory_size(const hkd_model* model, const hkd_settings* settings);
+HKD_API size_t hkd_mpc_memory_size(const hkd_model* model, const hkd_settings* settings);
 /* Lay the solver out in a caller buffer of at least hkd_mpc_memory_size() bytes, aligned to 16 bytes. */
-hkd_status hkd_mpc_create(const hkd_model* model, const hkd_settings* settings, void* buffer, size_t size,
+HKD_API hkd_status hkd_mpc_create(const hkd_model* model, const hkd_settings* settings, void* buffer, size_t size,
                           hkd_mpc** out);
 /* Same with one malloc (the only allocation of the library); release with hkd_mpc_free. */
-hkd_status hkd_mpc_new(const hkd_model* model, const hkd_settings* settings, hkd_mpc** out);
-void hkd_mpc_free(hkd_mpc* mpc);
+HKD_API hkd_status hkd_mpc_new(const hkd_model* model, const hkd_settings* settings, hkd_mpc** out);
+HKD_API void hkd_mpc_free(hkd_mpc* mpc);
 
 /* First solve from x0 (24) at time t, to convergence (up to settings.max_iterations). u_guess: N x 24 initial
  * controls, or NULL for zero joint velocities and, per step, the stance GRFs nearest the eq. (4) reference that
  * balance gravity with zero moment about the CoM (contact points from the foothold reference). */
-hkd_status hkd_mpc_init(const hkd_model* model, hkd_mpc* mpc, const double* x0, double t,
+HKD_API hkd_status hkd_mpc_init(const hkd_model* model, hkd_mpc* mpc, const double* x0, double t,
                         const hkd_problem* problem, const double* u_guess, hkd_solve_info* info);
 /* One MPC update (Sec. V-B) from the measured state at time t >= the previous plan's time: shift the plan by
  * round((t - t_prev) / dt) steps, warm-start with eq. (11), reuse the multipliers, reset sigma, and run
  * settings.replan_iterations DDP iterations (an AL update after each). The problem describes the new horizon. */
-hkd_status hkd_mpc_replan(const hkd_model* model, hkd_mpc* mpc, const double* x, double t,
+HKD_API hkd_status hkd_mpc_replan(const hkd_model* model, hkd_mpc* mpc, const double* x, double t,
                           const hkd_problem* problem, hkd_solve_info* info);
 /* Change the MPC switches (eq. 11 warm start, multiplier reuse) between calls. */
-hkd_status hkd_mpc_set_switches(const hkd_model* model, hkd_mpc* mpc, int use_feedback_warm_start,
+HKD_API hkd_status hkd_mpc_set_switches(const hkd_model* model, hkd_mpc* mpc, int use_feedback_warm_start,
                                 int reuse_multipliers);
 
 /* The published plan (pointers stay valid for the solver's lifetime; contents change on the next success).
@@ -151,9 +158,9 @@ typedef struct hkd_plan {
   const double* Vx0;       /* value gradient at node 0 (24): d(optimal merit)/d x0 at convergence */
 } hkd_plan;
 
-hkd_status hkd_mpc_get_plan(const hkd_model* model, const hkd_mpc* mpc, hkd_plan* plan);
+HKD_API hkd_status hkd_mpc_get_plan(const hkd_model* model, const hkd_mpc* mpc, hkd_plan* plan);
 /* Settings the solver was created with. */
-const hkd_settings* hkd_mpc_settings(const hkd_mpc* mpc);
+HKD_API const hkd_settings* hkd_mpc_settings(const hkd_mpc* mpc);
 
 #ifdef __cplusplus
 }
