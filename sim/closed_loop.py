@@ -1,0 +1,364 @@
+"""The closed loop of paper Fig. 3 in MuJoCo: gait composer -> reference generator -> HKD-MPC (HS-DDP, 100 Hz) ->
+leg controller (500 Hz) -> MuJoCo (1 kHz), with the state estimate fed back.
+
+:func:`run` simulates one motion on one robot and returns a :class:`Run` with the logs and the metrics; the CLI
+(``hkd sim``) writes them out with plots and an optional video.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from codegen.compiled import CompiledModel
+from codegen.robot import load_robot
+
+from .config import ControllerConfig, load_config
+from .gaits import Motion, load_motion
+from .legs import LegController
+from .mpc import MPC, Plan
+from .mujoco_robot import MujocoRobot, euler_to_rotation
+from .reference import ReferenceGenerator, raibert_foothold, rot_z
+
+
+def rotation_to_euler(R: np.ndarray) -> np.ndarray:
+    """Inverse of R = Rz(yaw) Ry(pitch) Rx(roll): (roll, pitch, yaw)."""
+    return np.array([math.atan2(R[2, 1], R[2, 2]), -math.asin(max(-1.0, min(1.0, R[2, 0]))),
+                     math.atan2(R[1, 0], R[0, 0])])
+
+
+@dataclass
+class Push:
+    """An external force on the trunk CoM, world frame: ``force`` (3,) N for ``duration`` s from ``t``."""
+
+    t: float
+    force: tuple[float, float, float]
+    duration: float = 0.1
+
+
+@dataclass
+class SimOptions:
+    robot: str = "a1"
+    motion: str | Motion = "stand"
+    duration: float | None = None  # s; default: the motion's length
+    simulate_latency: bool = False  # apply each plan only after its measured solve time
+    estimator: str = "truth"  # "truth" (MuJoCo state) or "kf" (IMU + leg kinematics on noisy sensors)
+    use_ddp_gain: bool | None = None  # override the config's stance feedback switch
+    use_feedback_warm_start: bool = True
+    reuse_multipliers: bool = True
+    push: Push | None = None
+    seed: int = 0
+    swing_state: str = "plan"  # MPC state of swing legs: "plan" (the previous plan's joints) or "measured"
+    config: ControllerConfig | None = None
+    frame_callback: object = None  # called as f(t, mjData) at 30 Hz (video, viewer)
+    progress: object = None  # called as f(dt_sim) after every MPC period
+
+
+@dataclass
+class Run:
+    robot: str
+    motion: str
+    t: np.ndarray  # (T,) leg-controller ticks
+    x: np.ndarray  # (T, 12) measured body state
+    ref: np.ndarray  # (T, 12) body reference of the active horizon's first node
+    contact_plan: np.ndarray  # (T, 4) scheduled contact
+    contact_actual: np.ndarray  # (T, 4) MuJoCo foot contact
+    grf: np.ndarray  # (T, 4) normal contact force per foot, N
+    tau: np.ndarray  # (T, 12)
+    solve_t: np.ndarray  # (M,) replan times
+    solve_ms: np.ndarray  # (M,)
+    status: list  # (M,) status names
+    iterations: np.ndarray
+    fell_at: float | None
+    body_contact: bool
+    slip: float
+    wall_time: float
+    metrics: dict = field(default_factory=dict)
+
+
+class GroundTruth:
+    """The HKD body state from MuJoCo's free joint: CoM position and velocity, Euler angles, body angular rate."""
+
+    def __init__(self, mj: MujocoRobot):
+        self.mj = mj
+        self.yaw = 0.0
+
+    def body(self) -> tuple[np.ndarray, np.ndarray]:
+        d, a, b = self.mj.data, self.mj.free_qpos, self.mj.free_dof
+        R = np.empty(9)
+        mujoco.mju_quat2Mat(R, d.qpos[a + 3:a + 7])
+        R = R.reshape(3, 3)
+        th = rotation_to_euler(R)
+        th[2] = self.yaw + (th[2] - self.yaw + math.pi) % (2 * math.pi) - math.pi  # continuous yaw
+        self.yaw = th[2]
+        c = R @ self.mj.com_in_trunk
+        om_b = d.qvel[b + 3:b + 6].copy()  # free-joint angular velocity is in the body frame
+        v = d.qvel[b:b + 3] + R @ np.cross(om_b, self.mj.com_in_trunk)
+        return np.concatenate([th, d.qpos[a:a + 3] + c, om_b, v]), euler_to_rotation(th)
+
+
+class KalmanEstimator:
+    """IMU + leg kinematics on noisy sensors (in the spirit of the paper's Kalman filter): orientation and body rate
+    from a noisy IMU, position and velocity from a linear Kalman filter whose process model integrates the IMU
+    acceleration and whose measurements are the stance feet (assumed fixed) seen through leg kinematics."""
+
+    def __init__(self, mj: MujocoRobot, rng: np.random.Generator, dt: float):
+        self.truth = GroundTruth(mj)
+        self.rng, self.dt = rng, dt
+        self.p = None
+        self.v = None
+        self.P = np.eye(6) * 1e-4
+        self.feet: dict[int, np.ndarray] = {}
+
+    def body(self, feet_measured: np.ndarray, contact: np.ndarray, accel_world: np.ndarray):
+        xt, _ = self.truth.body()
+        th = xt[0:3] + self.rng.normal(0, 0.002, 3)  # attitude estimate noise, rad
+        om = xt[6:9] + self.rng.normal(0, 0.01, 3)  # gyro noise, rad/s
+        if self.p is None:
+            self.p, self.v = xt[3:6].copy(), xt[9:12].copy()
+        a = accel_world + self.rng.normal(0, 0.05, 3)
+        self.p = self.p + self.dt * self.v + 0.5 * self.dt ** 2 * a
+        self.v = self.v + self.dt * a
+        F = np.eye(6)
+        F[0:3, 3:6] = self.dt * np.eye(3)
+        self.P = F @ self.P @ F.T + np.diag([1e-7] * 3 + [1e-4] * 3)
+        kin_noise = 0.003
+        for j in range(4):
+            if not contact[j]:
+                self.feet.pop(j, None)
+                continue
+            rel = feet_measured[j] - xt[3:6] + self.rng.normal(0, kin_noise, 3)  # leg kinematics, noisy
+            if j not in self.feet:
+                self.feet[j] = self.p + rel
+                continue
+            H = np.hstack([np.eye(3), np.zeros((3, 3))])
+            S = H @ self.P @ H.T + kin_noise ** 2 * np.eye(3)
+            K = self.P @ H.T @ np.linalg.inv(S)
+            innov = (self.feet[j] - rel) - self.p
+            dz = K @ innov
+            self.p, self.v = self.p + dz[0:3], self.v + dz[3:6]
+            self.P = (np.eye(6) - K @ H) @ self.P
+        x = np.concatenate([th, self.p, om, self.v])
+        return x, euler_to_rotation(th)
+
+
+def _foot_contacts(mj: MujocoRobot, floor_geom: int) -> tuple[np.ndarray, np.ndarray, bool]:
+    """(contact flags (4,), normal forces (4,), whether any non-foot geom touches the floor)."""
+    m, d = mj.model, mj.data
+    flags, fn = np.zeros(4, dtype=int), np.zeros(4)
+    body_contact = False
+    f6 = np.zeros(6)
+    for i in range(d.ncon):
+        con = d.contact[i]
+        g = con.geom2 if con.geom1 == floor_geom else con.geom1 if con.geom2 == floor_geom else -1
+        if g < 0:
+            continue
+        b = m.geom_bodyid[g]
+        hit = np.nonzero(mj.foot_body == b)[0]
+        if hit.size:
+            mujoco.mj_contactForce(m, d, i, f6)
+            flags[hit[0]] = 1
+            fn[hit[0]] += f6[0]
+        else:
+            body_contact = True
+    return flags, fn, body_contact
+
+
+def run(opts: SimOptions) -> Run:
+    cfg = opts.config or load_config()
+    robot = load_robot(opts.robot)
+    motion = opts.motion if isinstance(opts.motion, Motion) else load_motion(opts.motion)
+    duration = opts.duration if opts.duration is not None else motion.duration
+    model = CompiledModel(opts.robot)
+    mj = MujocoRobot(robot)
+    mj.model.opt.timestep = cfg.physics_dt
+    rng = np.random.default_rng(opts.seed)
+    floor = mujoco.mj_name2id(mj.model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    motor = np.array([mujoco.mj_name2id(mj.model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{n}_motor")
+                      for leg in robot.legs for n in leg.joints])
+    trunk = int(mj.model.jnt_bodyid[mujoco.mj_name2id(mj.model, mujoco.mjtObj.mjOBJ_JOINT, "floating_base")])
+
+    gen = ReferenceGenerator(robot, motion, N=cfg.N, dt=cfg.dt)
+    mpc = MPC(opts.robot, **cfg.mpc_settings())
+    mpc.set_switches(opts.use_feedback_warm_start, opts.reuse_multipliers)
+    legs = LegController(robot, model, cfg)
+    if opts.use_ddp_gain is not None:
+        legs.use_ddp_gain = opts.use_ddp_gain
+
+    # start standing at the nominal pose, feet on the ground
+    mj.set_pose(np.zeros(3), [0.0, 0.0, robot.standing_com_height], robot.q_default.reshape(12), forward=True)
+    mujoco.mj_forward(mj.model, mj.data)
+    truth = GroundTruth(mj)
+    est = KalmanEstimator(mj, rng, cfg.leg_dt) if opts.estimator == "kf" else None
+    if opts.estimator not in ("truth", "kf"):
+        raise ValueError(f"estimator must be 'truth' or 'kf', got {opts.estimator!r}")
+
+    n_leg = int(round(cfg.leg_dt / cfg.physics_dt))
+    n_mpc = int(round(cfg.dt / cfg.leg_dt))
+    ticks = int(round(duration / cfg.leg_dt))
+    logs = {k: [] for k in ("t", "x", "ref", "cp", "ca", "grf", "tau")}
+    solve_t, solve_ms, status, iters = [], [], [], []
+    plan: Plan | None = None
+    pending: tuple[float, Plan] | None = None
+    fell_at, body_contact, slip = None, False, 0.0
+    stance_anchor: dict[int, np.ndarray] = {}
+    last_frame = -1.0
+    prev_v = np.zeros(3)
+    wall0 = time.perf_counter()
+    tau = np.zeros(12)
+    ref_body = np.zeros(12)
+
+    def measured_state(contact, t):
+        feet = mj.foot_positions()
+        if est is None:
+            xb, R = truth.body()
+        else:
+            xb, R = est.body(feet, contact, acc_world)
+        q = mj.joint_positions()
+        y = np.concatenate([feet[j] if contact[j] else q[3 * j:3 * j + 3] for j in range(4)])
+        if plan is not None and opts.swing_state == "plan":
+            # A swing leg's y in the HKD model is the MPC's own foothold-planning state: the real leg follows the
+            # Bezier of the leg controller (lifted by swing_height), not the planned joint path. Feeding the
+            # lifted leg back makes every replan lower the body to reach the ground by touchdown.
+            k = int(min(max(round((t - plan.t0) / plan.dt), 0), plan.X.shape[0] - 1))
+            for j in range(4):
+                if not contact[j] and not plan.contacts[k, j]:
+                    y[3 * j:3 * j + 3] = plan.X[k, 12 + 3 * j:15 + 3 * j]
+        return xb, R, feet, q, np.concatenate([xb, y])
+
+    acc_world = np.array([0.0, 0.0, 0.0])
+    for tick in range(ticks):
+        t = tick * cfg.leg_dt
+        contact = motion.contact(t + 1e-9)
+        xb, R, feet, q, x = measured_state(contact, t)
+        if tick % n_mpc == 0:
+            c, refs = gen(t, x)
+            if plan is None:
+                info = mpc.init(x, t, c, refs, cfg.w, cfg.w_terminal)
+            else:
+                info = mpc.replan(x, t, c, refs, cfg.w, cfg.w_terminal)
+            solve_t.append(t)
+            solve_ms.append(info.solve_time * 1e3)
+            status.append(info.status_name)
+            iters.append(info.iterations)
+            ref_body = refs[0, :12]
+            new_plan = mpc.plan() if info.ok else None
+            if new_plan is not None:
+                if plan is None or not opts.simulate_latency:
+                    plan = new_plan
+                else:
+                    pending = (t + info.solve_time, new_plan)
+            if plan is None:
+                raise RuntimeError(f"first MPC solve failed: {info.status_name} ({info.message})")
+            if opts.progress:
+                opts.progress(cfg.dt)
+        if pending is not None and t >= pending[0]:
+            plan, pending = pending[1], None
+        node = int(min(max((t - plan.t0) / plan.dt, 0), plan.U.shape[0] - 1))
+        targets, swing_times = _swing_targets(plan, node, motion, gen, robot, t, x, cfg)
+        dq = mj.data.qvel[mj.dof_adr]
+        tau = legs.torques(t, R, xb, q, dq, feet, contact, plan, node, targets, swing_times)
+        mj.data.ctrl[motor] = tau
+        for _ in range(n_leg):
+            if opts.push:  # applied at the trunk body's CoM (xfrc_applied acts there)
+                active = opts.push.t <= mj.data.time < opts.push.t + opts.push.duration
+                mj.data.xfrc_applied[trunk, 0:3] = opts.push.force if active else 0.0
+            mujoco.mj_step(mj.model, mj.data)
+            if opts.frame_callback and mj.data.time - last_frame >= 1 / 30 - 1e-9:
+                last_frame = mj.data.time
+                opts.frame_callback(mj.data.time, mj.data)
+        flags, fn, bc = _foot_contacts(mj, floor)
+        xb_now, _ = truth.body()
+        acc_world = (xb_now[9:12] - prev_v) / cfg.leg_dt
+        prev_v = xb_now[9:12]
+        body_contact |= bc
+        feet_now = mj.foot_positions()
+        for j in range(4):  # slip: horizontal travel of a foot while it is scheduled and touching
+            if contact[j] and flags[j]:
+                if j in stance_anchor:
+                    slip += float(np.linalg.norm(feet_now[j, :2] - stance_anchor[j][:2]))
+                stance_anchor[j] = feet_now[j].copy()
+            else:
+                stance_anchor.pop(j, None)
+        logs["t"].append(t)
+        logs["x"].append(xb_now)
+        logs["ref"].append(ref_body)
+        logs["cp"].append(contact)
+        logs["ca"].append(flags)
+        logs["grf"].append(fn)
+        logs["tau"].append(tau)
+        if fell_at is None and (xb_now[5] < 0.4 * robot.standing_com_height or abs(xb_now[0]) > 1.2
+                                or abs(xb_now[1]) > 1.2 or bc):
+            fell_at = t
+            break
+    wall = time.perf_counter() - wall0
+    out = Run(robot=opts.robot, motion=motion.name, t=np.array(logs["t"]), x=np.array(logs["x"]),
+              ref=np.array(logs["ref"]), contact_plan=np.array(logs["cp"]), contact_actual=np.array(logs["ca"]),
+              grf=np.array(logs["grf"]), tau=np.array(logs["tau"]), solve_t=np.array(solve_t),
+              solve_ms=np.array(solve_ms), status=status, iterations=np.array(iters), fell_at=fell_at,
+              body_contact=body_contact, slip=slip, wall_time=wall)
+    out.metrics = metrics(out, motion)
+    return out
+
+
+def _swing_targets(plan: Plan, node: int, motion: Motion, gen: ReferenceGenerator, robot, t: float, x, cfg):
+    """Touchdown targets (4, 3) and the time left until touchdown (4,) for every leg: the plan's foothold (its
+    post-reset state) at the leg's next touchdown inside the horizon; beyond the horizon, the Raibert foothold of
+    the hip at the end of the horizon."""
+    N = plan.U.shape[0]
+    c = plan.contacts
+    targets, remaining = np.zeros((4, 3)), np.zeros(4)
+    for j in range(4):
+        k_td = next((k for k in range(node, N) if c[k, j] == 0 and c[k + 1, j] == 1), None)
+        if k_td is not None:
+            targets[j] = plan.X[k_td + 1, 12 + 3 * j:15 + 3 * j]
+            remaining[j] = plan.t0 + (k_td + 1) * plan.dt - t
+            continue
+        remaining[j] = (N - node) * plan.dt
+        seg = motion.segment(t)
+        v_ref = (rot_z(x[2]) @ np.array([seg.vx, seg.vy, 0.0]))[0:2]
+        hip = x[3:5] + (rot_z(x[2]) @ gen.nominal[j])[0:2] + v_ref * remaining[j]
+        xy = raibert_foothold(hip, v_ref, x[9:11], motion.stance_time(t), x[5] - gen.ground)
+        targets[j] = [xy[0], xy[1], gen.ground + robot.foot_radius]
+    return targets, remaining
+
+
+def metrics(r: Run, motion: Motion) -> dict:
+    """The metrics JSON of issue 4 (keys are part of the interface)."""
+    t = r.t
+    if len(t) == 0:
+        return {}
+    heading = r.x[:, 2]
+    v_fwd = np.cos(heading) * r.x[:, 9] + np.sin(heading) * r.x[:, 10]
+    v_cmd = np.array([motion.segment(tt).vx for tt in t])
+    h_ref = r.ref[:, 5]
+    counts: dict[str, int] = {}
+    for s in r.status:
+        counts[s] = counts.get(s, 0) + 1
+    fell = r.fell_at is not None
+    stance_grf = r.grf[r.contact_actual.astype(bool)]
+    sim_time = float(t[-1] + (t[1] - t[0] if len(t) > 1 else 0.0))
+    return {
+        "robot": r.robot,
+        "motion": r.motion,
+        "fell": bool(fell),
+        "fell_at": r.fell_at,
+        "body_contact": bool(r.body_contact),
+        "vel_rms_error": float(np.sqrt(np.mean((v_fwd - v_cmd) ** 2))),
+        "height_rms_error": float(np.sqrt(np.mean((r.x[:, 5] - h_ref) ** 2))),
+        "solve_ms": {"mean": float(np.mean(r.solve_ms)), "std": float(np.std(r.solve_ms)),
+                     "max": float(np.max(r.solve_ms)), "min": float(np.min(r.solve_ms))},
+        "status_counts": counts,
+        "realtime_factor": sim_time / r.wall_time if r.wall_time > 0 else None,
+        "slip_m": float(r.slip),
+        "grf_min": float(stance_grf.min()) if stance_grf.size else 0.0,
+        "grf_max": float(r.grf.max()),
+        "peak_height": float(r.x[:, 5].max()),
+        "distance": float(np.linalg.norm(r.x[-1, 3:5] - r.x[0, 3:5])),
+        "sim_time": sim_time,
+        "mean_forward_velocity": float(np.mean(v_fwd[len(v_fwd) // 2:])),
+    }

@@ -1,0 +1,123 @@
+"""Leg controller (paper Sec. III-B), run at 500 Hz between MPC updates.
+
+- Stance: tau = -J^T R^T (lambda* + K_lambda,B (x_B - x*_B)): the planned GRF corrected by the DDP feedback gain on
+  the body state (eq. 5; K from the backward sweep, du = K dx). The minus sign: the leg pushes on the ground with
+  -lambda. J is the foot Jacobian in body axes (generated ``leg_kinematics``).
+- Swing: a cubic Bezier from the liftoff point to the MPC's foot placement (the foothold the plan reaches at its
+  touchdown; the Raibert foothold of the reference when the touchdown lies beyond the horizon), inverse kinematics
+  to joint angles, joint PD.
+- Torques are clipped to the robot's limits.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from codegen.compiled import CompiledModel
+from codegen.robot import RobotDescription
+
+from .config import ControllerConfig
+from .mpc import Plan
+
+
+def bezier_swing(p0: np.ndarray, p1: np.ndarray, s: float, height: float, duration: float):
+    """Cubic Bezier foot path from p0 to p1 (3,), phase s in [0, 1]: (position, velocity).
+
+    Horizontal: control points (p0, p0, p1, p1), so the foot leaves and arrives with zero horizontal speed.
+    Vertical: two cubic halves rising ``height`` above the higher end point at s = 1/2 with zero vertical speed."""
+    s = min(max(s, 0.0), 1.0)
+    b = 3 * s * s - 2 * s ** 3  # Bezier (0, 0, 1, 1)
+    db = (6 * s - 6 * s * s) / duration
+    pos = p0 + (p1 - p0) * b
+    vel = (p1 - p0) * db
+    top = max(p0[2], p1[2]) + height
+    if s < 0.5:
+        u = 2 * s
+        z0, z1, du = p0[2], top, 2.0 / duration
+    else:
+        u = 2 * s - 1
+        z0, z1, du = top, p1[2], 2.0 / duration
+    pos[2] = z0 + (z1 - z0) * (3 * u * u - 2 * u ** 3)
+    vel[2] = (z1 - z0) * (6 * u - 6 * u * u) * du
+    return pos, vel
+
+
+@dataclass
+class SwingState:
+    t_lift: float = 0.0
+    p_lift: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    q_des: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    target: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    duration: float = 0.2
+
+
+class LegController:
+    def __init__(self, robot: RobotDescription, model: CompiledModel, cfg: ControllerConfig):
+        self.robot, self.model, self.cfg = robot, model, cfg
+        self.hips = robot.hip_positions  # (4, 3) abad joints, body frame
+        self.tau_max = robot.tau_max.reshape(12)
+        self.swing = [SwingState() for _ in range(4)]
+        self.was_stance = np.ones(4, dtype=bool)
+        self.use_ddp_gain = cfg.use_ddp_gain
+
+    def leg_kinematics(self, q12: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(foot relative to the abad joint, body axes (4, 3); J (4, 3, 3))."""
+        p, J = self.model.fn["leg_kinematics"](q12)
+        return p.reshape(4, 3), J.reshape(3, 4, 3).transpose(1, 0, 2)
+
+    def start_swing(self, j: int, t: float, foot_world: np.ndarray, q: np.ndarray, duration: float) -> None:
+        sw = self.swing[j]
+        sw.t_lift, sw.p_lift, sw.q_des, sw.duration = t, foot_world.copy(), q.copy(), max(duration, 0.02)
+        sw.target = foot_world.copy()
+
+    def torques(self, t: float, R: np.ndarray, xb: np.ndarray, q: np.ndarray, dq: np.ndarray, feet: np.ndarray,
+                contact: np.ndarray, plan: Plan, node: int, targets: np.ndarray, swing_times: np.ndarray):
+        """Joint torques (12,) for the scheduled ``contact`` (4,) at time t.
+
+        R: world-from-body rotation; xb: measured body state (12); q, dq: joint angles/rates (12); feet: foot-sphere
+        centres (4, 3); plan/node: the active plan and its step at t; targets: swing touchdown targets (4, 3);
+        swing_times: (4,) swing duration of a leg that lifts off now."""
+        tau = np.zeros(12)
+        _, J = self.leg_kinematics(q)
+        u = plan.U[node]
+        dxb = xb - plan.X[node, :12]
+        swing, p_des, v_des = [], {}, {}
+        for j in range(4):
+            sl = slice(3 * j, 3 * j + 3)
+            if contact[j]:
+                lam = u[sl].copy()
+                if self.use_ddp_gain:
+                    lam += plan.K[node, sl, :12] @ dxb  # eq. (5)
+                tau[sl] = -J[j].T @ (R.T @ lam) - self.cfg.kd_stance_joint * dq[sl]
+                self.was_stance[j] = True
+                continue
+            if self.was_stance[j]:
+                self.start_swing(j, t, feet[j], q[sl], swing_times[j])
+                self.was_stance[j] = False
+            sw = self.swing[j]
+            sw.target = targets[j]
+            p_des[j], v_des[j] = bezier_swing(sw.p_lift, sw.target, (t - sw.t_lift) / sw.duration,
+                                              self.cfg.swing_height, sw.duration)
+            swing.append(j)
+        if not swing:
+            return np.clip(tau, -self.tau_max, self.tau_max)
+        # inverse kinematics of every swing leg at once: two Newton steps from the last solution (hip frame)
+        q_des = q.copy()
+        for j in swing:
+            q_des[3 * j:3 * j + 3] = self.swing[j].q_des
+        r_des = {j: R.T @ (p_des[j] - xb[3:6]) - self.hips[j] for j in swing}
+        for _ in range(2):
+            pk, Jk = self.leg_kinematics(q_des)
+            for j in swing:
+                Jj = Jk[j]
+                q_des[3 * j:3 * j + 3] += np.linalg.solve(Jj.T @ Jj + 1e-6 * np.eye(3), Jj.T @ (r_des[j] - pk[j]))
+        for j in swing:
+            sl = slice(3 * j, 3 * j + 3)
+            sw = self.swing[j]
+            sw.q_des = np.clip(q_des[sl], self.robot.q_lower[j], self.robot.q_upper[j])
+            # desired joint rates from the foot velocity relative to the body (angular motion neglected)
+            dq_des = np.linalg.solve(J[j] + 1e-9 * np.eye(3), R.T @ (v_des[j] - xb[9:12]))
+            tau[sl] = self.cfg.kp_joint * (sw.q_des - q[sl]) + self.cfg.kd_joint * (dq_des - dq[sl])
+        return np.clip(tau, -self.tau_max, self.tau_max)
