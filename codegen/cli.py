@@ -127,8 +127,9 @@ def cmd_bench(a: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="hkd", description="HKD-MPC toolchain: robot -> CasADi model -> C.")
+def build_parser() -> tuple[argparse.ArgumentParser, argparse._SubParsersAction]:
+    """The code-generation commands; ``sim.cli`` adds the simulator's to the same ``hkd`` command."""
+    p = argparse.ArgumentParser(prog="hkd", description="HKD-MPC toolchain: robot -> CasADi model -> C -> MPC.")
     sub = p.add_subparsers(dest="cmd", required=True)
     rob = sub.add_parser("robot", help="robot descriptions").add_subparsers(dest="robot_cmd", required=True)
     imp = rob.add_parser("import", help="write robots/NAME/ from a 12-joint quadruped URDF")
@@ -156,6 +157,11 @@ def main(argv: list[str] | None = None) -> int:
     b = sub.add_parser("bench", help="evaluation speed of the generated functions")
     b.add_argument("robots", nargs="*")
     b.set_defaults(func=cmd_bench)
+    return p, sub
+
+
+def main(argv: list[str] | None = None) -> int:
+    p, _ = build_parser()
     a = p.parse_args(argv)
     return a.func(a)
 

@@ -54,7 +54,7 @@ class SimOptions:
     seed: int = 0
     swing_state: str = "plan"  # MPC state of swing legs: "plan" (the previous plan's joints) or "measured"
     config: ControllerConfig | None = None
-    frame_callback: object = None  # called as f(t, mjData) at 30 Hz (video, viewer)
+    frame_callback: object = None  # called as f(t, mjModel, mjData) at 30 Hz (video, viewer)
     progress: object = None  # called as f(dt_sim) after every MPC period
 
 
@@ -205,7 +205,7 @@ def run(opts: SimOptions) -> Run:
     plan: Plan | None = None
     pending: tuple[float, Plan] | None = None
     fell_at, body_contact, slip = None, False, 0.0
-    stance_anchor: dict[int, np.ndarray] = {}
+    vel6 = np.zeros(6)
     last_frame = -1.0
     prev_v = np.zeros(3)
     wall0 = time.perf_counter()
@@ -270,20 +270,17 @@ def run(opts: SimOptions) -> Run:
             mujoco.mj_step(mj.model, mj.data)
             if opts.frame_callback and mj.data.time - last_frame >= 1 / 30 - 1e-9:
                 last_frame = mj.data.time
-                opts.frame_callback(mj.data.time, mj.data)
+                opts.frame_callback(mj.data.time, mj.model, mj.data)
         flags, fn, bc = _foot_contacts(mj, floor)
         xb_now, _ = truth.body()
         acc_world = (xb_now[9:12] - prev_v) / cfg.leg_dt
         prev_v = xb_now[9:12]
         body_contact |= bc
-        feet_now = mj.foot_positions()
-        for j in range(4):  # slip: horizontal travel of a foot while it is scheduled and touching
+        for j in range(4):  # slip: tangential speed of the foot's material point at the contact, integrated
             if contact[j] and flags[j]:
-                if j in stance_anchor:
-                    slip += float(np.linalg.norm(feet_now[j, :2] - stance_anchor[j][:2]))
-                stance_anchor[j] = feet_now[j].copy()
-            else:
-                stance_anchor.pop(j, None)
+                mujoco.mj_objectVelocity(mj.model, mj.data, mujoco.mjtObj.mjOBJ_BODY, int(mj.foot_body[j]), vel6, 0)
+                v_contact = vel6[3:6] + np.cross(vel6[0:3], [0.0, 0.0, -robot.foot_radius])  # rolling is not slip
+                slip += float(np.linalg.norm(v_contact[:2])) * cfg.leg_dt
         logs["t"].append(t)
         logs["x"].append(xb_now)
         logs["ref"].append(ref_body)

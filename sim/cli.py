@@ -1,0 +1,141 @@
+"""``hkd``: the code-generation commands of :mod:`codegen.cli` plus the simulator's (``hkd sim``, ``hkd motions``)."""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering without a display; must precede the mujoco import
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # keep numpy's BLAS threads off the solver's core
+
+import argparse  # noqa: E402
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from codegen.cli import build_parser  # noqa: E402
+
+
+def _push(text: str):
+    from .closed_loop import Push
+
+    try:
+        t, fx, fy, fz, dur = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--push: expected T,FX,FY,FZ,DURATION, got {text!r}") from None
+    return Push(t=t, force=(fx, fy, fz), duration=dur)
+
+
+def cmd_sim(a: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from .closed_loop import SimOptions, run
+    from .gaits import MotionFileError, load_motion
+    from .report import VideoRecorder, write_metrics, write_plots
+
+    try:
+        motion = load_motion(a.motion)
+    except MotionFileError as e:
+        print(f"hkd sim: {e}", file=sys.stderr)
+        return 2
+    duration = a.duration if a.duration is not None else motion.duration
+    out = Path(a.out) if a.out else Path("build") / "sim" / f"{a.robot}_{motion.name}"
+    recorder = None
+    frame_callbacks = []
+    if a.video:
+        import mujoco
+
+        from codegen.robot import load_robot
+
+        recorder = VideoRecorder(mujoco.MjModel.from_xml_path(str(load_robot(a.robot).mjcf)))
+        if not recorder.ok:
+            print(f"hkd sim: no offscreen GL ({recorder.error}); running without video. Try MUJOCO_GL=egl or "
+                  "MUJOCO_GL=osmesa (apt-get install libosmesa6).", file=sys.stderr)
+            recorder = None
+        else:
+            frame_callbacks.append(recorder)
+    bar = tqdm(total=round(duration, 3), unit="sim s", desc=f"{a.robot} {motion.name}", bar_format=
+               "{l_bar}{bar}| {n:.2f}/{total:.2f} sim s [{elapsed}<{remaining}]")
+    opts = SimOptions(robot=a.robot, motion=motion, duration=duration, simulate_latency=a.latency,
+                      estimator=a.estimator, use_ddp_gain=False if a.no_ddp_gain else None,
+                      use_feedback_warm_start=not a.no_warm_start_gain, reuse_multipliers=not a.no_multiplier_reuse,
+                      push=a.push, seed=a.seed, progress=bar.update)
+    if a.viewer:
+        try:
+            import mujoco.viewer  # noqa: F401
+
+            frame_callbacks.append(_Viewer())
+        except Exception as e:  # pragma: no cover - needs a display
+            print(f"hkd sim: viewer unavailable ({e}); running headless", file=sys.stderr)
+    if frame_callbacks:
+        opts.frame_callback = lambda t, model, data: [f(t, model, data) for f in frame_callbacks]
+    result = run(opts)
+    bar.close()
+    write_metrics(result, out)
+    plots = write_plots(result, out)
+    video = recorder.save(Path(a.video)) if recorder else None
+    m = result.metrics
+    rows = [("fell", m["fell"]), ("forward velocity RMS error (m/s)", f"{m['vel_rms_error']:.3f}"),
+            ("height RMS error (m)", f"{m['height_rms_error']:.4f}"), ("peak height (m)", f"{m['peak_height']:.3f}"),
+            ("distance (m)", f"{m['distance']:.2f}"),
+            ("solve ms mean / max", f"{m['solve_ms']['mean']:.2f} / {m['solve_ms']['max']:.2f}"),
+            ("solver status", ", ".join(f"{k} {v}" for k, v in m["status_counts"].items())),
+            ("foot slip (m)", f"{m['slip_m']:.3f}"), ("GRF min / max (N)", f"{m['grf_min']:.0f} / {m['grf_max']:.0f}"),
+            ("realtime factor", f"{m['realtime_factor']:.2f}")]
+    width = max(len(k) for k, _ in rows)
+    print(f"\n{a.robot} / {motion.name}, {m['sim_time']:.2f} s simulated")
+    for k, v in rows:
+        print(f"  {k:<{width}}  {v}")
+    print(f"  wrote {out / 'metrics.json'}, {len(plots)} plots in {out}" + (f", video {video}" if video else ""))
+    return 1 if m["fell"] else 0
+
+
+class _Viewer:  # pragma: no cover - needs a display
+    """Passive MuJoCo viewer, opened on the first frame and synced at 30 Hz."""
+
+    def __init__(self):
+        self.handle = None
+
+    def __call__(self, t, model, data) -> None:
+        import mujoco.viewer
+
+        if self.handle is None:
+            self.handle = mujoco.viewer.launch_passive(model, data)
+        self.handle.sync()
+
+
+def cmd_motions(a: argparse.Namespace) -> int:
+    from .gaits import GAITS, list_motions, load_motion
+
+    print("gaits:", ", ".join(sorted(GAITS)))
+    for name in list_motions():
+        m = load_motion(name)
+        print(f"  {name:<22} {m.duration:6.2f} s  " + " -> ".join(s.gait for s in m.segments))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    p, sub = build_parser()
+    s = sub.add_parser("sim", help="run a motion in MuJoCo with the HKD-MPC in the loop")
+    s.add_argument("--robot", default="a1")
+    s.add_argument("--motion", default="trot", help="name in sim/motions/ or a path to a motion TOML")
+    s.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the motion's length)")
+    s.add_argument("--out", default=None, help="output folder (default build/sim/ROBOT_MOTION)")
+    s.add_argument("--video", default=None, metavar="OUT.mp4", help="render an MP4 offscreen")
+    s.add_argument("--viewer", action="store_true", help="open the MuJoCo viewer (needs a display)")
+    s.add_argument("--latency", action="store_true", help="apply each plan only after its measured solve time")
+    s.add_argument("--estimator", choices=("truth", "kf"), default="truth",
+                   help="state estimate: MuJoCo ground truth or a Kalman filter on noisy sensors")
+    s.add_argument("--no-ddp-gain", action="store_true", help="stance force without the DDP feedback gain (eq. 5)")
+    s.add_argument("--no-warm-start-gain", action="store_true", help="replan warm start without K (eq. 11)")
+    s.add_argument("--no-multiplier-reuse", action="store_true", help="reset touchdown multipliers every replan")
+    s.add_argument("--push", type=_push, default=None, metavar="T,FX,FY,FZ,DURATION",
+                   help="external force on the trunk, world frame (N), e.g. 2.0,0,50,0,0.1")
+    s.add_argument("--seed", type=int, default=0)
+    s.set_defaults(func=cmd_sim)
+    mo = sub.add_parser("motions", help="list the gaits and motion files")
+    mo.set_defaults(func=cmd_motions)
+    a = p.parse_args(argv)
+    return a.func(a)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
