@@ -77,6 +77,7 @@ class Run:
     body_contact: bool
     slip: float
     wall_time: float
+    leg_scuff_ticks: int  # leg-controller ticks with a leg link other than a foot touching the floor
     metrics: dict = field(default_factory=dict)
 
 
@@ -146,11 +147,11 @@ class KalmanEstimator:
         return x, euler_to_rotation(th)
 
 
-def _foot_contacts(mj: MujocoRobot, floor_geom: int) -> tuple[np.ndarray, np.ndarray, bool]:
-    """(contact flags (4,), normal forces (4,), whether any non-foot geom touches the floor)."""
+def _foot_contacts(mj: MujocoRobot, floor_geom: int, trunk: int) -> tuple[np.ndarray, np.ndarray, bool, bool]:
+    """(contact flags (4,), normal forces (4,), trunk touches the floor, another leg link touches the floor)."""
     m, d = mj.model, mj.data
     flags, fn = np.zeros(4, dtype=int), np.zeros(4)
-    body_contact = False
+    body_contact = leg_contact = False
     f6 = np.zeros(6)
     for i in range(d.ncon):
         con = d.contact[i]
@@ -163,9 +164,11 @@ def _foot_contacts(mj: MujocoRobot, floor_geom: int) -> tuple[np.ndarray, np.nda
             mujoco.mj_contactForce(m, d, i, f6)
             flags[hit[0]] = 1
             fn[hit[0]] += f6[0]
-        else:
+        elif b == trunk:
             body_contact = True
-    return flags, fn, body_contact
+        else:
+            leg_contact = True
+    return flags, fn, body_contact, leg_contact
 
 
 def run(opts: SimOptions) -> Run:
@@ -204,7 +207,7 @@ def run(opts: SimOptions) -> Run:
     solve_t, solve_ms, status, iters = [], [], [], []
     plan: Plan | None = None
     pending: tuple[float, Plan] | None = None
-    fell_at, body_contact, slip = None, False, 0.0
+    fell_at, body_contact, slip, leg_scuffs = None, False, 0.0, 0
     vel6 = np.zeros(6)
     last_frame = -1.0
     prev_v = np.zeros(3)
@@ -271,7 +274,8 @@ def run(opts: SimOptions) -> Run:
             if opts.frame_callback and mj.data.time - last_frame >= 1 / 30 - 1e-9:
                 last_frame = mj.data.time
                 opts.frame_callback(mj.data.time, mj.model, mj.data)
-        flags, fn, bc = _foot_contacts(mj, floor)
+        flags, fn, bc, lc = _foot_contacts(mj, floor, trunk)
+        leg_scuffs += int(lc)
         xb_now, _ = truth.body()
         acc_world = (xb_now[9:12] - prev_v) / cfg.leg_dt
         prev_v = xb_now[9:12]
@@ -297,7 +301,7 @@ def run(opts: SimOptions) -> Run:
               ref=np.array(logs["ref"]), contact_plan=np.array(logs["cp"]), contact_actual=np.array(logs["ca"]),
               grf=np.array(logs["grf"]), tau=np.array(logs["tau"]), solve_t=np.array(solve_t),
               solve_ms=np.array(solve_ms), status=status, iterations=np.array(iters), fell_at=fell_at,
-              body_contact=body_contact, slip=slip, wall_time=wall)
+              body_contact=body_contact, slip=slip, wall_time=wall, leg_scuff_ticks=leg_scuffs)
     out.metrics = metrics(out, motion)
     return out
 
@@ -345,6 +349,7 @@ def metrics(r: Run, motion: Motion) -> dict:
         "fell": bool(fell),
         "fell_at": r.fell_at,
         "body_contact": bool(r.body_contact),
+        "leg_scuff_s": r.leg_scuff_ticks * float(t[1] - t[0]) if len(t) > 1 else 0.0,
         "vel_rms_error": float(np.sqrt(np.mean((v_fwd - v_cmd) ** 2))),
         "height_rms_error": float(np.sqrt(np.mean((r.x[:, 5] - h_ref) ** 2))),
         "solve_ms": {"mean": float(np.mean(r.solve_ms)), "std": float(np.std(r.solve_ms)),
