@@ -53,6 +53,16 @@ class CFunction:
             raise RuntimeError("generated functions must have dense inputs/outputs")
         return nrow, ncol
 
+    def fast(self, ins: Sequence[np.ndarray], outs: Sequence[np.ndarray]) -> None:
+        """Hot-loop call without checks or copies: ``ins``/``outs`` are contiguous float64 arrays of the right
+        sizes (column-major for matrices), owned by the caller and reused."""
+        for i, v in enumerate(ins):
+            self._arg[i] = v.ctypes.data
+        for i, v in enumerate(outs):
+            self._res[i] = v.ctypes.data
+        if self._eval(self._arg, self._res, self._iw, self._w, 0) != 0:
+            raise RuntimeError(f"{self.symbol} returned an error")
+
     def __call__(self, *args) -> list[np.ndarray]:
         if len(args) != len(self.shape_in):
             raise TypeError(f"{self.symbol} takes {len(self.shape_in)} inputs, got {len(args)}")

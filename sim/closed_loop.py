@@ -25,6 +25,11 @@ from .mujoco_robot import MujocoRobot, euler_to_rotation
 from .reference import ReferenceGenerator, raibert_foothold, rot_z
 
 
+def cross(a, b) -> np.ndarray:
+    """3-vector cross product (np.cross costs ~20 us per call here)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def rotation_to_euler(R: np.ndarray) -> np.ndarray:
     """Inverse of R = Rz(yaw) Ry(pitch) Rx(roll): (roll, pitch, yaw)."""
     return np.array([math.atan2(R[2, 1], R[2, 2]), -math.asin(max(-1.0, min(1.0, R[2, 0]))),
@@ -98,7 +103,7 @@ class GroundTruth:
         self.yaw = th[2]
         c = R @ self.mj.com_in_trunk
         om_b = d.qvel[b + 3:b + 6].copy()  # free-joint angular velocity is in the body frame
-        v = d.qvel[b:b + 3] + R @ np.cross(om_b, self.mj.com_in_trunk)
+        v = d.qvel[b:b + 3] + R @ cross(om_b, self.mj.com_in_trunk)
         return np.concatenate([th, d.qpos[a:a + 3] + c, om_b, v]), euler_to_rotation(th)
 
 
@@ -206,9 +211,11 @@ def run(opts: SimOptions) -> Run:
     logs = {k: [] for k in ("t", "x", "ref", "cp", "ca", "grf", "tau")}
     solve_t, solve_ms, status, iters = [], [], [], []
     plan: Plan | None = None
+    td, td_for = None, None
     pending: tuple[float, Plan] | None = None
     fell_at, body_contact, slip, leg_scuffs = None, False, 0.0, 0
     vel6 = np.zeros(6)
+    cached: dict = {}
     last_frame = -1.0
     prev_v = np.zeros(3)
     wall0 = time.perf_counter()
@@ -218,7 +225,7 @@ def run(opts: SimOptions) -> Run:
     def measured_state(contact, t):
         feet = mj.foot_positions()
         if est is None:
-            xb, R = truth.body()
+            xb, R = cached["truth"] if cached.get("truth") is not None else truth.body()
         else:
             xb, R = est.body(feet, contact, acc_world)
         q = mj.joint_positions()
@@ -261,8 +268,10 @@ def run(opts: SimOptions) -> Run:
                 opts.progress(cfg.dt)
         if pending is not None and t >= pending[0]:
             plan, pending = pending[1], None
+        if plan is not td_for:
+            td, td_for = _next_touchdowns(plan), plan
         node = int(min(max((t - plan.t0) / plan.dt, 0), plan.U.shape[0] - 1))
-        targets, swing_times = _swing_targets(plan, node, motion, gen, robot, t, x, cfg)
+        targets, swing_times = _swing_targets(plan, td, node, motion, gen, robot, t, x)
         dq = mj.data.qvel[mj.dof_adr]
         tau = legs.torques(t, R, xb, q, dq, feet, contact, plan, node, targets, swing_times)
         mj.data.ctrl[motor] = tau
@@ -276,14 +285,15 @@ def run(opts: SimOptions) -> Run:
                 opts.frame_callback(mj.data.time, mj.model, mj.data)
         flags, fn, bc, lc = _foot_contacts(mj, floor, trunk)
         leg_scuffs += int(lc)
-        xb_now, _ = truth.body()
+        xb_now, R_now = truth.body()
+        cached["truth"] = (xb_now, R_now)
         acc_world = (xb_now[9:12] - prev_v) / cfg.leg_dt
         prev_v = xb_now[9:12]
         body_contact |= bc
         for j in range(4):  # slip: tangential speed of the foot's material point at the contact, integrated
             if contact[j] and flags[j]:
                 mujoco.mj_objectVelocity(mj.model, mj.data, mujoco.mjtObj.mjOBJ_BODY, int(mj.foot_body[j]), vel6, 0)
-                v_contact = vel6[3:6] + np.cross(vel6[0:3], [0.0, 0.0, -robot.foot_radius])  # rolling is not slip
+                v_contact = vel6[3:6] + cross(vel6[0:3], (0.0, 0.0, -robot.foot_radius))  # rolling is not slip
                 slip += float(np.linalg.norm(v_contact[:2])) * cfg.leg_dt
         logs["t"].append(t)
         logs["x"].append(xb_now)
@@ -306,16 +316,30 @@ def run(opts: SimOptions) -> Run:
     return out
 
 
-def _swing_targets(plan: Plan, node: int, motion: Motion, gen: ReferenceGenerator, robot, t: float, x, cfg):
-    """Touchdown targets (4, 3) and the time left until touchdown (4,) for every leg: the plan's foothold (its
-    post-reset state) at the leg's next touchdown inside the horizon; beyond the horizon, the Raibert foothold of
-    the hip at the end of the horizon."""
+def _next_touchdowns(plan: Plan) -> np.ndarray:
+    """(N, 4): for each step k and leg j, the first step >= k at whose end leg j touches down, or -1."""
     N = plan.U.shape[0]
     c = plan.contacts
+    out = np.full((N, 4), -1, dtype=int)
+    for j in range(4):
+        nxt = -1
+        for k in range(N - 1, -1, -1):
+            if c[k, j] == 0 and c[k + 1, j] == 1:
+                nxt = k
+            out[k, j] = nxt
+    return out
+
+
+def _swing_targets(plan: Plan, td: np.ndarray, node: int, motion: Motion, gen: ReferenceGenerator, robot, t: float,
+                   x):
+    """Touchdown targets (4, 3) and the time left until touchdown (4,) for every leg: the plan's foothold (its
+    post-reset state) at the leg's next touchdown inside the horizon; beyond the horizon, the Raibert foothold of
+    the hip at the end of the horizon. ``td``: :func:`_next_touchdowns` of the plan."""
+    N = plan.U.shape[0]
     targets, remaining = np.zeros((4, 3)), np.zeros(4)
     for j in range(4):
-        k_td = next((k for k in range(node, N) if c[k, j] == 0 and c[k + 1, j] == 1), None)
-        if k_td is not None:
+        k_td = td[node, j]
+        if k_td >= 0:
             targets[j] = plan.X[k_td + 1, 12 + 3 * j:15 + 3 * j]
             remaining[j] = plan.t0 + (k_td + 1) * plan.dt - t
             continue

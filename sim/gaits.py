@@ -111,7 +111,21 @@ class Motion:
 
     def schedule(self, t0: float, n_nodes: int, dt: float) -> NDArray[np.int_]:
         """(n_nodes, 4) contact flags of the steps starting at t0 + k dt (sampled mid-step)."""
-        return np.array([self.contact(t0 + (k + 0.5) * dt) for k in range(n_nodes)], dtype=int)
+        t = t0 + (np.arange(n_nodes) + 0.5) * dt
+        seg = np.clip(np.searchsorted(np.asarray(self.starts), t + 1e-9, side="right") - 1, 0, len(self.segments) - 1)
+        out = np.zeros((n_nodes, 4), dtype=int)
+        for i in np.unique(seg):
+            rows = seg == i
+            g = GAITS[self.segments[i].gait]
+            tau = t[rows] - self.starts[i]
+            if g.fixed is not None:
+                out[rows] = g.fixed
+            elif g.duty >= 1.0:
+                out[rows] = 1
+            elif g.duty > 0.0:
+                ph = np.mod(tau[:, None] / g.period + np.asarray(g.offsets)[None, :], 1.0)
+                out[rows] = ph < g.duty - 1e-9
+        return out
 
     def stance_time(self, t: float) -> float:
         """Nominal stance duration of the gait active at t (for the Raibert heuristic)."""

@@ -61,11 +61,15 @@ class LegController:
         self.swing = [SwingState() for _ in range(4)]
         self.was_stance = np.ones(4, dtype=bool)
         self.use_ddp_gain = cfg.use_ddp_gain
+        self._lk = model.fn["leg_kinematics"]
+        self._q, self._p, self._J = np.zeros(12), np.zeros(12), np.zeros(36)
 
     def leg_kinematics(self, q12: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(foot relative to the abad joint, body axes (4, 3); J (4, 3, 3))."""
-        p, J = self.model.fn["leg_kinematics"](q12)
-        return p.reshape(4, 3), J.reshape(3, 4, 3).transpose(1, 0, 2)
+        """(foot relative to the abad joint, body axes (4, 3); J (4, 3, 3)), through the generated C."""
+        self._q[:] = q12
+        self._lk.fast((self._q,), (self._p, self._J))
+        # J is 3 x 12 column-major: column 3j+i is d p_j / d q_ji
+        return self._p.reshape(4, 3).copy(), self._J.reshape(4, 3, 3).transpose(0, 2, 1).copy()
 
     def start_swing(self, j: int, t: float, foot_world: np.ndarray, q: np.ndarray, duration: float) -> None:
         sw = self.swing[j]
@@ -103,21 +107,26 @@ class LegController:
             swing.append(j)
         if not swing:
             return np.clip(tau, -self.tau_max, self.tau_max)
-        # inverse kinematics of every swing leg at once: two Newton steps from the last solution (hip frame)
+        # inverse kinematics of every swing leg at once, from the last solution (hip frame)
         q_des = q.copy()
         for j in swing:
             q_des[3 * j:3 * j + 3] = self.swing[j].q_des
         r_des = {j: R.T @ (p_des[j] - xb[3:6]) - self.hips[j] for j in swing}
-        for _ in range(2):
+        idx = np.array(swing)
+        for _ in range(1):  # one Newton step per tick, warm-started: at 500 Hz the target moves < 1 mm per tick
             pk, Jk = self.leg_kinematics(q_des)
-            for j in swing:
-                Jj = Jk[j]
-                q_des[3 * j:3 * j + 3] += np.linalg.solve(Jj.T @ Jj + 1e-6 * np.eye(3), Jj.T @ (r_des[j] - pk[j]))
-        for j in swing:
+            Js = Jk[idx]  # (n, 3, 3), damped least squares for all swing legs in one batched solve
+            JT = Js.transpose(0, 2, 1)
+            err = np.stack([r_des[j] - pk[j] for j in swing])[:, :, None]
+            step = np.linalg.solve(JT @ Js + 1e-6 * np.eye(3), JT @ err)[:, :, 0]
+            for i, j in enumerate(swing):
+                q_des[3 * j:3 * j + 3] += step[i]
+        v_rel = np.stack([R.T @ (v_des[j] - xb[9:12]) for j in swing])[:, :, None]
+        dq_all = np.linalg.solve(J[idx] + 1e-9 * np.eye(3), v_rel)[:, :, 0]
+        for i, j in enumerate(swing):
             sl = slice(3 * j, 3 * j + 3)
             sw = self.swing[j]
             sw.q_des = np.clip(q_des[sl], self.robot.q_lower[j], self.robot.q_upper[j])
             # desired joint rates from the foot velocity relative to the body (angular motion neglected)
-            dq_des = np.linalg.solve(J[j] + 1e-9 * np.eye(3), R.T @ (v_des[j] - xb[9:12]))
-            tau[sl] = self.cfg.kp_joint * (sw.q_des - q[sl]) + self.cfg.kd_joint * (dq_des - dq[sl])
+            tau[sl] = self.cfg.kp_joint * (sw.q_des - q[sl]) + self.cfg.kd_joint * (dq_all[i] - dq[sl])
         return np.clip(tau, -self.tau_max, self.tau_max)

@@ -53,20 +53,22 @@ class ReferenceGenerator:
         self.height0 = self.robot.standing_com_height
 
     def body(self, t0: float, x: Array) -> Array:
-        """(N+1, 12) body reference [theta, p, omega, v] of the nodes t0 + k dt."""
-        out = np.zeros((self.N + 1, 12))
-        p = np.array([x[3], x[4], 0.0])
-        yaw = float(x[2])
-        for k in range(self.N + 1):
-            seg = self.motion.segment(t0 + (k + 0.5) * self.dt)
-            v = rot_z(yaw) @ np.array([seg.vx, seg.vy, 0.0])
-            p[2] = self.ground + self.height0 + seg.height_offset
-            out[k, 0:3] = (0.0, 0.0, yaw)
-            out[k, 3:6] = p
-            out[k, 6:9] = (0.0, 0.0, seg.yaw_rate)
-            out[k, 9:12] = v
-            p = p + self.dt * v
-            yaw += self.dt * seg.yaw_rate
+        """(N+1, 12) body reference [theta, p, omega, v] of the nodes t0 + k dt (vectorised over the nodes)."""
+        n = self.N + 1
+        segs = [self.motion.segment(t0 + (k + 0.5) * self.dt) for k in range(n)]
+        vx = np.array([s.vx for s in segs])
+        vy = np.array([s.vy for s in segs])
+        wz = np.array([s.yaw_rate for s in segs])
+        dz = np.array([s.height_offset for s in segs])
+        yaw = float(x[2]) + self.dt * np.concatenate([[0.0], np.cumsum(wz[:-1])])
+        c, s_ = np.cos(yaw), np.sin(yaw)
+        v = np.stack([c * vx - s_ * vy, s_ * vx + c * vy], axis=1)
+        out = np.zeros((n, 12))
+        out[:, 2] = yaw
+        out[:, 3:5] = x[3:5] + self.dt * np.concatenate([[[0.0, 0.0]], np.cumsum(v[:-1], axis=0)])
+        out[:, 5] = self.ground + self.height0 + dz
+        out[:, 8] = wz
+        out[:, 9:11] = v
         return out
 
     def __call__(self, t0: float, x: Array) -> tuple[NDArray[np.int_], Array]:
@@ -80,17 +82,13 @@ class ReferenceGenerator:
         r = self.robot.foot_radius
         v_meas = x[9:11]
         for j in range(NLEG):
-            k = 0
-            while k <= self.N:
-                if not c[k, j]:
-                    refs[k, 24 + 3 * j: 27 + 3 * j] = self.nominal[j]
-                    k += 1
-                    continue
-                end = k
-                while end <= self.N and c[end, j]:
-                    end += 1
+            cols = slice(24 + 3 * j, 27 + 3 * j)
+            refs[:, cols] = self.nominal[j]  # swing nodes: unused (weighted by s = 0)
+            # stance intervals [start, end) of leg j inside the horizon
+            edges = np.diff(np.concatenate([[0], c[:, j], [0]]))
+            for k, end in zip(np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]):
                 if k == 0:  # the current stance (the state is built with the schedule's status at t0)
-                    foot = x[12 + 3 * j: 15 + 3 * j].copy()
+                    foot = x[12 + 3 * j: 15 + 3 * j]
                 else:
                     yaw = body[k, 2]
                     hip = body[k, 3:5] + (rot_z(yaw) @ self.nominal[j])[0:2]
@@ -99,9 +97,7 @@ class ReferenceGenerator:
                     xy = raibert_foothold(hip, v_ref, v_meas if self.feedback else v_ref, t_st,
                                           body[k, 5] - self.ground)
                     foot = np.array([xy[0], xy[1], self.ground + r])
-                for kk in range(k, min(end, self.N + 1)):
-                    refs[kk, 24 + 3 * j: 27 + 3 * j] = foot - body[kk, 3:6]
-                k = end
+                refs[k:end, cols] = foot - body[k:end, 3:6]
         n = np.maximum(c.sum(axis=1), 1)
         for j in range(NLEG):
             refs[:, 36 + 3 * j + 2] = c[:, j] * self.robot.mass * GRAVITY / n  # eq. (4)
