@@ -184,6 +184,11 @@ def run(opts: SimOptions) -> Run:
     model = CompiledModel(opts.robot)
     mj = MujocoRobot(robot)
     mj.model.opt.timestep = cfg.physics_dt
+    # MuJoCo's default soft friction (pyramidal cone, impratio 1) lets a stance foot creep at a few cm/s under
+    # tangential loads far inside the friction cone (Mini Cheetah standing: 4 cm in 0.8 s at |f_t| / f_n = 0.11).
+    # The elliptic cone with impratio 10 is MuJoCo's recommended setting against such creep.
+    mj.model.opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    mj.model.opt.impratio = 10.0
     rng = np.random.default_rng(opts.seed)
     floor = mujoco.mj_name2id(mj.model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
     motor = np.array([mujoco.mj_name2id(mj.model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{n}_motor")
@@ -292,8 +297,10 @@ def run(opts: SimOptions) -> Run:
         body_contact |= bc
         for j in range(4):  # slip: tangential speed of the foot's material point at the contact, integrated
             if contact[j] and flags[j]:
-                mujoco.mj_objectVelocity(mj.model, mj.data, mujoco.mjtObj.mjOBJ_BODY, int(mj.foot_body[j]), vel6, 0)
-                v_contact = vel6[3:6] + cross(vel6[0:3], (0.0, 0.0, -robot.foot_radius))  # rolling is not slip
+                b = int(mj.foot_body[j])
+                mujoco.mj_objectVelocity(mj.model, mj.data, mujoco.mjtObj.mjOBJ_BODY, b, vel6, 0)  # at the body CoM
+                arm = mj.data.xpos[b] - mj.data.xipos[b] - (0.0, 0.0, robot.foot_radius)  # CoM -> contact point
+                v_contact = vel6[3:6] + cross(vel6[0:3], arm)  # material point at the contact: rolling is not slip
                 slip += float(np.linalg.norm(v_contact[:2])) * cfg.leg_dt
         logs["t"].append(t)
         logs["x"].append(xb_now)
