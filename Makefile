@@ -8,6 +8,7 @@
 #   make demo                  set up, regenerate, build, and print a C-vs-symbolic check summary
 #   make bench                 speed of the generated functions, then MPC replans vs CasADi + fatrop / ipopt
 #   make test-c / test-asan    C tests of the runtime, plain / with AddressSanitizer + UBSan (part of make test)
+#   make sim-suite             every motion on both robots in MuJoCo, summary in build/sim/suite.json
 
 PYTHON ?= python3
 VENV := .venv
@@ -34,7 +35,7 @@ RT_SRCS := $(wildcard runtime_c/src/*.c)
 RT_HDRS := $(wildcard runtime_c/src/*.h) runtime_c/include/hkd_mpc.h generated/hkd_model.h
 RT_OBJS := $(patsubst runtime_c/src/%.c,build/runtime/%.o,$(RT_SRCS))
 
-.PHONY: all venv generate check-generated test test-c test-asan demo bench clean distclean
+.PHONY: all venv generate check-generated test test-c test-asan demo bench sim-suite clean distclean
 all: build/libhkd_runtime.a $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.so build/$(r)/lib$(r)_hkd.a)
 
 # Static libraries: one runtime for any number of robot models (link libhkd_runtime.a + lib<robot>_hkd.a ...).
@@ -113,6 +114,10 @@ bench: $(STAMP) all $(foreach r,$(ROBOT),build/$(r)/bench_model)
 	$(VPY) -m codegen.cli bench $(ROBOT)
 	$(VPY) -m codegen.mode_study
 	OPENBLAS_NUM_THREADS=1 $(VPY) -m sim.bench --robot $(ROBOT)
+
+# Every motion on both robots in MuJoCo, with metrics and plots per run (build/sim/suite/, build/sim/suite.json).
+sim-suite: $(STAMP) all
+	OPENBLAS_NUM_THREADS=1 $(VPY) -m sim.suite
 
 clean:
 	rm -rf build

@@ -33,6 +33,7 @@ def cases(robots: list[str]) -> list[tuple[str, str, dict]]:
             (f"{r}/trot_fast", r, dict(motion="trot_fast")),
             (f"{r}/pace", r, dict(motion="pace")),
             (f"{r}/bound", r, dict(motion="bound", duration=6.0)),
+            (f"{r}/bound_fast", r, dict(motion="bound_fast", duration=8.0)),
             (f"{r}/trot_bound_trot", r, dict(motion="trot_bound_trot")),
             (f"{r}/turn", r, dict(motion="turn")),
             (f"{r}/push", r, dict(motion="trot", duration=4.0, push=push)),
