@@ -1,7 +1,10 @@
 """Reference generator (paper Sec. III-A): per-step references of the MPC horizon from a motion and the state.
 
-- Body: constant height and velocities per segment; x, y and yaw integrated from the commanded velocities, starting
-  at the measured position and yaw of each replan; zero roll, pitch and roll/pitch rates.
+- Body: constant height and velocities per segment; x, y and yaw integrated from the commanded velocities; zero
+  roll, pitch and roll/pitch rates. Yaw starts at the measured yaw of each replan. x, y continue the commanded
+  position integrated since the start, kept within ``max_lead`` of the measured position: the accumulated lag acts
+  as integral action on the velocity (without it the trot settled 10 % slow), and the clip stops wind-up after a
+  push or a fall-back.
 - Swing legs: joint angles at the standing pose (q_default).
 - Stance legs: the foothold of each coming stance phase from :func:`raibert_foothold`; a leg already in stance keeps
   its measured foothold. The reference is stored relative to the CoM reference of each step (p_f - p).
@@ -46,11 +49,31 @@ class ReferenceGenerator:
     dt: float = 0.01
     ground: float = 0.0
     feedback: bool = True  # Raibert velocity-feedback term
+    max_lead: float = 0.1  # m, largest lead of the commanded position over the measured one
     nominal: Array = field(init=False)  # (4, 3) foot-sphere centres relative to the CoM at the standing pose
 
     def __post_init__(self) -> None:
         self.nominal = nominal_footholds(self.robot)
         self.height0 = self.robot.standing_com_height
+        self._p_cmd: Array | None = None
+        self._t_cmd = 0.0
+
+    def start_position(self, t0: float, x: Array) -> Array:
+        """Commanded horizontal position at t0 (see the module docstring); call once per replan, in time order."""
+        p_meas = np.asarray(x[3:5], dtype=float)
+        if self._p_cmd is None or t0 < self._t_cmd:
+            self._p_cmd, self._t_cmd = p_meas.copy(), t0
+        steps = int(round((t0 - self._t_cmd) / self.dt))
+        for k in range(steps):
+            seg = self.motion.segment(self._t_cmd + (k + 0.5) * self.dt)
+            self._p_cmd = self._p_cmd + self.dt * (rot_z(float(x[2])) @ np.array([seg.vx, seg.vy, 0.0]))[0:2]
+        self._t_cmd = t0
+        lead = self._p_cmd - p_meas
+        n = float(np.linalg.norm(lead))
+        if n > self.max_lead:
+            lead *= self.max_lead / n
+        self._p_cmd = p_meas + lead
+        return self._p_cmd.copy()
 
     def body(self, t0: float, x: Array) -> Array:
         """(N+1, 12) body reference [theta, p, omega, v] of the nodes t0 + k dt (vectorised over the nodes)."""
@@ -65,7 +88,7 @@ class ReferenceGenerator:
         v = np.stack([c * vx - s_ * vy, s_ * vx + c * vy], axis=1)
         out = np.zeros((n, 12))
         out[:, 2] = yaw
-        out[:, 3:5] = x[3:5] + self.dt * np.concatenate([[[0.0, 0.0]], np.cumsum(v[:-1], axis=0)])
+        out[:, 3:5] = self.start_position(t0, x) + self.dt * np.concatenate([[[0.0, 0.0]], np.cumsum(v[:-1], axis=0)])
         out[:, 5] = self.ground + self.height0 + dz
         out[:, 8] = wz
         out[:, 9:11] = v
