@@ -359,6 +359,30 @@ def _swing_targets(plan: Plan, td: np.ndarray, node: int, motion: Motion, gen: R
     return targets, remaining
 
 
+def flights(r: Run, min_duration: float = 0.05) -> list[dict]:
+    """Every interval with all four feet off the ground (MuJoCo contacts) for at least ``min_duration``: take-off
+    and landing time, flight time, CoM displacement over the flight, peak CoM height, and the landing impact (peak
+    total normal GRF within 0.1 s of touchdown)."""
+    air = r.contact_actual.sum(axis=1) == 0
+    out, k, n = [], 0, len(r.t)
+    dt = float(r.t[1] - r.t[0]) if n > 1 else 0.0
+    while k < n:
+        if not air[k]:
+            k += 1
+            continue
+        e = k
+        while e < n and air[e]:
+            e += 1
+        if (e - k) * dt >= min_duration and e < n:
+            after = slice(e, min(n, e + int(round(0.1 / dt)) + 1))
+            out.append({"takeoff_t": float(r.t[k]), "landing_t": float(r.t[e]), "flight_time": (e - k) * dt,
+                        "distance": float(np.linalg.norm(r.x[e, 3:5] - r.x[k, 3:5])),
+                        "peak_height": float(r.x[k:e, 5].max()),
+                        "landing_impact_N": float(r.grf[after].sum(axis=1).max())})
+        k = e
+    return out
+
+
 def metrics(r: Run, motion: Motion) -> dict:
     """The metrics JSON of issue 4 (keys are part of the interface)."""
     t = r.t
@@ -393,5 +417,6 @@ def metrics(r: Run, motion: Motion) -> dict:
         "peak_height": float(r.x[:, 5].max()),
         "distance": float(np.linalg.norm(r.x[-1, 3:5] - r.x[0, 3:5])),
         "sim_time": sim_time,
+        "flights": flights(r),
         "mean_forward_velocity": float(np.mean(v_fwd[len(v_fwd) // 2:])),
     }
