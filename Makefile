@@ -5,7 +5,7 @@
 #   make generate [ROBOT=a1]   regenerate generated/<robot>/ from robots/<robot>/robot.toml
 #   make check-generated       regenerate into a temporary folder and fail on any difference
 #   make test                  set up, build, and run every test (what CI runs)
-#   make demo                  set up, regenerate, build, and print a C-vs-symbolic check summary
+#   make demo                  set up, build, run A1 run-jump-run in MuJoCo (metrics, plots, MP4 in build/demo/)
 #   make bench                 speed of the generated functions, then MPC replans vs CasADi + fatrop / ipopt
 #   make test-c / test-asan    C tests of the runtime, plain / with AddressSanitizer + UBSan (part of make test)
 #   make sim-suite             every motion on both robots in MuJoCo, summary in build/sim/suite.json
@@ -105,10 +105,11 @@ test-asan: $(foreach r,$(ROBOT),build/asan/$(r)/test_runtime)
 test: $(STAMP) all test-c test-asan
 	$(VPY) -m pytest
 
+# The main demo: A1 run-jump-run in MuJoCo, headless; metrics, plots and (if GL is available) an MP4 in build/demo/.
 demo: $(STAMP)
-	$(VPY) -m codegen.cli generate $(ROBOT)
 	$(MAKE) --no-print-directory -j2 all
-	$(VPY) -m codegen.cli check $(ROBOT)
+	OPENBLAS_NUM_THREADS=1 $(VPY) -m sim.cli sim --robot a1 --motion run_jump_run --out build/demo \
+	  --video build/demo/a1_run_jump_run.mp4
 
 bench: $(STAMP) all $(foreach r,$(ROBOT),build/$(r)/bench_model)
 	$(VPY) -m codegen.cli bench $(ROBOT)

@@ -80,6 +80,10 @@ def cmd_sim(a: argparse.Namespace) -> int:
             ("solver status", ", ".join(f"{k} {v}" for k, v in m["status_counts"].items())),
             ("foot slip (m)", f"{m['slip_m']:.3f}"), ("GRF min / max (N)", f"{m['grf_min']:.0f} / {m['grf_max']:.0f}"),
             ("realtime factor", f"{m['realtime_factor']:.2f}")]
+    for i, f in enumerate(m["flights"]):
+        rows.append((f"flight {i + 1}", f"{f['flight_time']:.2f} s from t = {f['takeoff_t']:.2f}, "
+                     f"peak CoM {f['peak_height']:.3f} m, CoM moved {f['distance']:.2f} m, "
+                     f"landing impact {f['landing_impact_N']:.0f} N"))
     width = max(len(k) for k, _ in rows)
     print(f"\n{a.robot} / {motion.name}, {m['sim_time']:.2f} s simulated")
     for k, v in rows:

@@ -78,6 +78,8 @@ class Run:
     solve_ms: np.ndarray  # (M,)
     status: list  # (M,) status names
     iterations: np.ndarray
+    solve_cost: np.ndarray  # (M,) plan cost J of each replan
+    solve_violation: np.ndarray  # (M,) max touchdown violation of each replan, m
     fell_at: float | None
     body_contact: bool
     slip: float
@@ -214,7 +216,7 @@ def run(opts: SimOptions) -> Run:
     n_mpc = int(round(cfg.dt / cfg.leg_dt))
     ticks = int(round(duration / cfg.leg_dt))
     logs = {k: [] for k in ("t", "x", "ref", "cp", "ca", "grf", "tau")}
-    solve_t, solve_ms, status, iters = [], [], [], []
+    solve_t, solve_ms, status, iters, costs, viols = [], [], [], [], [], []
     plan: Plan | None = None
     td, td_for = None, None
     pending: tuple[float, Plan] | None = None
@@ -260,6 +262,8 @@ def run(opts: SimOptions) -> Run:
             solve_ms.append(info.solve_time * 1e3)
             status.append(info.status_name)
             iters.append(info.iterations)
+            costs.append(info.cost)
+            viols.append(info.max_violation)
             ref_body = refs[0, :12]
             new_plan = mpc.plan() if info.ok else None
             if new_plan is not None:
@@ -318,6 +322,7 @@ def run(opts: SimOptions) -> Run:
               ref=np.array(logs["ref"]), contact_plan=np.array(logs["cp"]), contact_actual=np.array(logs["ca"]),
               grf=np.array(logs["grf"]), tau=np.array(logs["tau"]), solve_t=np.array(solve_t),
               solve_ms=np.array(solve_ms), status=status, iterations=np.array(iters), fell_at=fell_at,
+              solve_cost=np.array(costs), solve_violation=np.array(viols),
               body_contact=body_contact, slip=slip, wall_time=wall, leg_scuff_ticks=leg_scuffs)
     out.metrics = metrics(out, motion)
     return out
