@@ -248,6 +248,7 @@ def run(opts: SimOptions) -> Run:
         return xb, R, feet, q, np.concatenate([xb, y])
 
     acc_world = np.array([0.0, 0.0, 0.0])
+    touching = np.ones(4, dtype=int)
     for tick in range(ticks):
         t = tick * cfg.leg_dt
         contact = motion.contact(t + 1e-9)
@@ -282,7 +283,7 @@ def run(opts: SimOptions) -> Run:
         node = int(min(max((t - plan.t0) / plan.dt, 0), plan.U.shape[0] - 1))
         targets, swing_times = _swing_targets(plan, td, node, motion, gen, robot, t, x)
         dq = mj.data.qvel[mj.dof_adr]
-        tau = legs.torques(t, R, xb, q, dq, feet, contact, plan, node, targets, swing_times)
+        tau = legs.torques(t, R, xb, q, dq, feet, contact, plan, node, targets, swing_times, touching)
         mj.data.ctrl[motor] = tau
         for _ in range(n_leg):
             if opts.push:  # applied at the trunk body's CoM (xfrc_applied acts there)
@@ -293,6 +294,7 @@ def run(opts: SimOptions) -> Run:
                 last_frame = mj.data.time
                 opts.frame_callback(mj.data.time, mj.model, mj.data)
         flags, fn, bc, lc = _foot_contacts(mj, floor, trunk)
+        touching = flags
         leg_scuffs += int(lc)
         xb_now, R_now = truth.body()
         cached["truth"] = (xb_now, R_now)

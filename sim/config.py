@@ -34,6 +34,8 @@ class ControllerConfig:
     kd_joint: np.ndarray
     kp_stance_joint: np.ndarray
     kd_stance_joint: np.ndarray
+    kp_landing: np.ndarray
+    kd_landing: np.ndarray
     use_ddp_gain: bool
     physics_dt: float
     leg_dt: float
@@ -82,5 +84,6 @@ def load_config(path: str | Path = CONFIG_FILE) -> ControllerConfig:
         barrier_eps=get(m, "barrier_eps"), barrier_delta=get(m, "barrier_delta", positive=True), w=w, w_terminal=wt,
         swing_height=get("legs", "swing_height"), kp_joint=get("legs", "kp_joint", 3),
         kd_joint=get("legs", "kd_joint", 3), kp_stance_joint=get("legs", "kp_stance_joint", 3),
-        kd_stance_joint=get("legs", "kd_stance_joint", 3), use_ddp_gain=use_gain,
+        kd_stance_joint=get("legs", "kd_stance_joint", 3), kp_landing=get("legs", "kp_landing", 3),
+        kd_landing=get("legs", "kd_landing", 3), use_ddp_gain=use_gain,
         physics_dt=get("rates", "physics_dt", positive=True), leg_dt=get("rates", "leg_dt", positive=True))

@@ -51,6 +51,8 @@ class SwingState:
     q_des: np.ndarray = field(default_factory=lambda: np.zeros(3))
     target: np.ndarray = field(default_factory=lambda: np.zeros(3))
     duration: float = 0.2
+    landed: bool = False  # touched the ground before its scheduled touchdown
+    q_hold: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
 class LegController:
@@ -75,14 +77,19 @@ class LegController:
         sw = self.swing[j]
         sw.t_lift, sw.p_lift, sw.q_des, sw.duration = t, foot_world.copy(), q.copy(), max(duration, 0.02)
         sw.target = foot_world.copy()
+        sw.landed = False
 
     def torques(self, t: float, R: np.ndarray, xb: np.ndarray, q: np.ndarray, dq: np.ndarray, feet: np.ndarray,
-                contact: np.ndarray, plan: Plan, node: int, targets: np.ndarray, swing_times: np.ndarray):
+                contact: np.ndarray, plan: Plan, node: int, targets: np.ndarray, swing_times: np.ndarray,
+                touching: np.ndarray | None = None):
         """Joint torques (12,) for the scheduled ``contact`` (4,) at time t.
 
         R: world-from-body rotation; xb: measured body state (12); q, dq: joint angles/rates (12); feet: foot-sphere
         centres (4, 3); plan/node: the active plan and its step at t; targets: swing touchdown targets (4, 3);
-        swing_times: (4,) swing duration of a leg that lifts off now."""
+        swing_times: (4,) swing duration of a leg that lifts off now; touching: (4,) sensed foot contact. In a flight
+        phase (no leg scheduled in stance), a leg that touches the ground in the second half of its swing -- an early
+        landing -- holds its joint angles with the landing PD until the schedule switches it to stance, so the body
+        does not drop onto limp legs."""
         tau = np.zeros(12)
         _, J = self.leg_kinematics(q)
         u = plan.U[node]
@@ -101,6 +108,12 @@ class LegController:
                 self.start_swing(j, t, feet[j], q[sl], swing_times[j])
                 self.was_stance[j] = False
             sw = self.swing[j]
+            if touching is not None and touching[j] and not contact.any() and (t - sw.t_lift) > 0.5 * sw.duration:
+                if not sw.landed:
+                    sw.landed, sw.q_hold = True, q[sl].copy()
+            if sw.landed:
+                tau[sl] = self.cfg.kp_landing * (sw.q_hold - q[sl]) - self.cfg.kd_landing * dq[sl]
+                continue
             sw.target = targets[j]
             p_des[j], v_des[j] = bezier_swing(sw.p_lift, sw.target, (t - sw.t_lift) / sw.duration,
                                               self.cfg.swing_height, sw.duration)

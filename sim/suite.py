@@ -41,7 +41,7 @@ def cases(robots: list[str]) -> list[tuple[str, str, dict]]:
             (f"{r}/trot_latency", r, dict(motion="trot", duration=4.0, simulate_latency=True)),
             (f"{r}/trot_kf", r, dict(motion="trot", duration=4.0, estimator="kf")),
             (f"{r}/leap", r, dict(motion="leap" if r == "a1" else "leap_low")),
-            (f"{r}/run_jump_run", r, dict(motion="run_jump_run")),
+            (f"{r}/run_jump_run", r, dict(motion="run_jump_run" if r == "a1" else "run_jump_run_low")),
             (f"{r}/mixed_hopping", r, dict(motion="mixed_hopping")),
             (f"{r}/continuous_jumping", r, dict(motion="continuous_jumping")),
         ]
