@@ -159,7 +159,6 @@ def _foot_contacts(mj: MujocoRobot, floor_geom: int, trunk: int) -> tuple[np.nda
     m, d = mj.model, mj.data
     flags, fn = np.zeros(4, dtype=int), np.zeros(4)
     body_contact = leg_contact = False
-    f6 = np.zeros(6)
     for i in range(d.ncon):
         con = d.contact[i]
         g = con.geom2 if con.geom1 == floor_geom else con.geom1 if con.geom2 == floor_geom else -1
@@ -168,9 +167,9 @@ def _foot_contacts(mj: MujocoRobot, floor_geom: int, trunk: int) -> tuple[np.nda
         b = m.geom_bodyid[g]
         hit = np.nonzero(mj.foot_body == b)[0]
         if hit.size:
-            mujoco.mj_contactForce(m, d, i, f6)
             flags[hit[0]] = 1
-            fn[hit[0]] += f6[0]
+            # normal force: the first constraint row of the contact (elliptic cone); mj_contactForce costs 30 us
+            fn[hit[0]] += d.efc_force[con.efc_address] if con.efc_address >= 0 else 0.0
         elif b == trunk:
             body_contact = True
         else:

@@ -65,6 +65,7 @@ class LegController:
         self.use_ddp_gain = cfg.use_ddp_gain
         self._lk = model.fn["leg_kinematics"]
         self._q, self._p, self._J = np.zeros(12), np.zeros(12), np.zeros(36)
+        self._kd_stance = np.tile(cfg.kd_stance_joint, 4)
 
     def leg_kinematics(self, q12: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(foot relative to the abad joint, body axes (4, 3); J (4, 3, 3)), through the generated C."""
@@ -90,18 +91,16 @@ class LegController:
         phase (no leg scheduled in stance), a leg that touches the ground in the second half of its swing -- an early
         landing -- holds its joint angles with the landing PD until the schedule switches it to stance, so the body
         does not drop onto limp legs."""
-        tau = np.zeros(12)
         _, J = self.leg_kinematics(q)
-        u = plan.U[node]
-        dxb = xb - plan.X[node, :12]
+        # stance, all legs at once: lambda = lambda* + K_lambda,B (x_B - x*_B) (eq. 5), tau = -J^T R^T lambda
+        lam = plan.U[node, :12].copy()
+        if self.use_ddp_gain:
+            lam += plan.K[node, :12, :12] @ (xb - plan.X[node, :12])
+        tau = -np.einsum("jab,ja->jb", J, lam.reshape(4, 3) @ R).reshape(12) - self._kd_stance * dq
         swing, p_des, v_des = [], {}, {}
         for j in range(4):
             sl = slice(3 * j, 3 * j + 3)
             if contact[j]:
-                lam = u[sl].copy()
-                if self.use_ddp_gain:
-                    lam += plan.K[node, sl, :12] @ dxb  # eq. (5)
-                tau[sl] = -J[j].T @ (R.T @ lam) - self.cfg.kd_stance_joint * dq[sl]
                 self.was_stance[j] = True
                 continue
             if self.was_stance[j]:
