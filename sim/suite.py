@@ -69,7 +69,12 @@ def main(argv=None) -> int:
               f"{m['solve_ms']['max']:.1f}ms rtf={m['realtime_factor']:.2f} slip={m['slip_m']:.2f}"
               f" ({time.time() - t0:.0f} s)", flush=True)
     OUT.mkdir(parents=True, exist_ok=True)
-    (OUT / "suite.json").write_text(json.dumps(rows, indent=2))
+    path = OUT / "suite.json"  # a partial run (--only) updates its cases and keeps the others
+    old = {r["case"]: r for r in json.loads(path.read_text())} if path.is_file() else {}
+    old.update({r["case"]: r for r in rows})
+    order = [name for name, _, _ in cases(["a1", "mini_cheetah"])]
+    path.write_text(json.dumps(sorted(old.values(), key=lambda r: order.index(r["case"]) if r["case"] in order
+                                      else len(order)), indent=2))
     return 0
 
 
