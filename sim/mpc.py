@@ -179,7 +179,7 @@ class MPC:
         wt = np.ascontiguousarray(w_terminal, dtype=float).ravel()
         if wv.size != NW or wt.size != NWT:
             raise ValueError(f"w needs {NW} and w_terminal {NWT} entries, got {wv.size} and {wt.size}")
-        keep = (c, r, wv, wt)
+        keep = (c, r, wv, wt)  # the buffers the pointers below point into: the caller holds them across the C call
         prob = _Problem(c.shape[0], c.ctypes.data_as(C.POINTER(C.c_int)), _dptr(r), _dptr(wv), _dptr(wt))
         return prob, keep
 
