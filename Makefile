@@ -97,8 +97,14 @@ check-generated: $(STAMP)
 	$(VPY) -m codegen.cli check-generated
 
 # C tests of the runtime, plain and under AddressSanitizer + UndefinedBehaviorSanitizer; make test runs both.
-test-c: $(foreach r,$(ROBOT),build/$(r)/test_runtime)
+# One program with every robot: the runtime linked once, each model library beside it.
+build/test_runtime_all: runtime_c/tests/test_runtime.c build/libhkd_runtime.a $(foreach r,$(ROBOTS),build/$(r)/lib$(r)_hkd.a)
+	$(CC) $(TOOLS_CFLAGS) $(RT_INCLUDES) -D'HKD_MODEL_LIST=$(foreach r,$(ROBOTS),X($(r)_model))' $< \
+	  $(foreach r,$(ROBOTS),build/$(r)/lib$(r)_hkd.a) build/libhkd_runtime.a -lm -o $@
+
+test-c: $(foreach r,$(ROBOT),build/$(r)/test_runtime) build/test_runtime_all
 	@for r in $(ROBOT); do build/$$r/test_runtime || exit 1; done
+	@build/test_runtime_all
 test-asan: $(foreach r,$(ROBOT),build/asan/$(r)/test_runtime)
 	@for r in $(ROBOT); do ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 build/asan/$$r/test_runtime || exit 1; done
 

@@ -1,7 +1,9 @@
-/* test_runtime: C-level tests of the HS-DDP runtime for one robot, run plain and under ASan + UBSan
- * (make test-c, make test-asan). Builds a standing and a trot problem from the model alone, solves, replans along
- * the plan with a perturbation, and checks every error path leaves the published plan untouched.
- * Exit status 0 when every check passes; each failed check prints one line. */
+/* test_runtime: C-level tests of the HS-DDP runtime, run plain and under ASan + UBSan (make test-c, make test-asan).
+ * Builds a standing and a trot problem from the model alone, solves, replans along the plan with a perturbation, and
+ * checks every error path leaves the published plan untouched.
+ * One robot: -DHKD_MODEL_FN=a1_model. Several in one program: -D'HKD_MODEL_LIST=X(a1_model) X(mini_cheetah_model)',
+ * linked against libhkd_runtime.a once plus every robot's model library; then two solvers of different robots also
+ * run side by side. Exit status 0 when every check passes; each failed check prints one line. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -9,10 +11,16 @@
 
 #include "hkd_mpc.h"
 
-#ifndef HKD_MODEL_FN
-#error "define HKD_MODEL_FN, e.g. -DHKD_MODEL_FN=a1_model"
-#endif
+#if defined(HKD_MODEL_LIST)
+#define X(fn) const hkd_model* fn(void);
+HKD_MODEL_LIST
+#undef X
+#elif defined(HKD_MODEL_FN)
 const hkd_model* HKD_MODEL_FN(void);
+#define HKD_MODEL_LIST X(HKD_MODEL_FN)
+#else
+#error "define HKD_MODEL_FN (e.g. -DHKD_MODEL_FN=a1_model) or HKD_MODEL_LIST"
+#endif
 
 static int failures = 0;
 #define CHECK(cond, ...)                                                   \
@@ -169,8 +177,7 @@ static void error_paths(const hkd_model* m, hkd_mpc* mpc) {
   CHECK(plan_equal(&plan, X, U, t0), "an error changed the published plan");
 }
 
-int main(void) {
-  const hkd_model* m = HKD_MODEL_FN();
+static void test_model(const hkd_model* m) {
   hkd_settings s;
   hkd_settings_default(&s);
 
@@ -204,8 +211,40 @@ int main(void) {
   hkd_mpc_free(mpc);
   hkd_mpc_free(NULL);
 
+  printf("%s: %s (%d failures so far)\n", m->name, failures ? "FAILED" : "ok", failures);
+}
+
+/* Two robots' solvers alive at once in one program, replanning in turn. */
+static void side_by_side(const hkd_model* a, const hkd_model* b) {
+  static problem_data da, db;
+  hkd_settings s;
+  hkd_settings_default(&s);
+  hkd_mpc *ma = NULL, *mb = NULL;
+  hkd_solve_info info;
+  CHECK(hkd_mpc_new(a, &s, &ma) == HKD_SUCCESS && hkd_mpc_new(b, &s, &mb) == HKD_SUCCESS, "two solvers");
+  make_problem(a, 1, &da);
+  make_problem(b, 1, &db);
+  CHECK(hkd_mpc_init(a, ma, da.x0, 0.0, &da.p, NULL, &info) == HKD_SUCCESS, "%s init", a->name);
+  CHECK(hkd_mpc_init(b, mb, db.x0, 0.0, &db.p, NULL, &info) == HKD_SUCCESS, "%s init", b->name);
+  CHECK(hkd_mpc_replan(a, mb, da.x0, 0.01, &da.p, &info) == HKD_ERR_MODEL_MISMATCH, "crossed model accepted");
+  for (int k = 1; k <= 5; ++k) {
+    CHECK(hkd_mpc_replan(a, ma, da.x0, 0.01 * k, &da.p, &info) == HKD_SUCCESS, "%s replan %d", a->name, k);
+    CHECK(hkd_mpc_replan(b, mb, db.x0, 0.01 * k, &db.p, &info) == HKD_SUCCESS, "%s replan %d", b->name, k);
+  }
+  hkd_mpc_free(ma);
+  hkd_mpc_free(mb);
+  printf("%s + %s side by side: %s\n", a->name, b->name, failures ? "FAILED" : "ok");
+}
+
+int main(void) {
+#define X(fn) fn,
+  const hkd_model* (*const models[])(void) = {HKD_MODEL_LIST};
+#undef X
+  const int n = (int)(sizeof models / sizeof models[0]);
+  for (int i = 0; i < n; ++i) test_model(models[i]());
+  for (int i = 0; i + 1 < n; ++i) side_by_side(models[i](), models[i + 1]());
   for (int i = 0; i < HKD_STATUS_COUNT; ++i) CHECK(strcmp(hkd_status_message(i), "unknown status") != 0, "%d", i);
   CHECK(strcmp(hkd_status_message(HKD_STATUS_COUNT), "unknown status") == 0, "out of range");
-  printf("%s: %s (%d failures)\n", m->name, failures ? "FAILED" : "ok", failures);
+  printf("%s (%d failures)\n", failures ? "FAILED" : "ok", failures);
   return failures ? 1 : 0;
 }
