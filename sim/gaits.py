@@ -109,10 +109,19 @@ class Motion:
         i = self.index(t)
         return GAITS[self.segments[i].gait].contact(t - self.starts[i])
 
-    def schedule(self, t0: float, n_nodes: int, dt: float) -> NDArray[np.int_]:
-        """(n_nodes, 4) contact flags of the steps starting at t0 + k dt (sampled mid-step)."""
+    def indices(self, t0: float, n_nodes: int, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """(sample times t0 + (k + 1/2) dt, index of the segment active at each), the vectorised :meth:`index`."""
         t = t0 + (np.arange(n_nodes) + 0.5) * dt
         seg = np.clip(np.searchsorted(np.asarray(self.starts), t + 1e-9, side="right") - 1, 0, len(self.segments) - 1)
+        return t, seg
+
+    def commands(self) -> np.ndarray:
+        """(segments, 4) [vx, vy, yaw_rate, height_offset] of every segment."""
+        return np.array([[s.vx, s.vy, s.yaw_rate, s.height_offset] for s in self.segments])
+
+    def schedule(self, t0: float, n_nodes: int, dt: float) -> NDArray[np.int_]:
+        """(n_nodes, 4) contact flags of the steps starting at t0 + k dt (sampled mid-step)."""
+        t, seg = self.indices(t0, n_nodes, dt)
         out = np.zeros((n_nodes, 4), dtype=int)
         for i in np.unique(seg):
             rows = seg == i

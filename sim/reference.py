@@ -57,6 +57,7 @@ class ReferenceGenerator:
         self.height0 = self.robot.standing_com_height
         self._p_cmd: Array | None = None
         self._t_cmd = 0.0
+        self._commands = self.motion.commands()  # (segments, 4) vx, vy, yaw_rate, height_offset
 
     def start_position(self, t0: float, x: Array) -> Array:
         """Commanded horizontal position at t0 (see the module docstring); call once per replan, in time order."""
@@ -78,11 +79,9 @@ class ReferenceGenerator:
     def body(self, t0: float, x: Array) -> Array:
         """(N+1, 12) body reference [theta, p, omega, v] of the nodes t0 + k dt (vectorised over the nodes)."""
         n = self.N + 1
-        segs = [self.motion.segment(t0 + (k + 0.5) * self.dt) for k in range(n)]
-        vx = np.array([s.vx for s in segs])
-        vy = np.array([s.vy for s in segs])
-        wz = np.array([s.yaw_rate for s in segs])
-        dz = np.array([s.height_offset for s in segs])
+        _, idx = self.motion.indices(t0, n, self.dt)
+        cmd = self._commands[idx]
+        vx, vy, wz, dz = cmd[:, 0], cmd[:, 1], cmd[:, 2], cmd[:, 3]
         yaw = float(x[2]) + self.dt * np.concatenate([[0.0], np.cumsum(wz[:-1])])
         c, s_ = np.cos(yaw), np.sin(yaw)
         v = np.stack([c * vx - s_ * vy, s_ * vx + c * vy], axis=1)
