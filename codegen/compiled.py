@@ -73,12 +73,7 @@ class CFunction:
                 raise ValueError(f"{self.symbol} input {i}: expected {shp[0]}x{shp[1]} values, got shape {v.shape}")
             ins.append(np.ascontiguousarray(v.reshape(shp, order="F").flatten(order="F")))
         outs = [np.zeros(r * c) for r, c in self.shape_out]
-        for i, v in enumerate(ins):
-            self._arg[i] = v.ctypes.data
-        for i, v in enumerate(outs):
-            self._res[i] = v.ctypes.data
-        if self._eval(self._arg, self._res, self._iw, self._w, 0) != 0:
-            raise RuntimeError(f"{self.symbol} returned an error")
+        self.fast(ins, outs)
         return [o.reshape(shp, order="F") if shp[1] > 1 else o for o, shp in zip(outs, self.shape_out)]
 
 

@@ -51,6 +51,16 @@ def stats(values) -> dict:
     return {"mean": float(a.mean()), "std": float(a.std()), "max": float(a.max()), "min": float(a.min())}
 
 
+def advance(model: CompiledModel, plan, x: np.ndarray, dt: float, rng: np.random.Generator) -> np.ndarray:
+    """One 10 ms step of the moving trajectory: u = u* + K (x - x*) through the HKD model (reset at a switch),
+    then noise on the body rates and velocities."""
+    x = model.step(x, plan.U[0] + plan.K[0] @ (x - plan.X[0]), plan.contacts[0], dt)
+    if np.any(plan.contacts[1] != plan.contacts[0]):
+        x = model.reset(x, plan.contacts[0], plan.contacts[1])
+    x[6:12] += rng.normal(0.0, [0.02, 0.02, 0.02, 0.01, 0.01, 0.01])  # rad/s, m/s per step
+    return x
+
+
 def best_of(fn, repeats: int) -> tuple[float, object]:
     best, out = np.inf, None
     for _ in range(repeats):
@@ -80,11 +90,7 @@ def run_case(robot_name: str, motion_name: str, t_compare: float, steps: int, se
     infos, snapshot = [], None
     for i in tqdm(range(1, steps + 1), desc=f"{robot_name} {motion_name}", leave=False):
         plan = mpc.plan()
-        u = plan.U[0] + plan.K[0] @ (x - plan.X[0])
-        x = model.step(x, u, plan.contacts[0], dt)
-        if np.any(plan.contacts[1] != plan.contacts[0]):
-            x = model.reset(x, plan.contacts[0], plan.contacts[1])
-        x[6:12] += rng.normal(0.0, [0.02, 0.02, 0.02, 0.01, 0.01, 0.01])  # rad/s, m/s per step
+        x = advance(model, plan, x, dt, rng)
         t = i * dt
         c, refs = gen(t, x)
         if snapshot is None and t >= t_compare - 1e-9:
@@ -118,6 +124,9 @@ def run_case(robot_name: str, motion_name: str, t_compare: float, steps: int, se
             return r.solve_time, r
         return run
 
+    if snapshot is None:
+        raise ValueError(f"{robot_name}/{motion_name}: --steps {steps} ends before the compared horizon at "
+                         f"t = {t_compare} s; use at least {int(t_compare / dt) + 1} steps")
     x_first, c_first, r_first = start
     compare = {}
     for tag, (x_, c_, r_, t_) in (("first", (x_first, c_first, r_first, 0.0)), ("mid", snapshot[:4])):
@@ -174,11 +183,7 @@ def variant_study(robot_name: str, motion_name: str, steps: int) -> list[dict]:
         mpc.init(x, 0.0, c, refs, cfg.w, cfg.w_terminal)
         times, costs = [], []
         for i in range(1, steps + 1):
-            plan = mpc.plan()
-            x = model.step(x, plan.U[0] + plan.K[0] @ (x - plan.X[0]), plan.contacts[0], cfg.dt)
-            if np.any(plan.contacts[1] != plan.contacts[0]):
-                x = model.reset(x, plan.contacts[0], plan.contacts[1])
-            x[6:12] += rng.normal(0.0, [0.02, 0.02, 0.02, 0.01, 0.01, 0.01])
+            x = advance(model, mpc.plan(), x, cfg.dt, rng)
             c, refs = gen(i * cfg.dt, x)
             info = mpc.replan(x, i * cfg.dt, c, refs, cfg.w, cfg.w_terminal)
             times.append(info.solve_time)

@@ -207,6 +207,7 @@ def run(opts: SimOptions) -> Run:
     mj.set_pose(np.zeros(3), [0.0, 0.0, robot.standing_com_height], robot.q_default.reshape(12), forward=True)
     mujoco.mj_forward(mj.model, mj.data)
     truth = GroundTruth(mj)
+    truth_now = truth.body()  # (body state (12), R)
     est = KalmanEstimator(mj, rng, cfg.leg_dt) if opts.estimator == "kf" else None
     if opts.estimator not in ("truth", "kf"):
         raise ValueError(f"estimator must be 'truth' or 'kf', got {opts.estimator!r}")
@@ -221,7 +222,6 @@ def run(opts: SimOptions) -> Run:
     pending: tuple[float, Plan] | None = None
     fell_at, body_contact, slip, leg_scuffs = None, False, 0.0, 0
     vel6 = np.zeros(6)
-    cached: dict = {}
     last_frame = -1.0
     prev_v = np.zeros(3)
     wall0 = time.perf_counter()
@@ -231,7 +231,7 @@ def run(opts: SimOptions) -> Run:
     def measured_state(contact, t):
         feet = mj.foot_positions()
         if est is None:
-            xb, R = cached["truth"] if cached.get("truth") is not None else truth.body()
+            xb, R = truth_now  # the state after the last physics step: measured once per tick
         else:
             xb, R = est.body(feet, contact, acc_world)
         q = mj.joint_positions()
@@ -295,8 +295,8 @@ def run(opts: SimOptions) -> Run:
         flags, fn, bc, lc = _foot_contacts(mj, floor, trunk)
         touching = flags
         leg_scuffs += int(lc)
-        xb_now, R_now = truth.body()
-        cached["truth"] = (xb_now, R_now)
+        truth_now = truth.body()
+        xb_now = truth_now[0]
         acc_world = (xb_now[9:12] - prev_v) / cfg.leg_dt
         prev_v = xb_now[9:12]
         body_contact |= bc

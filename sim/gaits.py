@@ -30,15 +30,20 @@ class Gait:
     offsets: tuple[float, float, float, float] = (0, 0, 0, 0)  # FR, FL, RR, RL phase offsets
     fixed: tuple[int, int, int, int] | None = None  # time-based segments: this contact for the whole segment
 
-    def contact(self, tau: float) -> NDArray[np.int_]:
+    def contacts(self, tau: np.ndarray) -> NDArray[np.int_]:
+        """(n, 4) contact flags at the times ``tau`` (n,) since the segment started."""
+        out = np.zeros((len(tau), 4), dtype=int)
         if self.fixed is not None:
-            return np.array(self.fixed, dtype=int)
-        if self.duty >= 1.0:
-            return np.ones(4, dtype=int)
-        if self.duty <= 0.0:
-            return np.zeros(4, dtype=int)
-        ph = np.mod(tau / self.period + np.asarray(self.offsets), 1.0)
-        return (ph < self.duty - 1e-9).astype(int)
+            out[:] = self.fixed
+        elif self.duty >= 1.0:
+            out[:] = 1
+        elif self.duty > 0.0:
+            ph = np.mod(np.asarray(tau)[:, None] / self.period + np.asarray(self.offsets)[None, :], 1.0)
+            out[:] = ph < self.duty - 1e-9
+        return out
+
+    def contact(self, tau: float) -> NDArray[np.int_]:
+        return self.contacts(np.array([tau]))[0]
 
     @property
     def stance_time(self) -> float:
@@ -125,15 +130,7 @@ class Motion:
         out = np.zeros((n_nodes, 4), dtype=int)
         for i in np.unique(seg):
             rows = seg == i
-            g = GAITS[self.segments[i].gait]
-            tau = t[rows] - self.starts[i]
-            if g.fixed is not None:
-                out[rows] = g.fixed
-            elif g.duty >= 1.0:
-                out[rows] = 1
-            elif g.duty > 0.0:
-                ph = np.mod(tau[:, None] / g.period + np.asarray(g.offsets)[None, :], 1.0)
-                out[rows] = ph < g.duty - 1e-9
+            out[rows] = GAITS[self.segments[i].gait].contacts(t[rows] - self.starts[i])
         return out
 
     def stance_time(self, t: float) -> float:
