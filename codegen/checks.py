@@ -56,13 +56,13 @@ def random_inputs(name: str, rng: np.random.Generator, robot: RobotDescription, 
         return [random_state(rng, robot, np.zeros(4)), rng.uniform(-0.05, 0.05)]
     if name == "touchdown_hessian":
         return [random_state(rng, robot, np.zeros(4)), rng.uniform(-50, 50, NLEG)]
-    if name == "running_cost":
+    if name in ("running_cost", "running_cost_value"):
         return [x, u, s, ref, w, rng.uniform(0.005, 0.02)]
     if name == "terminal_cost":
         return [x, s, ref, rng.uniform(0.1, 5, NWT)]
     if name == "grf_constraints":
         return [u, s]
-    if name == "grf_barrier":
+    if name in ("grf_barrier", "grf_barrier_value"):
         return [u, s, rng.uniform(0.01, 0.1), rng.uniform(0.05, 0.2)]
     if name == "grf_reference":
         return [s]

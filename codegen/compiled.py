@@ -19,7 +19,8 @@ _dptr = C.POINTER(C.c_double)
 
 
 class CFunction:
-    """One generated function ``<robot>_<name>``: dense inputs in, dense (column-major) outputs out."""
+    """One generated function ``<robot>_<name>``: dense inputs in, dense (column-major) outputs out; sparse outputs
+    are scattered from their nonzeros."""
 
     def __init__(self, lib: C.CDLL, symbol: str):
         self.symbol = symbol
@@ -31,8 +32,11 @@ class CFunction:
         sp_in, sp_out = getattr(lib, f"{symbol}_sparsity_in"), getattr(lib, f"{symbol}_sparsity_out")
         sp_in.restype = sp_out.restype = C.POINTER(C.c_int)
         sp_in.argtypes = sp_out.argtypes = [C.c_int]
-        self.shape_in = [self._shape(sp_in(i)) for i in range(n_in())]
-        self.shape_out = [self._shape(sp_out(i)) for i in range(n_out())]
+        self.shape_in = [self._shape(sp_in(i), dense_only=True)[0] for i in range(n_in())]
+        outs = [self._shape(sp_out(i)) for i in range(n_out())]
+        self.shape_out = [shp for shp, _ in outs]
+        # sparse outputs: (column-major flat indices of the nonzeros, buffer the C code writes them into)
+        self._sparse = {i: (idx, np.zeros(idx.size)) for i, (_, idx) in enumerate(outs) if idx is not None}
         work = getattr(lib, f"{symbol}_work")
         work.argtypes = [C.POINTER(C.c_int)] * 4
         sz = [C.c_int() for _ in range(4)]
@@ -44,14 +48,19 @@ class CFunction:
         self._iw = (C.c_int * max(sz_iw, 1))()
         self._w = (C.c_double * max(sz_w, 1))()
 
-    @staticmethod
-    def _shape(sp) -> tuple[int, int]:
+    def _shape(self, sp, dense_only: bool = False) -> tuple[tuple[int, int], np.ndarray | None]:
+        """(shape, flat column-major indices of the nonzeros or None when dense) of a CasADi pattern."""
         nrow, ncol = sp[0], sp[1]
         if sp[2] == 1:  # CasADi's compact marker for a dense pattern (a CCS colind[0] is always 0)
-            return nrow, ncol
-        if sp[2 + ncol] != nrow * ncol:  # colind[ncol] = nnz
-            raise RuntimeError("generated functions must have dense inputs/outputs")
-        return nrow, ncol
+            return (nrow, ncol), None
+        colind = np.array([sp[2 + c] for c in range(ncol + 1)])
+        if colind[-1] == nrow * ncol:
+            return (nrow, ncol), None
+        if dense_only:
+            raise RuntimeError(f"{self.symbol}: generated functions must have dense inputs")
+        row = np.array([sp[3 + ncol + k] for k in range(colind[-1])], dtype=int)
+        col = np.repeat(np.arange(ncol), np.diff(colind))
+        return (nrow, ncol), row + nrow * col
 
     def fast(self, ins: Sequence[np.ndarray], outs: Sequence[np.ndarray]) -> None:
         """Hot-loop call without checks or copies: ``ins``/``outs`` are contiguous float64 arrays of the right
@@ -59,9 +68,12 @@ class CFunction:
         for i, v in enumerate(ins):
             self._arg[i] = v.ctypes.data
         for i, v in enumerate(outs):
-            self._res[i] = v.ctypes.data
+            self._res[i] = (self._sparse[i][1] if i in self._sparse else v).ctypes.data
         if self._eval(self._arg, self._res, self._iw, self._w, 0) != 0:
             raise RuntimeError(f"{self.symbol} returned an error")
+        for i, (idx, nz) in self._sparse.items():  # scatter, like the runtime's hkd_eval
+            outs[i][:] = 0.0
+            outs[i][idx] = nz
 
     def __call__(self, *args) -> list[np.ndarray]:
         if len(args) != len(self.shape_in):
@@ -95,8 +107,8 @@ class CompiledModel:
     """The generated C model of one robot, callable from Python."""
 
     FUNCTIONS = ("step", "step_derivatives", "reset_map", "touchdown_constraint", "touchdown_hessian", "running_cost",
-                 "terminal_cost", "grf_constraints", "grf_barrier", "grf_reference", "foot_positions",
-                 "leg_kinematics")
+                 "running_cost_value", "terminal_cost", "grf_constraints", "grf_barrier", "grf_barrier_value",
+                 "grf_reference", "foot_positions", "leg_kinematics")
 
     def __init__(self, name: str, library: Path | None = None):
         self.robot = load_robot(name)

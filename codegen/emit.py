@@ -40,9 +40,13 @@ def _lookup() -> TemplateLookup:
     return TemplateLookup(directories=[str(TEMPLATES_DIR)], strict_undefined=True, output_encoding=None)
 
 
-def _signature(f: ca.Function) -> tuple[list[tuple[str, int]], list[tuple[str, int]]]:
-    return ([(f.name_in(i), f.nnz_in(i)) for i in range(f.n_in())],
-            [(f.name_out(i), f.nnz_out(i)) for i in range(f.n_out())])
+def _size(sp: ca.Sparsity) -> str:
+    return str(sp.nnz()) if sp.is_dense() else f"{sp.size1()}x{sp.size2()}: {sp.nnz()}, sparse"
+
+
+def _signature(f: ca.Function) -> tuple[list[tuple[str, str]], list[tuple[str, str]]]:
+    return ([(f.name_in(i), _size(f.sparsity_in(i))) for i in range(f.n_in())],
+            [(f.name_out(i), _size(f.sparsity_out(i))) for i in range(f.n_out())])
 
 
 def render_interface(functions: dict[str, ca.Function]) -> str:

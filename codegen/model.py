@@ -218,10 +218,18 @@ def _dense(e):
     return ca.densify(e)
 
 
+def _sparse(e):
+    """Matrix outputs keep CasADi's structural sparsity: the generated code then writes only the nonzeros (A has
+    98 of 576, lux none), which the runtime scatters into blocks that are zero elsewhere."""
+    return ca.sparsify(e)
+
+
 def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
     """All CasADi functions that are emitted as C, named without the robot prefix.
 
-    Outputs are dense; matrices are column-major (CasADi's order), e.g. A (24x24) with A[i + 24 j] = dx+_i/dx_j."""
+    Vector outputs are dense. Matrix outputs of the solver's derivatives are sparse (CasADi's compressed-column
+    nonzeros, pattern from ``sparsity_out``); densified they are column-major, e.g. A (24x24) with
+    A[i + 24 j] = dx+_i/dx_j. ``running_cost_value`` and ``grf_barrier_value`` are the values alone, for rollouts."""
     m = HKDModel(robot)
     SX = ca.SX
     x, u, s = SX.sym("x", NX), SX.sym("u", NU), SX.sym("s", NLEG)
@@ -236,32 +244,34 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
     xn = m.step(x, u, s, dt)
     F["step"] = ca.Function("step", [x, u, s, dt], [xn], ["x", "u", "s", "dt"], ["x_next"], opts)
     F["step_derivatives"] = ca.Function(
-        "step_derivatives", [x, u, s, dt], [xn, _dense(ca.jacobian(xn, x)), _dense(ca.jacobian(xn, u))],
+        "step_derivatives", [x, u, s, dt], [xn, _sparse(ca.jacobian(xn, x)), _sparse(ca.jacobian(xn, u))],
         ["x", "u", "s", "dt"], ["x_next", "A", "B"], opts)
 
     xp = m.reset(x, s_before, s_after)
     F["reset_map"] = ca.Function(
-        "reset_map", [x, s_before, s_after], [xp, _dense(ca.jacobian(xp, x))],
+        "reset_map", [x, s_before, s_after], [xp, _sparse(ca.jacobian(xp, x))],
         ["x", "s_before", "s_after"], ["x_plus", "P"], opts)
 
     h = m.touchdown_constraint(x, ground)
     F["touchdown_constraint"] = ca.Function(
-        "touchdown_constraint", [x, ground], [h, _dense(ca.jacobian(h, x))], ["x", "ground"], ["h", "h_x"], opts)
+        "touchdown_constraint", [x, ground], [h, _sparse(ca.jacobian(h, x))], ["x", "ground"], ["h", "h_x"], opts)
     hsum = ca.dot(hw, h)
     F["touchdown_hessian"] = ca.Function(
-        "touchdown_hessian", [x, hw], [_dense(ca.hessian(hsum, x)[0])], ["x", "weight"], ["h_xx"], opts)
+        "touchdown_hessian", [x, hw], [_sparse(ca.hessian(hsum, x)[0])], ["x", "weight"], ["h_xx"], opts)
 
     lr = m.running_cost(x, u, s, ref, w, dt)
     lx, lu = ca.gradient(lr, x), ca.gradient(lr, u)
     F["running_cost"] = ca.Function(
         "running_cost", [x, u, s, ref, w, dt],
-        [lr, _dense(lx), _dense(lu), _dense(ca.jacobian(lx, x)), _dense(ca.jacobian(lu, u)),
-         _dense(ca.jacobian(lu, x))],
+        [lr, _dense(lx), _dense(lu), _sparse(ca.jacobian(lx, x)), _sparse(ca.jacobian(lu, u)),
+         _sparse(ca.jacobian(lu, x))],
         ["x", "u", "s", "ref", "w", "dt"], ["l", "lx", "lu", "lxx", "luu", "lux"], opts)
+    F["running_cost_value"] = ca.Function(
+        "running_cost_value", [x, u, s, ref, w, dt], [lr], ["x", "u", "s", "ref", "w", "dt"], ["l"], opts)
     lt = m.terminal_cost(x, s, ref, wt)
     ltx = ca.gradient(lt, x)
     F["terminal_cost"] = ca.Function(
-        "terminal_cost", [x, s, ref, wt], [lt, _dense(ltx), _dense(ca.jacobian(ltx, x))],
+        "terminal_cost", [x, s, ref, wt], [lt, _dense(ltx), _sparse(ca.jacobian(ltx, x))],
         ["x", "s", "ref", "w"], ["l", "lx", "lxx"], opts)
 
     g = m.grf_constraints(u, s)
@@ -270,8 +280,10 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
     b = m.grf_barrier(u, s, eps, delta)
     bu = ca.gradient(b, u)
     F["grf_barrier"] = ca.Function(
-        "grf_barrier", [u, s, eps, delta], [b, _dense(bu), _dense(ca.jacobian(bu, u))],
+        "grf_barrier", [u, s, eps, delta], [b, _dense(bu), _sparse(ca.jacobian(bu, u))],
         ["u", "s", "eps", "delta"], ["b", "bu", "buu"], opts)
+    F["grf_barrier_value"] = ca.Function(
+        "grf_barrier_value", [u, s, eps, delta], [b], ["u", "s", "eps", "delta"], ["b"], opts)
     F["grf_reference"] = ca.Function("grf_reference", [s], [m.grf_reference(s)], ["s"], ["lambda_ref"], opts)
 
     base = SX.sym("base", 6)  # [theta, p]

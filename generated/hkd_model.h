@@ -4,7 +4,8 @@
  * Conventions (paper eqs. 6-7):
  *   x (24) = [theta(3) = (roll, pitch, yaw), p(3), omega(3, body), v(3), y_1..y_4 (3 each)]
  *   u (24) = [lambda_1..lambda_4 (3 each, world), uJ_1..uJ_4 (3 each)]
- *   legs FR, FL, RR, RL; joints abad, hip, knee. Matrices are dense and column-major.
+ *   legs FR, FL, RR, RL; joints abad, hip, knee. Matrices are column-major. Outputs marked "sparse" are written
+ *   as their structural nonzeros only (CasADi compressed-column order); sparsity_out gives the pattern.
  */
 #ifndef HKD_MODEL_H
 #define HKD_MODEL_H
@@ -22,14 +23,17 @@ extern "C" {
 #define HKD_NWT 18     /* terminal weights: Qb(12), QJ(3), Qf(3) */
 #define HKD_NGRF 5      /* GRF inequality rows per leg */
 
-/* A CasADi-generated function: arg/res are arrays of pointers to dense column-major blocks. */
+/* A CasADi-generated function: arg/res are arrays of pointers to blocks (inputs dense, column-major). */
 typedef int (*hkd_eval_fn)(const double** arg, double** res, int* iw, double* w, int mem);
 typedef int (*hkd_work_fn)(int* sz_arg, int* sz_res, int* sz_iw, int* sz_w);
+/* Pattern of output i: {nrow, ncol, 1} when dense, else {nrow, ncol, colind[ncol + 1], row[nnz]}. */
+typedef const int* (*hkd_sparsity_fn)(int i);
 
 typedef struct hkd_function {
   const char* name; /* exported C symbol */
   hkd_eval_fn eval;
   hkd_work_fn work;
+  hkd_sparsity_fn sparsity_out; /* NULL: every output dense */
   int n_in, n_out;
 } hkd_function;
 
@@ -40,25 +44,29 @@ typedef enum hkd_function_id {
   HKD_FN_TOUCHDOWN_CONSTRAINT = 3,
   HKD_FN_TOUCHDOWN_HESSIAN = 4,
   HKD_FN_RUNNING_COST = 5,
-  HKD_FN_TERMINAL_COST = 6,
-  HKD_FN_GRF_CONSTRAINTS = 7,
-  HKD_FN_GRF_BARRIER = 8,
-  HKD_FN_GRF_REFERENCE = 9,
-  HKD_FN_FOOT_POSITIONS = 10,
-  HKD_FN_LEG_KINEMATICS = 11,
-  HKD_FN_COUNT = 12
+  HKD_FN_RUNNING_COST_VALUE = 6,
+  HKD_FN_TERMINAL_COST = 7,
+  HKD_FN_GRF_CONSTRAINTS = 8,
+  HKD_FN_GRF_BARRIER = 9,
+  HKD_FN_GRF_BARRIER_VALUE = 10,
+  HKD_FN_GRF_REFERENCE = 11,
+  HKD_FN_FOOT_POSITIONS = 12,
+  HKD_FN_LEG_KINEMATICS = 13,
+  HKD_FN_COUNT = 14
 } hkd_function_id;
 
-/* Arguments and results of each function, in order (sizes in doubles):
+/* Arguments and results of each function, in order (sizes in doubles; rows x cols: nonzeros when sparse):
  *   step(x[24], u[24], s[4], dt[1]) -> (x_next[24])
- *   step_derivatives(x[24], u[24], s[4], dt[1]) -> (x_next[24], A[576], B[576])
- *   reset_map(x[24], s_before[4], s_after[4]) -> (x_plus[24], P[576])
- *   touchdown_constraint(x[24], ground[1]) -> (h[4], h_x[96])
- *   touchdown_hessian(x[24], weight[4]) -> (h_xx[576])
- *   running_cost(x[24], u[24], s[4], ref[48], w[25], dt[1]) -> (l[1], lx[24], lu[24], lxx[576], luu[576], lux[576])
- *   terminal_cost(x[24], s[4], ref[48], w[18]) -> (l[1], lx[24], lxx[576])
+ *   step_derivatives(x[24], u[24], s[4], dt[1]) -> (x_next[24], A[24x24: 98, sparse], B[24x24: 60, sparse])
+ *   reset_map(x[24], s_before[4], s_after[4]) -> (x_plus[24], P[24x24: 92, sparse])
+ *   touchdown_constraint(x[24], ground[1]) -> (h[4], h_x[4x24: 24, sparse])
+ *   touchdown_hessian(x[24], weight[4]) -> (h_xx[24x24: 88, sparse])
+ *   running_cost(x[24], u[24], s[4], ref[48], w[25], dt[1]) -> (l[1], lx[24], lu[24], lxx[24x24: 48, sparse], luu[24x24: 24, sparse], lux[24x24: 0, sparse])
+ *   running_cost_value(x[24], u[24], s[4], ref[48], w[25], dt[1]) -> (l[1])
+ *   terminal_cost(x[24], s[4], ref[48], w[18]) -> (l[1], lx[24], lxx[24x24: 48, sparse])
  *   grf_constraints(u[24], s[4]) -> (g[20], g_u[480])
- *   grf_barrier(u[24], s[4], eps[1], delta[1]) -> (b[1], bu[24], buu[576])
+ *   grf_barrier(u[24], s[4], eps[1], delta[1]) -> (b[1], bu[24], buu[24x24: 28, sparse])
+ *   grf_barrier_value(u[24], s[4], eps[1], delta[1]) -> (b[1])
  *   grf_reference(s[4]) -> (lambda_ref[12])
  *   foot_positions(base[6], q[12]) -> (p_feet[12])
  *   leg_kinematics(q[12]) -> (p_hip[12], J[36])

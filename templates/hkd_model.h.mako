@@ -4,7 +4,8 @@
  * Conventions (paper eqs. 6-7):
  *   x (${nx}) = [theta(3) = (roll, pitch, yaw), p(3), omega(3, body), v(3), y_1..y_4 (3 each)]
  *   u (${nu}) = [lambda_1..lambda_4 (3 each, world), uJ_1..uJ_4 (3 each)]
- *   legs FR, FL, RR, RL; joints abad, hip, knee. Matrices are dense and column-major.
+ *   legs FR, FL, RR, RL; joints abad, hip, knee. Matrices are column-major. Outputs marked "sparse" are written
+ *   as their structural nonzeros only (CasADi compressed-column order); sparsity_out gives the pattern.
  */
 #ifndef HKD_MODEL_H
 #define HKD_MODEL_H
@@ -22,14 +23,17 @@ extern "C" {
 #define HKD_NWT ${nwt}     /* terminal weights: Qb(12), QJ(3), Qf(3) */
 #define HKD_NGRF ${ngrf}      /* GRF inequality rows per leg */
 
-/* A CasADi-generated function: arg/res are arrays of pointers to dense column-major blocks. */
+/* A CasADi-generated function: arg/res are arrays of pointers to blocks (inputs dense, column-major). */
 typedef int (*hkd_eval_fn)(const double** arg, double** res, int* iw, double* w, int mem);
 typedef int (*hkd_work_fn)(int* sz_arg, int* sz_res, int* sz_iw, int* sz_w);
+/* Pattern of output i: {nrow, ncol, 1} when dense, else {nrow, ncol, colind[ncol + 1], row[nnz]}. */
+typedef const int* (*hkd_sparsity_fn)(int i);
 
 typedef struct hkd_function {
   const char* name; /* exported C symbol */
   hkd_eval_fn eval;
   hkd_work_fn work;
+  hkd_sparsity_fn sparsity_out; /* NULL: every output dense */
   int n_in, n_out;
 } hkd_function;
 
@@ -40,7 +44,7 @@ typedef enum hkd_function_id {
   HKD_FN_COUNT = ${len(functions)}
 } hkd_function_id;
 
-/* Arguments and results of each function, in order (sizes in doubles):
+/* Arguments and results of each function, in order (sizes in doubles; rows x cols: nonzeros when sparse):
 % for f, (ins, outs) in signatures.items():
  *   ${f}(${", ".join(f"{n}[{k}]" for n, k in ins)}) -> (${", ".join(f"{n}[{k}]" for n, k in outs)})
 % endfor

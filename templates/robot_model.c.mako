@@ -23,7 +23,7 @@ static const hkd_model ${name}_model_table = {
   .max_sz_w = ${work[3]},
   .fn = {
 % for f in functions:
-    [HKD_FN_${f.upper()}] = {"${name}_${f}", ${name}_${f}, ${name}_${f}_work, ${n_in[f]}, ${n_out[f]}},
+    [HKD_FN_${f.upper()}] = {"${name}_${f}", ${name}_${f}, ${name}_${f}_work, ${name}_${f}_sparsity_out, ${n_in[f]}, ${n_out[f]}},
 % endfor
   },
 };

@@ -18,7 +18,8 @@ WORK = C.CFUNCTYPE(C.c_int, C.POINTER(C.c_int), C.POINTER(C.c_int), C.POINTER(C.
 
 
 class HkdFunction(C.Structure):
-    _fields_ = [("name", C.c_char_p), ("eval", EVAL), ("work", WORK), ("n_in", C.c_int), ("n_out", C.c_int)]
+    _fields_ = [("name", C.c_char_p), ("eval", EVAL), ("work", WORK), ("sparsity_out", C.c_void_p),
+                ("n_in", C.c_int), ("n_out", C.c_int)]  # sparsity_out NULL: dense outputs
 
 
 class HkdModel(C.Structure):
@@ -30,7 +31,7 @@ class HkdModel(C.Structure):
                 ("dq_max", C.c_double * 12), ("tau_max", C.c_double * 12), ("foot_radius", C.c_double),
                 ("mu", C.c_double), ("standing_height", C.c_double), ("max_sz_arg", C.c_int),
                 ("max_sz_res", C.c_int), ("max_sz_iw", C.c_int), ("max_sz_w", C.c_int),
-                ("fn", HkdFunction * 12)]
+                ("fn", HkdFunction * 14)]
 
 
 # argument and result sizes of each function, in hkd_function_id order
@@ -41,9 +42,11 @@ SIGNATURES = [
     ("touchdown_constraint", [24, 1], [4, 96]),
     ("touchdown_hessian", [24, 4], [576]),
     ("running_cost", [24, 24, 4, 48, 25, 1], [1, 24, 24, 576, 576, 576]),
+    ("running_cost_value", [24, 24, 4, 48, 25, 1], [1]),
     ("terminal_cost", [24, 4, 48, 18], [1, 24, 576]),
     ("grf_constraints", [24, 4], [20, 480]),
     ("grf_barrier", [24, 4, 1, 1], [1, 24, 576]),
+    ("grf_barrier_value", [24, 4, 1, 1], [1]),
     ("grf_reference", [4], [12]),
     ("foot_positions", [6, 12], [12]),
     ("leg_kinematics", [12], [12, 36]),
@@ -93,7 +96,7 @@ class LQModel:
             impl = getattr(self, f"_{name}", None) or self._zeros(outs)
             cb = EVAL(self._wrap(impl, ins, outs))
             self._callbacks.append(cb)
-            self.table.fn[i] = HkdFunction(name.encode(), cb, work, len(ins), len(outs))
+            self.table.fn[i] = HkdFunction(name.encode(), cb, work, None, len(ins), len(outs))
         self.address = C.addressof(self.table)
 
     @staticmethod
@@ -108,7 +111,8 @@ class LQModel:
                 x = [np.ctypeslib.as_array(arg[i], shape=(n,)).copy() for i, n in enumerate(ins)]
                 y = impl(*x)
                 for i, n in enumerate(outs):
-                    np.ctypeslib.as_array(res[i], shape=(n,))[:] = np.asarray(y[i], dtype=float).ravel(order="F")
+                    if res[i]:  # the runtime passes NULL for results it does not need
+                        np.ctypeslib.as_array(res[i], shape=(n,))[:] = np.asarray(y[i], dtype=float).ravel(order="F")
                 return 0
             except Exception:  # pragma: no cover - reported to C as an evaluation error
                 return 1
@@ -130,6 +134,9 @@ class LQModel:
         p, h = self.p, float(dt[0])
         l = 0.5 * x @ p.Q @ x + 0.5 * u @ p.R @ u + u @ p.S @ x + p.q @ x + p.r @ u
         return [[h * l], h * (p.Q @ x + p.S.T @ u + p.q), h * (p.R @ u + p.S @ x + p.r), h * p.Q, h * p.R, h * p.S]
+
+    def _running_cost_value(self, x, u, s, ref, w, dt):
+        return self._running_cost(x, u, s, ref, w, dt)[:1]
 
     def _terminal_cost(self, x, s, ref, w):
         p = self.p

@@ -62,9 +62,16 @@ CASADI_SYMBOL_EXPORT int a1_touchdown_constraint_casadi_real_size(void) { return
 static const casadi_int casadi_s0[3] = {24, 1, 1};
 static const casadi_int casadi_s1[3] = {1, 1, 1};
 static const casadi_int casadi_s2[3] = {4, 1, 1};
-static const casadi_int casadi_s3[3] = {4, 24, 1};
+static const casadi_int casadi_s3[51] = 
+  {4, 24, 0, 4, 8, 8, 8, 8,
+  12, 12, 12, 12, 12, 12, 12, 13,
+  14, 15, 16, 17, 18, 19, 20, 21,
+  22, 23, 24, 0, 1, 2, 3, 0,
+  1, 2, 3, 0, 1, 2, 3, 0,
+  0, 0, 1, 1, 1, 2, 2, 2,
+  3, 3, 3};
 
-/* a1_touchdown_constraint:(x[24],ground)->(h[4],h_x[4x24]) */
+/* a1_touchdown_constraint:(x[24],ground)->(h[4],h_x[4x24,24nz]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
@@ -326,58 +333,21 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a19=(a19+a23);
   a19=(-a19);
   if (res[1]!=0) res[1][7]=a19;
-  a19=0.;
+  a19=1.;
   if (res[1]!=0) res[1][8]=a19;
   if (res[1]!=0) res[1][9]=a19;
   if (res[1]!=0) res[1][10]=a19;
   if (res[1]!=0) res[1][11]=a19;
-  if (res[1]!=0) res[1][12]=a19;
-  if (res[1]!=0) res[1][13]=a19;
-  if (res[1]!=0) res[1][14]=a19;
-  if (res[1]!=0) res[1][15]=a19;
-  if (res[1]!=0) res[1][16]=a19;
-  if (res[1]!=0) res[1][17]=a19;
-  if (res[1]!=0) res[1][18]=a19;
-  if (res[1]!=0) res[1][19]=a19;
-  a23=1.;
-  if (res[1]!=0) res[1][20]=a23;
-  if (res[1]!=0) res[1][21]=a23;
-  if (res[1]!=0) res[1][22]=a23;
-  if (res[1]!=0) res[1][23]=a23;
-  if (res[1]!=0) res[1][24]=a19;
-  if (res[1]!=0) res[1][25]=a19;
-  if (res[1]!=0) res[1][26]=a19;
-  if (res[1]!=0) res[1][27]=a19;
-  if (res[1]!=0) res[1][28]=a19;
-  if (res[1]!=0) res[1][29]=a19;
-  if (res[1]!=0) res[1][30]=a19;
-  if (res[1]!=0) res[1][31]=a19;
-  if (res[1]!=0) res[1][32]=a19;
-  if (res[1]!=0) res[1][33]=a19;
-  if (res[1]!=0) res[1][34]=a19;
-  if (res[1]!=0) res[1][35]=a19;
-  if (res[1]!=0) res[1][36]=a19;
-  if (res[1]!=0) res[1][37]=a19;
-  if (res[1]!=0) res[1][38]=a19;
-  if (res[1]!=0) res[1][39]=a19;
-  if (res[1]!=0) res[1][40]=a19;
-  if (res[1]!=0) res[1][41]=a19;
-  if (res[1]!=0) res[1][42]=a19;
-  if (res[1]!=0) res[1][43]=a19;
-  if (res[1]!=0) res[1][44]=a19;
-  if (res[1]!=0) res[1][45]=a19;
-  if (res[1]!=0) res[1][46]=a19;
-  if (res[1]!=0) res[1][47]=a19;
-  a23=(a12*a09);
-  a23=(a18*a23);
+  a19=(a12*a09);
+  a19=(a18*a19);
   a09=(a13*a09);
-  a03=(a17*a09);
-  a23=(a23-a03);
-  a23=(a11*a23);
+  a23=(a17*a09);
+  a19=(a19-a23);
+  a19=(a11*a19);
   a09=(a11*a09);
   a24=(a24+a09);
-  a23=(a23-a24);
-  a23=(a05*a23);
+  a19=(a19-a24);
+  a19=(a05*a19);
   a24=(a13*a08);
   a09=(a11*a24);
   a10=(a10-a09);
@@ -388,18 +358,15 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a08=(a11*a08);
   a10=(a10+a08);
   a10=(a22*a10);
-  a23=(a23+a10);
-  if (res[1]!=0) res[1][48]=a23;
-  if (res[1]!=0) res[1][49]=a19;
-  if (res[1]!=0) res[1][50]=a19;
-  if (res[1]!=0) res[1][51]=a19;
-  a23=(a11*a16);
+  a19=(a19+a10);
+  if (res[1]!=0) res[1][12]=a19;
+  a19=(a11*a16);
   a10=(a18*a14);
   a08=(a17*a16);
   a10=(a10+a08);
   a10=(a11*a10);
-  a23=(a23+a10);
-  a23=(a05*a23);
+  a19=(a19+a10);
+  a19=(a05*a19);
   a10=(a11*a13);
   a08=(a17*a13);
   a24=(a18*a12);
@@ -407,7 +374,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a08=(a11*a08);
   a10=(a10+a08);
   a10=(a01*a10);
-  a23=(a23-a10);
+  a19=(a19-a10);
   a10=(a11*a28);
   a08=(a17*a28);
   a24=(a18*a25);
@@ -415,11 +382,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a08=(a11*a08);
   a10=(a10+a08);
   a10=(a22*a10);
-  a23=(a23-a10);
-  if (res[1]!=0) res[1][52]=a23;
-  if (res[1]!=0) res[1][53]=a19;
-  if (res[1]!=0) res[1][54]=a19;
-  if (res[1]!=0) res[1][55]=a19;
+  a19=(a19-a10);
+  if (res[1]!=0) res[1][13]=a19;
   a16=(a16*a17);
   a14=(a14*a18);
   a16=(a16+a14);
@@ -437,11 +401,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a25=(a11*a25);
   a25=(a22*a25);
   a16=(a16-a25);
-  if (res[1]!=0) res[1][56]=a16;
-  if (res[1]!=0) res[1][57]=a19;
-  if (res[1]!=0) res[1][58]=a19;
-  if (res[1]!=0) res[1][59]=a19;
-  if (res[1]!=0) res[1][60]=a19;
+  if (res[1]!=0) res[1][14]=a16;
   a16=(a34*a32);
   a16=(a40*a16);
   a32=(a35*a32);
@@ -463,10 +423,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a33=(a33+a31);
   a33=(a22*a33);
   a16=(a16+a33);
-  if (res[1]!=0) res[1][61]=a16;
-  if (res[1]!=0) res[1][62]=a19;
-  if (res[1]!=0) res[1][63]=a19;
-  if (res[1]!=0) res[1][64]=a19;
+  if (res[1]!=0) res[1][15]=a16;
   a16=(a11*a38);
   a33=(a40*a36);
   a31=(a39*a38);
@@ -490,10 +447,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a33=(a33+a31);
   a33=(a22*a33);
   a16=(a16-a33);
-  if (res[1]!=0) res[1][65]=a16;
-  if (res[1]!=0) res[1][66]=a19;
-  if (res[1]!=0) res[1][67]=a19;
-  if (res[1]!=0) res[1][68]=a19;
+  if (res[1]!=0) res[1][16]=a16;
   a38=(a38*a39);
   a36=(a36*a40);
   a38=(a38+a36);
@@ -511,11 +465,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a43=(a11*a43);
   a43=(a22*a43);
   a38=(a38-a43);
-  if (res[1]!=0) res[1][69]=a38;
-  if (res[1]!=0) res[1][70]=a19;
-  if (res[1]!=0) res[1][71]=a19;
-  if (res[1]!=0) res[1][72]=a19;
-  if (res[1]!=0) res[1][73]=a19;
+  if (res[1]!=0) res[1][17]=a38;
   a38=(a48*a45);
   a38=(a54*a38);
   a45=(a49*a45);
@@ -537,10 +487,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a47=(a47+a41);
   a47=(a22*a47);
   a38=(a38+a47);
-  if (res[1]!=0) res[1][74]=a38;
-  if (res[1]!=0) res[1][75]=a19;
-  if (res[1]!=0) res[1][76]=a19;
-  if (res[1]!=0) res[1][77]=a19;
+  if (res[1]!=0) res[1][18]=a38;
   a38=(a11*a52);
   a47=(a54*a50);
   a41=(a53*a52);
@@ -564,10 +511,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a47=(a47+a41);
   a47=(a22*a47);
   a38=(a38-a47);
-  if (res[1]!=0) res[1][78]=a38;
-  if (res[1]!=0) res[1][79]=a19;
-  if (res[1]!=0) res[1][80]=a19;
-  if (res[1]!=0) res[1][81]=a19;
+  if (res[1]!=0) res[1][19]=a38;
   a52=(a52*a53);
   a50=(a50*a54);
   a52=(a52+a50);
@@ -585,11 +529,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a57=(a11*a57);
   a57=(a22*a57);
   a52=(a52-a57);
-  if (res[1]!=0) res[1][82]=a52;
-  if (res[1]!=0) res[1][83]=a19;
-  if (res[1]!=0) res[1][84]=a19;
-  if (res[1]!=0) res[1][85]=a19;
-  if (res[1]!=0) res[1][86]=a19;
+  if (res[1]!=0) res[1][20]=a52;
   a52=(a62*a59);
   a52=(a68*a52);
   a59=(a63*a59);
@@ -611,10 +551,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a61=(a61+a51);
   a61=(a22*a61);
   a52=(a52+a61);
-  if (res[1]!=0) res[1][87]=a52;
-  if (res[1]!=0) res[1][88]=a19;
-  if (res[1]!=0) res[1][89]=a19;
-  if (res[1]!=0) res[1][90]=a19;
+  if (res[1]!=0) res[1][21]=a52;
   a52=(a11*a66);
   a61=(a68*a64);
   a51=(a67*a66);
@@ -638,10 +575,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a61=(a61+a51);
   a61=(a22*a61);
   a52=(a52-a61);
-  if (res[1]!=0) res[1][91]=a52;
-  if (res[1]!=0) res[1][92]=a19;
-  if (res[1]!=0) res[1][93]=a19;
-  if (res[1]!=0) res[1][94]=a19;
+  if (res[1]!=0) res[1][22]=a52;
   a66=(a66*a67);
   a64=(a64*a68);
   a66=(a66+a64);
@@ -659,7 +593,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a11=(a11*a69);
   a22=(a22*a11);
   a05=(a05-a22);
-  if (res[1]!=0) res[1][95]=a05;
+  if (res[1]!=0) res[1][23]=a05;
   return 0;
 }
 

@@ -49,6 +49,7 @@ typedef enum hkd_status {
   HKD_ERR_MODEL_EVAL,         /* a generated function returned an error */
   HKD_ERR_REGULARIZATION,     /* Quu not positive definite even at the largest regularisation */
   HKD_ERR_DIVERGED,           /* the rollout or its cost became non-finite or left the state bound */
+  HKD_ERR_INVALID_MODEL,      /* the model table is inconsistent (an output pattern larger than 24x24, ...) */
   HKD_STATUS_COUNT
 } hkd_status;
 

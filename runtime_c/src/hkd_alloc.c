@@ -8,7 +8,7 @@ hkd_status hkd_mpc_new(const hkd_model* model, const hkd_settings* settings, hkd
   if (!model || !settings || !out) return HKD_ERR_NULL_ARGUMENT;
   *out = NULL;
   const size_t size = hkd_mpc_memory_size(model, settings);
-  if (size == 0) return HKD_ERR_INVALID_SETTINGS;
+  if (size == 0) return hkd_model_patterns(model, NULL) < 0 ? HKD_ERR_INVALID_MODEL : HKD_ERR_INVALID_SETTINGS;
   void* buffer = malloc(size);
   if (!buffer) return HKD_ERR_OUT_OF_MEMORY;
   hkd_status st = hkd_mpc_create(model, settings, buffer, size, out);

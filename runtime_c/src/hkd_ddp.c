@@ -14,9 +14,22 @@ static double now_s(void) {
 
 int hkd_eval(hkd_mpc* d, hkd_function_id id, const double* const* in, double* const* out) {
   const hkd_function* f = &d->model->fn[id];
+  const int* const* sp = d->sparsity[id];
   for (int i = 0; i < f->n_in; ++i) d->arg[i] = in[i];
-  for (int i = 0; i < f->n_out; ++i) d->res[i] = out[i];
-  return f->eval(d->arg, d->res, d->iw, d->cw, 0);
+  for (int i = 0; i < f->n_out; ++i) d->res[i] = (sp[i] && out[i]) ? d->nz + d->nz_off[id][i] : out[i];
+  const int st = f->eval(d->arg, d->res, d->iw, d->cw, 0);
+  if (st) return st;
+  for (int i = 0; i < f->n_out; ++i) { /* scatter: nonzeros into the dense column-major target */
+    if (!sp[i] || !out[i]) continue;
+    const int nrow = sp[i][0], ncol = sp[i][1];
+    const int* colind = sp[i] + 2;
+    const int* row = colind + ncol + 1;
+    const double* nz = d->nz + d->nz_off[id][i];
+    double* o = out[i];
+    for (int c = 0; c < ncol; ++c)
+      for (int e = colind[c]; e < colind[c + 1]; ++e) o[row[e] + nrow * c] = nz[e];
+  }
+  return 0;
 }
 
 /* Structural nonzeros of A and B: union over random points in every uniform contact mode and two mixed ones.
@@ -113,14 +126,13 @@ hkd_status hkd_rollout(hkd_mpc* d, hkd_traj* t, const hkd_traj* ref, double alph
       double* out[1] = {xpre};
       if (hkd_eval(d, HKD_FN_STEP, in, out)) return HKD_ERR_MODEL_EVAL;
     }
-    {
+    { /* values only: the derivatives are evaluated once per iteration, in the backward sweep */
       const double* in[6] = {x, u, s, d->refs + HKD_NREF * k, d->w, &dt};
-      double* out[6] = {d->l1, d->lx, d->lu, d->lxx, d->luu, d->lux};
-      if (hkd_eval(d, HKD_FN_RUNNING_COST, in, out)) return HKD_ERR_MODEL_EVAL;
+      double* out[1] = {d->l1};
+      if (hkd_eval(d, HKD_FN_RUNNING_COST_VALUE, in, out)) return HKD_ERR_MODEL_EVAL;
       cost += d->l1[0];
       const double* inb[4] = {u, s, &d->set.barrier_eps, &d->set.barrier_delta};
-      double* outb[3] = {d->l1, d->lu, d->luu};
-      if (hkd_eval(d, HKD_FN_GRF_BARRIER, inb, outb)) return HKD_ERR_MODEL_EVAL;
+      if (hkd_eval(d, HKD_FN_GRF_BARRIER_VALUE, inb, out)) return HKD_ERR_MODEL_EVAL;
       cost += dt * d->l1[0];
     }
     int any_td = 0;
@@ -131,7 +143,7 @@ hkd_status hkd_rollout(hkd_mpc* d, hkd_traj* t, const hkd_traj* ref, double alph
     if (any_td) {
       double h[NL];
       const double* in[2] = {xpre, &d->set.ground};
-      double* out[2] = {h, d->hx};
+      double* out[2] = {h, NULL};
       if (hkd_eval(d, HKD_FN_TOUCHDOWN_CONSTRAINT, in, out)) return HKD_ERR_MODEL_EVAL;
       for (int j = 0; j < NL; ++j)
         if (d->td[NL * k + j]) t->h[NL * k + j] = h[j];
@@ -139,7 +151,7 @@ hkd_status hkd_rollout(hkd_mpc* d, hkd_traj* t, const hkd_traj* ref, double alph
     double* xn = Xo + NX * (k + 1);
     if (d->sw[k]) {
       const double* in[3] = {xpre, s, s + NL};
-      double* out[2] = {xn, d->P};
+      double* out[2] = {xn, NULL};
       if (hkd_eval(d, HKD_FN_RESET_MAP, in, out)) return HKD_ERR_MODEL_EVAL;
     } else {
       memcpy(xn, xpre, sizeof(double) * NX);
@@ -148,7 +160,7 @@ hkd_status hkd_rollout(hkd_mpc* d, hkd_traj* t, const hkd_traj* ref, double alph
   }
   {
     const double* in[4] = {Xo + NX * N, d->s + NL * N, d->refs + HKD_NREF * N, d->wt};
-    double* out[3] = {d->l1, d->lx, d->lxx};
+    double* out[3] = {d->l1, NULL, NULL};
     if (hkd_eval(d, HKD_FN_TERMINAL_COST, in, out)) return HKD_ERR_MODEL_EVAL;
     cost += d->l1[0];
   }
@@ -169,7 +181,10 @@ static void sparse_tmv(const hkd_pattern* p, const double* M, const double* v, d
 
 /* One step of the backward sweep: given the value (vx, vxx) at x_pre_k (after reset and AL terms), assemble the
  * reduced Q-function of step k, factor, and write K_k, kff_k and the value at node k into (Vx, Vxx).
- * Returns -1 when Quu + mu I is not positive definite. Shapes: A, B, lxx, luu, lux 24x24 column-major. */
+ * Returns -1 when Quu + mu I is not positive definite. Shapes: A, B, lxx, luu, lux 24x24 column-major;
+ * R (nua x NRS, row-major) holds [Qux | Qu | 0] so each control's row is one contiguous, aligned vector.
+ * Symmetric blocks (Qxx, Vxx) are formed on and below the diagonal only, from the 4-aligned row at or above it,
+ * and mirrored once at the end. */
 static int backward_step(hkd_mpc* d, int k) {
   const hkd_pattern *pa = &d->pa, *pb = &d->pb;
   const int nua = d->nua;
@@ -181,9 +196,13 @@ static int backward_step(hkd_mpc* d, int k) {
   double* restrict M = d->M;
   double* restrict MT = d->MT;
   double* restrict VB = d->VB;
+  double* restrict Qxx = d->Qxx;
+  double* restrict R = d->R;
+  const double dt = d->set.dt;
   long fl = 0;
 
-  /* Qx = lx + A^T vx, Qxx = lxx + A^T vxx A with M = vxx A (sparse columns of A). */
+  /* Qx = lx + A^T vx; M = vxx A over the nonzeros of A (vxx symmetric: column r = row r); MT = M^T, whose
+   * column r is row r of M. */
   memcpy(d->Qx, d->lx, sizeof(double) * NX);
   sparse_tmv(pa, A, vx, d->Qx);
   for (int c = 0; c < NX; ++c) {
@@ -192,67 +211,69 @@ static int backward_step(hkd_mpc* d, int k) {
     for (int e = pa->col_start[c]; e < pa->col_start[c + 1]; ++e) {
       const int r = pa->row[e];
       const double a = A[r + NX * c];
-      const double* restrict vr = vxx + NX * r; /* vxx symmetric: column r = row r */
+      const double* restrict vr = vxx + NX * r;
       for (int i = 0; i < NX; ++i) mc[i] += vr[i] * a;
     }
   }
   for (int c = 0; c < NX; ++c)
     for (int r = 0; r < NX; ++r) MT[c + NX * r] = M[r + NX * c];
-  memcpy(d->Qxx, d->lxx, sizeof(double) * NXX);
-  for (int c = 0; c < NX; ++c) { /* Qxx[:,c] += sum_r M^T[:,r] A[r,c] */
-    double* restrict qc = d->Qxx + NX * c;
+  /* Qxx[:, c] = lxx[:, c] + sum_r MT[:, r] A[r, c] (= A^T vxx A), lower part. */
+  for (int c = 0; c < NX; ++c) {
+    const int i0 = c & ~3;
+    double* restrict qc = Qxx + NX * c;
+    const double* restrict lc = d->lxx + NX * c;
+    for (int i = i0; i < NX; ++i) qc[i] = lc[i];
     for (int e = pa->col_start[c]; e < pa->col_start[c + 1]; ++e) {
       const int r = pa->row[e];
       const double a = A[r + NX * c];
       const double* restrict mr = MT + NX * r;
-      for (int i = 0; i < NX; ++i) qc[i] += mr[i] * a;
+      for (int i = i0; i < NX; ++i) qc[i] += mr[i] * a;
     }
+    fl += 2L * (NX - i0) * (pa->col_start[c + 1] - pa->col_start[c]);
   }
-  fl += 2L * NX * pa->nnz * 2 + 2L * pa->nnz;
+  fl += 2L * NX * pa->nnz + 2L * pa->nnz;
 
-  /* Reduced control blocks: Qu = lu + B^T vx, VB = vxx B, Quu = luu + B^T VB, Qux = lux + B^T M. */
+  /* Reduced control blocks over the nonzeros of the kept columns of B:
+   * row a of R = [lux[a, :] + sum_r B[r, a] M[r, :] | lu[a] + B[:, a]^T vx], VB[:, a] = vxx B[:, a],
+   * Quu = luu + dt buu + B^T VB (lower, mirrored). */
   int nnzb = 0;
   for (int a = 0; a < nua; ++a) {
     const int ca = act[a];
-    double acc = d->lu[ca];
-    double* vb = VB + NX * a;
+    double* restrict ra = R + NRS * a;
+    double* restrict vb = VB + NX * a;
+    double qu = d->lu[ca];
+    for (int c = 0; c < NX; ++c) ra[c] = d->lux[ca + NU * c];
     memset(vb, 0, sizeof(double) * NX);
     for (int e = pb->col_start[ca]; e < pb->col_start[ca + 1]; ++e) {
       const int r = pb->row[e];
       const double b = B[r + NX * ca];
-      acc += b * vx[r];
-      const double* vr = vxx + NX * r;
+      const double* restrict mr = MT + NX * r;
+      const double* restrict vr = vxx + NX * r;
+      qu += b * vx[r];
+      for (int c = 0; c < NX; ++c) ra[c] += b * mr[c];
       for (int i = 0; i < NX; ++i) vb[i] += vr[i] * b;
     }
+    ra[QU_COL] = qu;
+    for (int c = QU_COL + 1; c < NRS; ++c) ra[c] = 0.0;
+    d->Qu[a] = qu;
     nnzb += pb->col_start[ca + 1] - pb->col_start[ca];
-    d->Qu[a] = acc;
   }
   for (int a2 = 0; a2 < nua; ++a2) {
     const int c2 = act[a2];
-    for (int a1 = 0; a1 < nua; ++a1) {
+    const double* restrict vb = VB + NX * a2;
+    for (int a1 = a2; a1 < nua; ++a1) {
       const int c1 = act[a1];
-      double acc = d->luu[c1 + NU * c2];
-      for (int e = pb->col_start[c1]; e < pb->col_start[c1 + 1]; ++e) acc += B[pb->row[e] + NX * c1] * VB[pb->row[e] + NX * a2];
+      double acc = d->luu[c1 + NU * c2] + dt * d->buu[c1 + NU * c2];
+      for (int e = pb->col_start[c1]; e < pb->col_start[c1 + 1]; ++e) acc += B[pb->row[e] + NX * c1] * vb[pb->row[e]];
       d->Quu[a1 + nua * a2] = acc;
+      d->Quu[a2 + nua * a1] = acc;
     }
   }
-  for (int c = 0; c < NX; ++c) {
-    const double* mc = M + NX * c;
-    for (int a1 = 0; a1 < nua; ++a1) {
-      const int c1 = act[a1];
-      double acc = d->lux[c1 + NU * c];
-      for (int e = pb->col_start[c1]; e < pb->col_start[c1 + 1]; ++e) acc += B[pb->row[e] + NX * c1] * mc[pb->row[e]];
-      d->Qux[a1 + nua * c] = acc;
-    }
-  }
-  fl += 2L * NX * nnzb * 2 + 2L * nua * nnzb + 2L * NX * nnzb;
+  fl += 2L * NX * nnzb * 2 + 2L * nnzb + (long)nua * nnzb;
 
-  /* Factor Quu + mu I = L L^T (Levenberg-Marquardt), then with R = [Qu | Qux] (12 x 25, row-major so the
-   * substitutions run over contiguous rows): W = L^-1 R gives the value update, L^-T W = Quu^-1 R the gains. */
+  /* Factor Quu + mu I = L L^T (Levenberg-Marquardt). An indefinite Quu (the exact AL Hessian can make it so)
+   * raises mu for this step only and refactors; the Q-function is not reassembled and the sweep goes on. */
   double* restrict L = d->L;
-  double* restrict R = d->R;
-  /* An indefinite Quu (the AL Hessian term can make it so) raises mu for this step only and refactors; the
-   * Q-function is not reassembled and the sweep goes on. */
   double mu = d->reg;
   for (;;) {
     memcpy(L, d->Quu, sizeof(double) * nua * nua);
@@ -263,57 +284,60 @@ static int backward_step(hkd_mpc* d, int k) {
     if (mu > d->set.reg_max) return -1;
   }
   if (mu > d->reg_step_max) d->reg_step_max = mu;
-  for (int a = 0; a < nua; ++a) {
-    R[NR * a] = d->Qu[a];
-    for (int c = 0; c < NX; ++c) R[NR * a + 1 + c] = d->Qux[a + nua * c];
-  }
-  for (int i = 0; i < nua; ++i) { /* forward substitution, row by row */
-    double* restrict ri = R + NR * i;
+  /* W = L^-1 R, row by row (forward substitution over whole aligned rows). */
+  for (int i = 0; i < nua; ++i) {
+    double* restrict ri = R + NRS * i;
     for (int k2 = 0; k2 < i; ++k2) {
       const double l = L[i + nua * k2];
-      const double* restrict rk = R + NR * k2;
-      for (int c = 0; c < NR; ++c) ri[c] -= l * rk[c];
+      const double* restrict rk = R + NRS * k2;
+      for (int c = 0; c < NRS; ++c) ri[c] -= l * rk[c];
     }
     const double inv = 1.0 / L[i + nua * i];
-    for (int c = 0; c < NR; ++c) ri[c] *= inv;
+    for (int c = 0; c < NRS; ++c) ri[c] *= inv;
   }
-  /* Value at node k: Vx = Qx - W_u^T W_0, Vxx = Qxx - W_u^T W_u (= Qx + Qux^T k, Qxx + Qux^T K). */
+  /* Value at node k: Vx = Qx - W_x^T w_u, Vxx = Qxx - W_x^T W_x (= Qx + Qux^T k, Qxx + Qux^T K). */
   double* restrict Vx = d->Vx;
   double* restrict Vxx = d->Vxx;
-  const double* restrict Qxx = d->Qxx;
+  memcpy(Vx, d->Qx, sizeof(double) * NX);
   for (int c = 0; c < NX; ++c) {
-    Vx[c] = d->Qx[c];
-    for (int r = 0; r < NX; ++r) Vxx[r + NX * c] = 0.5 * (Qxx[r + NX * c] + Qxx[c + NX * r]);
+    const int i0 = c & ~3;
+    double* restrict vc = Vxx + NX * c;
+    const double* restrict qc = Qxx + NX * c;
+    for (int i = i0; i < NX; ++i) vc[i] = qc[i];
+    for (int a = 0; a < nua; ++a) {
+      const double* restrict wa = R + NRS * a;
+      const double wc = wa[c];
+      for (int i = i0; i < NX; ++i) vc[i] -= wa[i] * wc;
+    }
+    fl += 2L * nua * (NX - i0);
   }
   for (int a = 0; a < nua; ++a) {
-    const double* restrict wa = R + NR * a;
-    for (int c = 0; c < NX; ++c) {
-      const double wc = wa[1 + c];
-      Vx[c] -= wc * wa[0];
-      double* restrict vc = Vxx + NX * c;
-      for (int r = 0; r < NX; ++r) vc[r] -= wa[1 + r] * wc;
-    }
+    const double* restrict wa = R + NRS * a;
+    const double wu = wa[QU_COL];
+    for (int c = 0; c < NX; ++c) Vx[c] -= wa[c] * wu;
   }
-  /* Back substitution gives Quu^-1 [Qu | Qux]; then kff, K and the expected change d1 = k^T Qu,
+  for (int c = 0; c < NX; ++c)
+    for (int r = c + 1; r < NX; ++r) Vxx[c + NX * r] = Vxx[r + NX * c];
+  /* Back substitution L^T X = W gives Quu^-1 [Qux | Qu]; then kff, K and the expected change d1 = k^T Qu,
    * d2 = k^T Quu k (unregularised Quu). */
-  for (int i = nua - 1; i >= 0; --i) { /* back substitution L^T X = W */
-    double* restrict ri = R + NR * i;
+  for (int i = nua - 1; i >= 0; --i) {
+    double* restrict ri = R + NRS * i;
     for (int k2 = i + 1; k2 < nua; ++k2) {
       const double l = L[k2 + nua * i];
-      const double* restrict rk = R + NR * k2;
-      for (int c = 0; c < NR; ++c) ri[c] -= l * rk[c];
+      const double* restrict rk = R + NRS * k2;
+      for (int c = 0; c < NRS; ++c) ri[c] -= l * rk[c];
     }
     const double inv = 1.0 / L[i + nua * i];
-    for (int c = 0; c < NR; ++c) ri[c] *= inv;
+    for (int c = 0; c < NRS; ++c) ri[c] *= inv;
   }
-  for (int a = 0; a < nua; ++a) d->kr[a] = -R[NR * a];
+  for (int a = 0; a < nua; ++a) d->kr[a] = -R[NRS * a + QU_COL];
   for (int a1 = 0; a1 < nua; ++a1) {
     d->d1 += d->kr[a1] * d->Qu[a1];
     double q = 0.0;
     for (int a2 = 0; a2 < nua; ++a2) q += d->Quu[a1 + nua * a2] * d->kr[a2];
     d->d2 += d->kr[a1] * q;
   }
-  fl += nua * nua * nua / 3 + 2L * nua * nua * NR + 2L * nua * NXX + 2L * nua * NX + 2L * nua * nua;
+  fl += nua * nua * nua / 3 + 2L * nua * nua * (NX + 1) + 2L * nua * NX + 2L * nua * nua;
 
   /* Scatter the reduced gains into the full control space (inactive rows stay 0). */
   double* kff = d->kff + NU * k;
@@ -321,8 +345,9 @@ static int backward_step(hkd_mpc* d, int k) {
   memset(kff, 0, sizeof(double) * NU);
   memset(K, 0, sizeof(double) * NUX);
   for (int a = 0; a < nua; ++a) {
+    const double* ra = R + NRS * a;
     kff[act[a]] = d->kr[a];
-    for (int c = 0; c < NX; ++c) K[act[a] + NU * c] = -R[NR * a + 1 + c];
+    for (int c = 0; c < NX; ++c) K[act[a] + NU * c] = -ra[c];
   }
   d->flops += fl;
   return 0;
@@ -342,13 +367,13 @@ static hkd_status step_derivatives(hkd_mpc* d, int k) {
     double* out[6] = {d->l1, d->lx, d->lu, d->lxx, d->luu, d->lux};
     if (hkd_eval(d, HKD_FN_RUNNING_COST, in, out)) return HKD_ERR_MODEL_EVAL;
   }
-  { /* barrier (scaled by dt, as in the objective) added into lu, luu */
+  { /* barrier (scaled by dt, as in the objective): gradient added into lu; its Hessian stays in buu, which
+     * backward_step adds to luu (a sparse target must keep its own pattern) */
     double bu[NU];
     const double* in[4] = {u, s, &d->set.barrier_eps, &d->set.barrier_delta};
-    double* out[3] = {d->l1 + 1, bu, d->M};
+    double* out[3] = {d->l1 + 1, bu, d->buu};
     if (hkd_eval(d, HKD_FN_GRF_BARRIER, in, out)) return HKD_ERR_MODEL_EVAL;
     for (int i = 0; i < NU; ++i) d->lu[i] += dt * bu[i];
-    for (int i = 0; i < NXX; ++i) d->luu[i] += dt * d->M[i];
   }
   return HKD_SUCCESS;
 }
@@ -442,7 +467,8 @@ hkd_status backward_sweep(hkd_mpc* d, double* t_deriv) {
   d->d1 = d->d2 = 0.0;
   d->flops = 0;
   d->reg_step_max = 0.0;
-  { /* terminal value */
+  { /* terminal value (Vxx is a scratch block: clear it for the sparse lxx) */
+    memset(d->Vxx, 0, sizeof(double) * NXX);
     const double* in[4] = {d->nom.X + NX * N, d->s + NL * N, d->refs + HKD_NREF * N, d->wt};
     double* out[3] = {d->l1, d->Vx, d->Vxx};
     if (hkd_eval(d, HKD_FN_TERMINAL_COST, in, out)) return HKD_ERR_MODEL_EVAL;

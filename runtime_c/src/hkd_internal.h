@@ -12,7 +12,9 @@ enum {
   NUMAX = HKD_NU,      /* without elimination (settings.eliminate_inactive = 0) all 24 stay in the sweep */
   NXX = HKD_NX * HKD_NX,
   NUX = HKD_NU * HKD_NX,
-  NR = 1 + HKD_NX       /* columns of [Qu | Qux] */
+  NRS = HKD_NX + 4,     /* row stride of [Qux | Qu | 0 0 0]: a multiple of 4 doubles keeps rows 32-byte aligned */
+  QU_COL = HKD_NX,      /* column of Qu in those rows */
+  MAXOUT = 8            /* outputs per generated function */
 };
 
 /* One trajectory: nominal or line-search candidate. */
@@ -67,12 +69,16 @@ struct hkd_mpc {
   int* plan_contacts;   /* (N+1) x NL */
   double *plan_X, *plan_U, *plan_K, *plan_kff, *plan_lam, plan_Vx0[NX];
 
-  /* per-step scratch of the backward sweep (column-major) */
-  double *A, *B, *P, *lxx, *luu, *lux, *hxx, *M, *MT, *VB;
-  double *lx, *lu, *vx, *vxx, *Qx, *Qxx, *Qu, *Quu, *Qux, *L, *R, *kr, *hx, *xtmp, *Vx, *Vxx;
+  /* per-step scratch of the backward sweep (column-major). A, B, P, lxx, luu, lux, buu, hxx and hx receive sparse
+   * outputs: only hkd_eval writes them, always the same nonzeros, so they stay zero elsewhere. */
+  double *A, *B, *P, *lxx, *luu, *lux, *buu, *hxx, *M, *MT, *VB;
+  double *lx, *lu, *vx, *vxx, *Qx, *Qxx, *Qu, *Quu, *L, *R, *kr, *hx, *xtmp, *Vx, *Vxx;
   double l1[4];         /* scalar outputs */
 
   /* generated-function call work */
+  const int* sparsity[HKD_FN_COUNT][MAXOUT]; /* pattern of each sparse output; NULL when dense */
+  int nz_off[HKD_FN_COUNT][MAXOUT];         /* its place in nz */
+  double* nz;                               /* nonzeros of one call's sparse outputs, before the scatter */
   const double** arg;
   double** res;
   int* iw;
@@ -83,6 +89,8 @@ struct hkd_mpc {
 };
 
 /* hkd_ddp.c */
+/* Calls a generated function; dense outputs are written in place, sparse ones as their nonzeros only, so the rest
+ * of such a target block must already be zero. A NULL output is skipped. */
 int hkd_eval(hkd_mpc* d, hkd_function_id id, const double* const* in, double* const* out);
 hkd_status hkd_probe_patterns(hkd_mpc* d);
 hkd_status hkd_rollout(hkd_mpc* d, hkd_traj* t, const hkd_traj* ref, double alpha, int use_kff);
@@ -90,6 +98,10 @@ void hkd_merit(hkd_mpc* d, hkd_traj* t);
 hkd_status backward_sweep(hkd_mpc* d, double* t_deriv);
 hkd_status hkd_line_search(hkd_mpc* d, int* accepted, double* t_forward);
 void hkd_al_update(hkd_mpc* d);
+
+/* hkd_mpc.c: total nonzeros of one function's sparse outputs, maximised over the model; -1 if a pattern does not
+ * fit a 24 x 24 block or the table is malformed. Fills d->sparsity / d->nz_off when d is given. */
+int hkd_model_patterns(const hkd_model* m, hkd_mpc* d);
 
 /* hkd_linalg.c: small dense kernels, column-major */
 int hkd_cholesky(int n, double* a);                                /* lower factor in place; -1 if not PD */

@@ -22,6 +22,7 @@ static const char* const status_text[HKD_STATUS_COUNT] = {
     [HKD_ERR_MODEL_EVAL] = "a generated model function returned an error",
     [HKD_ERR_REGULARIZATION] = "Quu not positive definite at the largest regularisation",
     [HKD_ERR_DIVERGED] = "rollout diverged (non-finite or beyond the state bound)",
+    [HKD_ERR_INVALID_MODEL] = "inconsistent model table (function count, output count or output pattern)",
 };
 
 const char* hkd_status_message(int status) {
@@ -80,18 +81,52 @@ static int settings_valid(const hkd_settings* s) {
   return 1;
 }
 
-/* Bump allocator used twice: once to size (base NULL), once to carve the buffer. */
+/* Bump allocator used twice: once to size (base NULL), once to carve the buffer. Blocks start on cache lines so
+ * the sweep's vector loads and stores never straddle one. */
+enum { ALIGN = 64 };
 typedef struct arena {
   char* base;
   size_t off;
 } arena;
 
 static void* take(arena* a, size_t bytes) {
-  size_t o = (a->off + 15u) & ~(size_t)15u;
+  size_t o = (a->off + (ALIGN - 1u)) & ~(size_t)(ALIGN - 1u);
   a->off = o + bytes;
   return a->base ? (void*)(a->base + o) : NULL;
 }
 #define TAKE_D(a, n) ((double*)take((a), sizeof(double) * (size_t)(n)))
+
+int hkd_model_patterns(const hkd_model* m, hkd_mpc* d) {
+  int most = 0;
+  for (int f = 0; f < HKD_FN_COUNT; ++f) {
+    const hkd_function* fn = &m->fn[f];
+    if (!fn->eval || fn->n_out < 0 || fn->n_out > MAXOUT || fn->n_in < 0 || fn->n_in > m->max_sz_arg ||
+        fn->n_out > m->max_sz_res)
+      return -1;
+    int total = 0;
+    for (int i = 0; i < MAXOUT; ++i) {
+      const int* sp = (fn->sparsity_out && i < fn->n_out) ? fn->sparsity_out(i) : NULL;
+      if (sp && sp[2] == 1) sp = NULL; /* CasADi's marker of a dense pattern */
+      if (sp) {
+        const int nrow = sp[0], ncol = sp[1];
+        if (nrow < 1 || ncol < 1 || nrow * ncol > NXX) return -1;
+        const int* colind = sp + 2;
+        const int* row = sp + 3 + ncol;
+        for (int c = 0; c < ncol; ++c)
+          if (colind[c + 1] < colind[c]) return -1;
+        for (int k = 0; k < colind[ncol]; ++k)
+          if (row[k] < 0 || row[k] >= nrow) return -1;
+      }
+      if (d) {
+        d->sparsity[f][i] = sp;
+        d->nz_off[f][i] = total;
+      }
+      if (sp) total += sp[2 + sp[1]];
+    }
+    if (total > most) most = total;
+  }
+  return most;
+}
 
 static void layout(arena* a, const hkd_model* m, int N, hkd_mpc* d) {
   hkd_mpc tmp;
@@ -120,27 +155,27 @@ static void layout(arena* a, const hkd_model* m, int N, hkd_mpc* d) {
   d->plan_K = TAKE_D(a, (size_t)N * NUX);
   d->plan_kff = TAKE_D(a, N * NU);
   d->plan_lam = TAKE_D(a, N * NL);
-  double** blocks[] = {&d->A, &d->B, &d->P, &d->lxx, &d->luu, &d->lux, &d->hxx, &d->M, &d->MT, &d->VB,
+  double** blocks[] = {&d->A, &d->B, &d->P, &d->lxx, &d->luu, &d->lux, &d->buu, &d->hxx, &d->M, &d->MT, &d->VB,
                        &d->vxx, &d->Qxx, &d->Vxx};
   for (size_t i = 0; i < sizeof blocks / sizeof blocks[0]; ++i) *blocks[i] = TAKE_D(a, NXX);
   double** vecs[] = {&d->lx, &d->lu, &d->vx, &d->Qx, &d->Qu, &d->kr, &d->xtmp, &d->Vx};
   for (size_t i = 0; i < sizeof vecs / sizeof vecs[0]; ++i) *vecs[i] = TAKE_D(a, NX);
   d->Quu = TAKE_D(a, NUMAX * NUMAX);
   d->L = TAKE_D(a, NUMAX * NUMAX);
-  d->Qux = TAKE_D(a, NUMAX * NX);
-  d->R = TAKE_D(a, NUMAX * NR);
+  d->R = TAKE_D(a, NUMAX * NRS);
   d->hx = TAKE_D(a, NL * NX);
   d->arg = (const double**)take(a, sizeof(double*) * (size_t)(m->max_sz_arg + 1));
   d->res = (double**)take(a, sizeof(double*) * (size_t)(m->max_sz_res + 1));
   d->iw = (int*)take(a, sizeof(int) * (size_t)(m->max_sz_iw + 1));
   d->cw = TAKE_D(a, m->max_sz_w + 1);
+  d->nz = TAKE_D(a, hkd_model_patterns(m, NULL) + 1);
 }
 
 size_t hkd_mpc_memory_size(const hkd_model* model, const hkd_settings* settings) {
-  if (!model || !settings || !settings_valid(settings)) return 0;
+  if (!model || !settings || !settings_valid(settings) || hkd_model_patterns(model, NULL) < 0) return 0;
   arena a = {NULL, 0};
   layout(&a, model, settings->N, NULL);
-  return a.off + 16u;
+  return a.off + ALIGN;
 }
 
 hkd_status hkd_mpc_create(const hkd_model* model, const hkd_settings* settings, void* buffer, size_t size,
@@ -148,12 +183,13 @@ hkd_status hkd_mpc_create(const hkd_model* model, const hkd_settings* settings, 
   if (!model || !settings || !buffer || !out) return HKD_ERR_NULL_ARGUMENT;
   *out = NULL;
   if (!settings_valid(settings)) return HKD_ERR_INVALID_SETTINGS;
+  if (hkd_model_patterns(model, NULL) < 0) return HKD_ERR_INVALID_MODEL;
   const size_t need = hkd_mpc_memory_size(model, settings);
   char* base = (char*)buffer;
-  const size_t pad = (16u - ((uintptr_t)base & 15u)) & 15u;
-  if (size < need || size - pad < need - 16u) return HKD_ERR_BUFFER_TOO_SMALL;
+  const size_t pad = (ALIGN - ((uintptr_t)base & (ALIGN - 1u))) & (ALIGN - 1u);
+  if (size < need || size - pad < need - ALIGN) return HKD_ERR_BUFFER_TOO_SMALL;
   base += pad;
-  memset(base, 0, need - 16u);
+  memset(base, 0, need - ALIGN);
   hkd_mpc* d = (hkd_mpc*)(void*)base;
   arena a = {base, 0};
   layout(&a, model, settings->N, d);
@@ -162,6 +198,7 @@ hkd_status hkd_mpc_create(const hkd_model* model, const hkd_settings* settings, 
   d->N = settings->N;
   d->owned = NULL;
   d->nua = settings->eliminate_inactive ? NUA : NUMAX;
+  hkd_model_patterns(model, d);
   hkd_status st = hkd_probe_patterns(d);
   if (st != HKD_SUCCESS) return st;
   *out = d;
