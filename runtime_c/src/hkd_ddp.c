@@ -242,7 +242,10 @@ static int backward_step(hkd_mpc* d, int k) {
     double* restrict ra = R + NRS * a;
     double* restrict vb = VB + NX * a;
     double qu = d->lu[ca];
-    for (int c = 0; c < NX; ++c) ra[c] = d->lux[ca + NU * c];
+    if (d->lux_zero)
+      memset(ra, 0, sizeof(double) * NX);
+    else
+      for (int c = 0; c < NX; ++c) ra[c] = d->lux[ca + NU * c];
     memset(vb, 0, sizeof(double) * NX);
     for (int e = pb->col_start[ca]; e < pb->col_start[ca + 1]; ++e) {
       const int r = pb->row[e];
@@ -424,8 +427,12 @@ static hkd_status value_before_switch(hkd_mpc* d, int k) {
     }
     d->flops += 4L * NX * nnz + 2L * nnz;
   } else {
-    memcpy(d->vx, d->Vx, sizeof(double) * NX);
-    memcpy(d->vxx, d->Vxx, sizeof(double) * NXX);
+    double* t = d->vx; /* no reset: the value passes unchanged, so swap the buffers instead of copying */
+    d->vx = d->Vx;
+    d->Vx = t;
+    t = d->vxx;
+    d->vxx = d->Vxx;
+    d->Vxx = t;
   }
   double wgt[NL];
   int any = 0;

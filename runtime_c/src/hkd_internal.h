@@ -79,6 +79,7 @@ struct hkd_mpc {
   const int* sparsity[HKD_FN_COUNT][MAXOUT]; /* pattern of each sparse output; NULL when dense */
   int nz_off[HKD_FN_COUNT][MAXOUT];         /* its place in nz */
   double* nz;                               /* nonzeros of one call's sparse outputs, before the scatter */
+  int lux_zero;                             /* running_cost's lux has no structural nonzeros */
   const double** arg;
   double** res;
   int* iw;

@@ -10,10 +10,11 @@ int hkd_cholesky(int n, double* a) {
     if (!(d > 0.0) || !isfinite(d)) return -1; /* also catches NaN */
     d = sqrt(d);
     a[j + n * j] = d;
+    const double inv = 1.0 / d; /* one division per column, not per entry */
     for (int i = j + 1; i < n; ++i) {
       double v = a[i + n * j];
       for (int k = 0; k < j; ++k) v -= a[i + n * k] * a[j + n * k];
-      a[i + n * j] = v / d;
+      a[i + n * j] = v * inv;
     }
     for (int i = 0; i < j; ++i) a[i + n * j] = 0.0; /* keep the upper triangle clean */
   }

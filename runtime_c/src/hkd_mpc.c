@@ -199,6 +199,10 @@ hkd_status hkd_mpc_create(const hkd_model* model, const hkd_settings* settings, 
   d->owned = NULL;
   d->nua = settings->eliminate_inactive ? NUA : NUMAX;
   hkd_model_patterns(model, d);
+  { /* output 5 of running_cost is lux */
+    const int* sp = d->sparsity[HKD_FN_RUNNING_COST][5];
+    d->lux_zero = sp && sp[2 + sp[1]] == 0;
+  }
   hkd_status st = hkd_probe_patterns(d);
   if (st != HKD_SUCCESS) return st;
   *out = d;
