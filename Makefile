@@ -6,7 +6,8 @@
 #   make check-generated       regenerate into a temporary folder and fail on any difference
 #   make test                  set up, build, and run every test (what CI runs)
 #   make demo                  set up, build, run A1 run-jump-run in MuJoCo (metrics, plots, MP4 in build/demo/)
-#   make bench                 speed of the generated functions, then MPC replans vs CasADi + fatrop / ipopt
+#   make bench                 speed of the generated functions, hand vs generated Q assembly, then MPC replans
+#                              vs CasADi + fatrop / ipopt
 #   make test-c / test-asan    C tests of the runtime, plain / with AddressSanitizer + UBSan (part of make test)
 #   make sim-suite             every motion on both robots in MuJoCo, summary in build/sim/suite.json
 
@@ -120,6 +121,7 @@ demo: $(STAMP)
 bench: $(STAMP) all $(foreach r,$(ROBOT),build/$(r)/bench_model)
 	$(VPY) -m codegen.cli bench $(ROBOT)
 	$(VPY) -m codegen.mode_study
+	$(foreach r,$(ROBOT),$(VPY) -m codegen.q_study $(r) &&) true
 	OPENBLAS_NUM_THREADS=1 $(VPY) -m sim.bench --robot $(ROBOT)
 
 # Every motion on both robots in MuJoCo, with metrics and plots per run (build/sim/suite/, build/sim/suite.json).

@@ -179,13 +179,11 @@ static void sparse_tmv(const hkd_pattern* p, const double* M, const double* v, d
   }
 }
 
-/* One step of the backward sweep: given the value (vx, vxx) at x_pre_k (after reset and AL terms), assemble the
- * reduced Q-function of step k, factor, and write K_k, kff_k and the value at node k into (Vx, Vxx).
- * Returns -1 when Quu + mu I is not positive definite. Shapes: A, B, lxx, luu, lux 24x24 column-major;
- * R (nua x NRS, row-major) holds [Qux | Qu | 0] so each control's row is one contiguous, aligned vector.
- * Symmetric blocks (Qxx, Vxx) are formed on and below the diagonal only, from the 4-aligned row at or above it,
- * and mirrored once at the end. */
-static int backward_step(hkd_mpc* d, int k) {
+/* Q-function of step k (Sec. V-A) from the step derivatives and the value (vx, vxx) at x_pre_k, over the nua
+ * controls kept at step k: Qx, Qxx (on and below the diagonal, from the 4-aligned row at or above it), Quu (nua x
+ * nua) and R (nua x NRS, row-major) = [Qux | Qu | 0], so that each control's row is one contiguous, aligned vector.
+ * Shapes: A, B, lxx, luu, lux, buu 24x24 column-major. Returns the flops it spent. */
+long hkd_q_assembly(hkd_mpc* d, int k) {
   const hkd_pattern *pa = &d->pa, *pb = &d->pb;
   const int nua = d->nua;
   const int* act = d->active + nua * k;
@@ -273,6 +271,19 @@ static int backward_step(hkd_mpc* d, int k) {
     }
   }
   fl += 2L * NX * nnzb * 2 + 2L * nnzb + (long)nua * nnzb;
+  return fl;
+}
+
+/* One step of the backward sweep: given the value (vx, vxx) at x_pre_k (after reset and AL terms), assemble the
+ * reduced Q-function of step k, factor, and write K_k, kff_k and the value at node k into (Vx, Vxx).
+ * Returns -1 when Quu + mu I is not positive definite. Qxx and Vxx are formed on and below the diagonal only and
+ * Vxx is mirrored once at the end. */
+static int backward_step(hkd_mpc* d, int k) {
+  const int nua = d->nua;
+  const int* act = d->active + nua * k;
+  const double* restrict Qxx = d->Qxx;
+  double* restrict R = d->R;
+  long fl = hkd_q_assembly(d, k);
 
   /* Factor Quu + mu I = L L^T (Levenberg-Marquardt). An indefinite Quu (the exact AL Hessian can make it so)
    * raises mu for this step only and refactors; the Q-function is not reassembled and the sweep goes on. */
@@ -357,7 +368,7 @@ static int backward_step(hkd_mpc* d, int k) {
 }
 
 /* Evaluate every derivative of step k at the nominal trajectory into the scratch blocks. */
-static hkd_status step_derivatives(hkd_mpc* d, int k) {
+hkd_status hkd_step_derivatives(hkd_mpc* d, int k) {
   const double dt = d->set.dt;
   const double *x = d->nom.X + NX * k, *u = d->nom.U + NU * k, *s = d->s + NL * k;
   {
@@ -482,7 +493,7 @@ hkd_status backward_sweep(hkd_mpc* d, double* t_deriv) {
   }
   for (int k = N - 1; k >= 0; --k) {
     double t0 = now_s();
-    hkd_status st = step_derivatives(d, k);
+    hkd_status st = hkd_step_derivatives(d, k);
     if (st == HKD_SUCCESS) st = value_before_switch(d, k);
     td += now_s() - t0;
     if (st != HKD_SUCCESS) {

@@ -1,0 +1,111 @@
+"""Who should assemble the per-step Q-function: the runtime's hand-written sparse kernels, or CasADi?
+
+Builds ``q_assembly(x, u, s, ref, w, dt, eps, delta, vx, vxx) -> (Qx, Qu, Qxx, Quu, Qux)`` symbolically (the same
+model, cost and barrier the solver uses; Qxx, Quu lower triangles), generates it twice (runtime contact status s,
+and specialised to the trot mode FR+RL), compiles it at -O2 and times it against the runtime path
+``hkd_step_derivatives`` + ``hkd_q_assembly`` on the same point, checking that both give the same numbers. Run with
+``python -m codegen.q_study [robot]`` (part of ``make bench``); the generated code is not committed."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import casadi as ca
+
+from .emit import CODEGEN_OPTS, ROOT
+from .model import NLEG, NREF, NU, NW, NX, HKDModel
+from .robot import load_robot
+
+TROT = (1.0, 0.0, 0.0, 1.0)
+HARNESS = ROOT / "runtime_c" / "tools" / "bench_q_assembly.c"
+
+
+def q_assembly(robot_name: str, mode: tuple[float, ...] | None = None, name: str = "q_assembly") -> ca.Function:
+    """Q-function of one step, paper Sec. V-A: Qx = lx + A'vx, Qxx = lxx + A'VA, Quu = luu + dt buu + B'VB,
+    Qux = lux + B'VA, Qu = lu + dt bu + B'vx, with V symmetric from its lower triangle."""
+    m = HKDModel(load_robot(robot_name))
+    SX = ca.SX
+    x, u, s = SX.sym("x", NX), SX.sym("u", NU), SX.sym("s", NLEG)
+    ref, w, dt = SX.sym("ref", NREF), SX.sym("w", NW), SX.sym("dt")
+    eps, delta = SX.sym("eps"), SX.sym("delta")
+    vx, vl = SX.sym("vx", NX), SX.sym("vxx_lower", NX * (NX + 1) // 2)
+    V = ca.tril2symm(SX(ca.Sparsity.lower(NX), vl))
+    sv = ca.DM(mode) if mode is not None else s
+    xn = m.step(x, u, sv, dt)
+    A, B = ca.jacobian(xn, x), ca.jacobian(xn, u)
+    l = m.running_cost(x, u, sv, ref, w, dt)
+    b = m.grf_barrier(u, sv, eps, delta)
+    lx, lu = ca.gradient(l, x), ca.gradient(l, u)
+    bu = ca.gradient(b, u)
+    VA = V @ A
+    outs = [lx + A.T @ vx, lu + dt * bu + B.T @ vx, ca.tril(ca.jacobian(lx, x) + A.T @ VA),
+            ca.tril(ca.jacobian(lu, u) + dt * ca.jacobian(bu, u) + B.T @ V @ B), ca.jacobian(lu, x) + B.T @ VA]
+    ins = [x, u, s, ref, w, dt, eps, delta, vx, vl]
+    names = ["x", "u", "s", "ref", "w", "dt", "eps", "delta", "vx", "vxx_lower"]
+    if mode is not None:
+        del ins[2], names[2]
+    return ca.Function(name, ins, outs, names, ["Qx", "Qu", "Qxx", "Quu", "Qux"], dict(cse=True))
+
+
+def study(robot: str = "a1", reps: int = 20000, opt: str = "-O2") -> dict:
+    """Generate, compile (at ``opt``), run the harness; timings and the largest relative difference."""
+    build = ROOT / "build"
+    libs = [build / "libhkd_runtime.a", build / robot / f"lib{robot}_hkd.a"]
+    for lib in libs:
+        if not lib.is_file():
+            raise FileNotFoundError(f"{lib} not found: run `make` first")
+    with tempfile.TemporaryDirectory(prefix="hkd-q-") as tmp:
+        d = Path(tmp)
+        funcs = {"rt": q_assembly(robot, None, f"{robot}_q_rt"), "mode": q_assembly(robot, TROT, f"{robot}_q_mode")}
+        srcs, info = [], {}
+        for tag, f in funcs.items():
+            cg = ca.CodeGenerator(f"{f.name()}.c", CODEGEN_OPTS)
+            cg.add(f)
+            cg.generate(str(d) + os.sep)
+            src = d / f"{f.name()}.c"
+            t0 = time.perf_counter()
+            subprocess.run(["cc", "-std=c99", opt, "-c", str(src), "-o", str(src.with_suffix(".o"))], check=True)
+            info[tag] = dict(instructions=f.n_instructions(), c_kib=src.stat().st_size / 1024,
+                             compile_s=time.perf_counter() - t0)
+            srcs.append(src.with_suffix(".o"))
+        exe = d / "bench_q"
+        subprocess.run(["cc", "-std=c99", "-O2", "-Iruntime_c/include", "-Igenerated", f"-DHKD_MODEL_FN={robot}_model",
+                        f"-DQ_RT={robot}_q_rt", f"-DQ_MODE={robot}_q_mode", str(HARNESS), *map(str, srcs),
+                        *map(str, libs), "-lm", "-o", str(exe)], check=True, cwd=ROOT)
+        out = subprocess.run([str(exe), str(reps)], check=True, capture_output=True, text=True).stdout
+    vals = dict(line.split() for line in out.strip().splitlines())
+    res = {"robot": robot, "mode": "trot (FR+RL stance)", "hand_us": float(vals["hand_us"]),
+           "generated_rt_us": float(vals["gen_rt_us"]), "generated_mode_us": float(vals["gen_mode_us"]),
+           "max_rel_diff_rt": float(vals["diff_rt"]), "max_rel_diff_mode": float(vals["diff_mode"]),
+           "generated": info}
+    return res
+
+
+def print_study(r: dict) -> None:
+    print(f"\nQ-function assembly per step, robot {r['robot']}, {r['mode']} (derivatives included, one core):")
+    print(f"  hand-written sparse kernels (runtime)     {r['hand_us']:7.2f} us")
+    for tag, label in (("rt", "CasADi-generated, runtime s"), ("mode", "CasADi-generated, trot-specialised")):
+        g = r["generated"][tag]
+        t = r[f"generated_{tag}_us"]
+        print(f"  {label:<40s} {t:7.2f} us  ({t / r['hand_us']:4.1f}x the hand path; {g['instructions']} SX "
+              f"instructions, {g['c_kib']:.0f} KiB C, -O2 compile {g['compile_s']:.1f} s; max rel. diff "
+              f"{r[f'max_rel_diff_{tag}']:.1e})")
+
+
+def main() -> int:
+    robot = sys.argv[1] if len(sys.argv) > 1 else "a1"
+    r = study(robot)
+    print_study(r)
+    out = ROOT / "build" / f"q_study_{robot}.json"
+    out.write_text(json.dumps(r, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,152 @@
+/* bench_q_assembly: the per-step Q-function two ways on one point (trot mode, FR + RL in stance):
+ *   hand       hkd_step_derivatives + hkd_q_assembly (the runtime's path: generated derivatives, sparse kernels)
+ *   gen_rt     a CasADi-generated q_assembly with the contact status as a runtime input
+ *   gen_mode   the same, specialised to the trot mode
+ * Prints "<key> <value>" lines: microseconds per call (best of 7 interleaved batches) and the largest relative difference of
+ * the generated Q blocks from the hand ones. Built and run by codegen/q_study.py, which generates Q_RT / Q_MODE. */
+#define _POSIX_C_SOURCE 199309L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+#include "../src/hkd_internal.h"
+
+#if !defined(HKD_MODEL_FN) || !defined(Q_RT) || !defined(Q_MODE)
+#error "define HKD_MODEL_FN, Q_RT and Q_MODE (see codegen/q_study.py)"
+#endif
+#define CAT2(a, b) a##b
+#define CAT(a, b) CAT2(a, b)
+const hkd_model* HKD_MODEL_FN(void);
+int Q_RT(const double** arg, double** res, int* iw, double* w, int mem);
+int Q_MODE(const double** arg, double** res, int* iw, double* w, int mem);
+const int* CAT(Q_RT, _sparsity_out)(int i);
+const int* CAT(Q_MODE, _sparsity_out)(int i);
+typedef int (*q_fn)(const double**, double**, int*, double*, int);
+typedef const int* (*sp_fn)(int);
+
+enum { NTRIL = NX * (NX + 1) / 2, NOUT = 5 };
+static const double stance[NL] = {1, 0, 0, 1};
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double rnd(unsigned* seed) {
+  *seed = *seed * 1103515245u + 12345u;
+  return (double)((*seed >> 8) & 0xffff) / 65536.0 - 0.5;
+}
+
+/* Dense column-major copy of a generated output from its nonzeros. */
+static void densify(sp_fn sp, int i, const double* nz, double* out) {
+  const int* p = sp(i);
+  const int nrow = p[0], ncol = p[1];
+  for (int e = 0; e < nrow * ncol; ++e) out[e] = 0.0;
+  if (p[2] == 1) {
+    for (int e = 0; e < nrow * ncol; ++e) out[e] = nz[e];
+    return;
+  }
+  const int* colind = p + 2;
+  const int* row = colind + ncol + 1;
+  for (int c = 0; c < ncol; ++c)
+    for (int e = colind[c]; e < colind[c + 1]; ++e) out[row[e] + nrow * c] = nz[e];
+}
+
+static double rel(double a, double b) { return fabs(a - b) / fmax(1.0, fabs(b)); }
+
+/* Largest relative difference of the generated blocks from the hand ones, over what the runtime computes:
+ * Qx, Qxx on and below the diagonal, and the kept controls' rows of Qu, Quu, Qux. */
+static double compare(const hkd_mpc* d, double (*dense)[NXX]) {
+  const int* act = d->active;
+  double worst = 0.0;
+  for (int i = 0; i < NX; ++i) worst = fmax(worst, rel(dense[0][i], d->Qx[i]));
+
+  for (int c = 0; c < NX; ++c)
+    for (int i = c; i < NX; ++i) worst = fmax(worst, rel(dense[2][i + NX * c], d->Qxx[i + NX * c]));
+  for (int a = 0; a < d->nua; ++a) {
+    worst = fmax(worst, rel(dense[1][act[a]], d->R[NRS * a + QU_COL]));
+    for (int c = 0; c < NX; ++c) worst = fmax(worst, rel(dense[4][act[a] + NU * c], d->R[NRS * a + c]));
+    for (int a2 = 0; a2 < d->nua; ++a2) { /* generated Quu is the lower triangle: row >= column */
+      const int hi = act[a] > act[a2] ? act[a] : act[a2], lo = act[a] + act[a2] - hi;
+      worst = fmax(worst, rel(dense[3][hi + NU * lo], d->Quu[a + d->nua * a2]));
+    }
+  }
+  return worst;
+}
+
+int main(int argc, char** argv) {
+  const long reps = argc > 1 ? atol(argv[1]) : 20000;
+  const hkd_model* m = HKD_MODEL_FN();
+  hkd_settings set;
+  hkd_settings_default(&set);
+  hkd_mpc* d = NULL;
+  if (hkd_mpc_new(m, &set, &d) != HKD_SUCCESS) return 2;
+
+  /* one plausible point: standing height, stance feet under the hips, swing legs at the default pose */
+  unsigned seed = 7u;
+  double* x = d->nom.X;
+  double* u = d->nom.U;
+  for (int i = 0; i < NX; ++i) x[i] = 0.1 * rnd(&seed);
+  x[5] = m->standing_height;
+  for (int j = 0; j < NL; ++j)
+    for (int i = 0; i < 3; ++i) {
+      x[12 + 3 * j + i] = stance[j] ? m->hip_positions[3 * j + i] + 0.02 * rnd(&seed) : m->q_default[3 * j + i];
+      u[3 * j + i] = stance[j] ? (i == 2 ? 0.5 * m->mass * 9.81 : 2.0 * rnd(&seed)) : 0.0;
+      u[12 + 3 * j + i] = stance[j] ? 0.0 : rnd(&seed);
+    }
+  for (int j = 0; j < NL; ++j) {
+    d->s[j] = stance[j];
+    if (stance[j]) x[12 + 3 * j + 2] = 0.02;
+    for (int i = 0; i < 3; ++i) d->active[3 * j + i] = (stance[j] ? 3 * j : 12 + 3 * j) + i;
+  }
+  for (int i = 0; i < HKD_NREF; ++i) d->refs[i] = 0.1 * rnd(&seed);
+  for (int i = 0; i < HKD_NW; ++i) d->w[i] = 1.0 + rnd(&seed);
+  static double vtril[NTRIL];
+  for (int i = 0; i < NX; ++i) d->vx[i] = rnd(&seed);
+  for (int c = 0, t = 0; c < NX; ++c)
+    for (int r = c; r < NX; ++r, ++t) {
+      const double v = (r == c ? 10.0 : 0.0) + rnd(&seed);
+      d->vxx[r + NX * c] = d->vxx[c + NX * r] = v;
+      vtril[t] = v;
+    }
+
+  /* generated paths: same inputs (the specialised one has no s) */
+  static double nz[NOUT][NXX], dense[NOUT][NXX], work[1 << 16];
+  static int iw[1 << 10];
+  const double dt = set.dt, eps = set.barrier_eps, delta = set.barrier_delta;
+  const double* args_rt[10] = {x, u, d->s, d->refs, d->w, &dt, &eps, &delta, d->vx, vtril};
+  const double* args_mode[9] = {x, u, d->refs, d->w, &dt, &eps, &delta, d->vx, vtril};
+  double* res[NOUT];
+  for (int i = 0; i < NOUT; ++i) res[i] = nz[i];
+  const q_fn fns[2] = {Q_RT, Q_MODE};
+  const sp_fn sps[2] = {CAT(Q_RT, _sparsity_out), CAT(Q_MODE, _sparsity_out)};
+  const double** args[2] = {args_rt, args_mode};
+  const char* names[2] = {"rt", "mode"};
+
+  /* batches interleaved, so that a slow spell of the machine hits all three alike; best batch each */
+  double best[3] = {1e9, 1e9, 1e9};
+  for (int b = 0; b < 7; ++b) {
+    double t0 = now_s();
+    for (long r = 0; r < reps; ++r) {
+      if (hkd_step_derivatives(d, 0) != HKD_SUCCESS) return 3;
+      hkd_q_assembly(d, 0);
+    }
+    best[2] = fmin(best[2], (now_s() - t0) / (double)reps);
+    for (int f = 0; f < 2; ++f) {
+      t0 = now_s();
+      for (long r = 0; r < reps; ++r)
+        if (fns[f](args[f], res, iw, work, 0)) return 4;
+      best[f] = fmin(best[f], (now_s() - t0) / (double)reps);
+    }
+  }
+  for (int f = 0; f < 2; ++f) {
+    if (fns[f](args[f], res, iw, work, 0)) return 4;
+    for (int i = 0; i < NOUT; ++i) densify(sps[f], i, nz[i], dense[i]);
+    printf("gen_%s_us %.4f\ndiff_%s %.3e\n", names[f], best[f] * 1e6, names[f], compare(d, dense));
+  }
+  printf("hand_us %.4f\n", best[2] * 1e6);
+  hkd_mpc_free(d);
+  return 0;
+}
