@@ -32,17 +32,18 @@ int hkd_eval(hkd_mpc* d, hkd_function_id id, const double* const* in, double* co
   return 0;
 }
 
-/* Structural nonzeros of A and B: union over random points in every uniform contact mode and two mixed ones.
- * An entry that is structurally nonzero is numerically zero at a random point with probability 0. */
+/* Nonzeros of A and B in each of the 16 contact modes (a stance leg's foot position enters the moment, a swing
+ * leg's does not), from random points: an entry that is not identically zero in a mode is numerically zero at a
+ * random point with probability 0, and three points are probed per mode. */
 hkd_status hkd_probe_patterns(hkd_mpc* d) {
-  static const double modes[4][NL] = {{1, 1, 1, 1}, {0, 0, 0, 0}, {1, 0, 0, 1}, {0, 1, 1, 0}};
-  unsigned char ma[NXX], mb[NXX];
-  double x[NX], u[NU], dt = d->set.dt;
+  double x[NX], u[NU], s[NL], dt = d->set.dt;
   unsigned seed = 12345u;
-  memset(ma, 0, sizeof ma);
-  memset(mb, 0, sizeof mb);
-  for (int i = 0; i < NX; ++i) ma[i + NX * i] = 1; /* Euler step: A = I + dt df/dx */
-  for (int m = 0; m < 4; ++m) {
+  for (int m = 0; m < HKD_NMODES; ++m) {
+    unsigned char ma[NXX], mb[NXX];
+    memset(ma, 0, sizeof ma);
+    memset(mb, 0, sizeof mb);
+    for (int i = 0; i < NX; ++i) ma[i + NX * i] = 1; /* Euler step: A = I + dt df/dx */
+    for (int j = 0; j < NL; ++j) s[j] = (m >> j) & 1;
     for (int rep = 0; rep < 3; ++rep) {
       for (int i = 0; i < NX; ++i) {
         seed = seed * 1103515245u + 12345u;
@@ -50,7 +51,7 @@ hkd_status hkd_probe_patterns(hkd_mpc* d) {
         seed = seed * 1103515245u + 12345u;
         u[i] = 0.1 + 0.8 * (double)((seed >> 8) & 0xffff) / 65536.0;
       }
-      const double* in[4] = {x, u, modes[m], &dt};
+      const double* in[4] = {x, u, s, &dt};
       double* out[3] = {d->xtmp, d->A, d->B};
       if (hkd_eval(d, HKD_FN_STEP_DERIVATIVES, in, out)) return HKD_ERR_MODEL_EVAL;
       for (int i = 0; i < NXX; ++i) {
@@ -58,22 +59,22 @@ hkd_status hkd_probe_patterns(hkd_mpc* d) {
         if (d->B[i] != 0.0) mb[i] = 1;
       }
     }
-  }
-  if (!d->set.sparse_kernels) { /* dense variant, for the benchmark comparison */
-    memset(ma, 1, sizeof ma);
-    memset(mb, 1, sizeof mb);
-  }
-  hkd_pattern* p[2] = {&d->pa, &d->pb};
-  const unsigned char* mk[2] = {ma, mb};
-  for (int t = 0; t < 2; ++t) {
-    int n = 0;
-    for (int c = 0; c < NX; ++c) {
-      p[t]->col_start[c] = n;
-      for (int r = 0; r < NX; ++r)
-        if (mk[t][r + NX * c]) p[t]->row[n++] = r;
+    if (!d->set.sparse_kernels) { /* dense variant, for the benchmark comparison */
+      memset(ma, 1, sizeof ma);
+      memset(mb, 1, sizeof mb);
     }
-    p[t]->col_start[NX] = n;
-    p[t]->nnz = n;
+    hkd_pattern* p[2] = {&d->pa[m], &d->pb[m]};
+    const unsigned char* mk[2] = {ma, mb};
+    for (int t = 0; t < 2; ++t) {
+      int n = 0;
+      for (int c = 0; c < NX; ++c) {
+        p[t]->col_start[c] = n;
+        for (int r = 0; r < NX; ++r)
+          if (mk[t][r + NX * c]) p[t]->row[n++] = r;
+      }
+      p[t]->col_start[NX] = n;
+      p[t]->nnz = n;
+    }
   }
   return HKD_SUCCESS;
 }
@@ -184,7 +185,10 @@ static void sparse_tmv(const hkd_pattern* p, const double* M, const double* v, d
  * nua) and R (nua x NRS, row-major) = [Qux | Qu | 0], so that each control's row is one contiguous, aligned vector.
  * Shapes: A, B, lxx, luu, lux, buu 24x24 column-major. Returns the flops it spent. */
 long hkd_q_assembly(hkd_mpc* d, int k) {
-  const hkd_pattern *pa = &d->pa, *pb = &d->pb;
+  const double* sk = d->s + NL * k;
+  int mode = 0;
+  for (int j = 0; j < NL; ++j) mode |= (sk[j] != 0.0) << j;
+  const hkd_pattern *pa = &d->pa[mode], *pb = &d->pb[mode];
   const int nua = d->nua;
   const int* act = d->active + nua * k;
   const double* restrict A = d->A;

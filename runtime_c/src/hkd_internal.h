@@ -14,7 +14,8 @@ enum {
   NUX = HKD_NU * HKD_NX,
   NRS = HKD_NX + 4,     /* row stride of [Qux | Qu | 0 0 0]: a multiple of 4 doubles keeps rows 32-byte aligned */
   QU_COL = HKD_NX,      /* column of Qu in those rows */
-  MAXOUT = 8            /* outputs per generated function */
+  MAXOUT = 8,           /* outputs per generated function */
+  HKD_NMODES = 1 << HKD_NLEG
 };
 
 /* One trajectory: nominal or line-search candidate. */
@@ -85,7 +86,7 @@ struct hkd_mpc {
   int* iw;
   double* cw;
 
-  hkd_pattern pa, pb;   /* structural nonzeros of A and B (step_derivatives) */
+  hkd_pattern pa[HKD_NMODES], pb[HKD_NMODES]; /* nonzeros of A and B per contact mode (bit j: leg j in stance) */
   void* owned;          /* set by hkd_mpc_new */
 };
 
