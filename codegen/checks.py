@@ -62,8 +62,10 @@ def random_inputs(name: str, rng: np.random.Generator, robot: RobotDescription, 
         return [x, s, ref, rng.uniform(0.1, 5, NWT)]
     if name == "grf_constraints":
         return [u, s]
-    if name in ("grf_barrier", "grf_barrier_value"):
+    if name == "grf_barrier":
         return [u, s, rng.uniform(0.01, 0.1), rng.uniform(0.05, 0.2)]
+    if name == "grf_barrier_leg":
+        return [u[0:3], rng.uniform(0.01, 0.1), rng.uniform(0.05, 0.2)]
     if name == "grf_reference":
         return [s]
     if name == "foot_positions":

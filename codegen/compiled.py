@@ -107,7 +107,7 @@ class CompiledModel:
     """The generated C model of one robot, callable from Python."""
 
     FUNCTIONS = ("step", "step_derivatives", "reset_map", "touchdown_constraint", "touchdown_hessian", "running_cost",
-                 "running_cost_value", "terminal_cost", "grf_constraints", "grf_barrier", "grf_barrier_value",
+                 "running_cost_value", "terminal_cost", "grf_constraints", "grf_barrier", "grf_barrier_leg",
                  "grf_reference", "foot_positions", "leg_kinematics")
 
     def __init__(self, name: str, library: Path | None = None):

@@ -200,18 +200,21 @@ class HKDModel:
             rows.append(s[j] * ca.vertcat(fz, mu * fz - fx, mu * fz + fx, mu * fz - fy, mu * fz + fy))
         return ca.vertcat(*rows)
 
-    def grf_barrier(self, u, s, eps, delta):
-        """Relaxed log barrier (quadratic extension below delta) summed over the GRF rows of stance legs:
+    def grf_barrier_leg(self, lam, eps, delta):
+        """Relaxed log barrier (quadratic extension below delta) over one stance leg's GRF rows g(lam):
         B(g) = -ln g for g > delta, else 0.5 [((g - 2 delta)/delta)^2 - 1] - ln delta; weighted by eps."""
-        g = self.grf_constraints(u, s)
+        mu = self.robot.mu
+        fx, fy, fz = lam[0], lam[1], lam[2]
         total = 0
-        for j in range(NLEG):
-            for k in range(NGRF):
-                gi = g[NGRF * j + k]
-                inner = -ca.log(ca.fmax(gi, delta))  # fmax keeps the unused branch finite
-                outer = 0.5 * (((gi - 2 * delta) / delta) ** 2 - 1) - ca.log(delta)
-                total += s[j] * ca.if_else(gi > delta, inner, outer)
+        for gi in (fz, mu * fz - fx, mu * fz + fx, mu * fz - fy, mu * fz + fy):
+            inner = -ca.log(ca.fmax(gi, delta))  # fmax keeps the unused branch finite
+            outer = 0.5 * (((gi - 2 * delta) / delta) ** 2 - 1) - ca.log(delta)
+            total += ca.if_else(gi > delta, inner, outer)
         return eps * total
+
+    def grf_barrier(self, u, s, eps, delta):
+        """The barrier of every stance leg: sum_j s_j grf_barrier_leg(lambda_j)."""
+        return sum(s[j] * self.grf_barrier_leg(u[lam_slice(j)], eps, delta) for j in range(NLEG))
 
 
 def _dense(e):
@@ -229,7 +232,8 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
 
     Vector outputs are dense. Matrix outputs of the solver's derivatives are sparse (CasADi's compressed-column
     nonzeros, pattern from ``sparsity_out``); densified they are column-major, e.g. A (24x24) with
-    A[i + 24 j] = dx+_i/dx_j. ``running_cost_value`` and ``grf_barrier_value`` are the values alone, for rollouts."""
+    A[i + 24 j] = dx+_i/dx_j. ``running_cost_value`` is the value alone, for rollouts; ``grf_barrier_leg`` is one stance leg's barrier, which
+    the runtime calls for stance legs only."""
     m = HKDModel(robot)
     SX = ca.SX
     x, u, s = SX.sym("x", NX), SX.sym("u", NU), SX.sym("s", NLEG)
@@ -282,8 +286,12 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
     F["grf_barrier"] = ca.Function(
         "grf_barrier", [u, s, eps, delta], [b, _dense(bu), _sparse(ca.jacobian(bu, u))],
         ["u", "s", "eps", "delta"], ["b", "bu", "buu"], opts)
-    F["grf_barrier_value"] = ca.Function(
-        "grf_barrier_value", [u, s, eps, delta], [b], ["u", "s", "eps", "delta"], ["b"], opts)
+    lam = SX.sym("lambda", 3)
+    bl = m.grf_barrier_leg(lam, eps, delta)
+    blam = ca.gradient(bl, lam)
+    F["grf_barrier_leg"] = ca.Function(
+        "grf_barrier_leg", [lam, eps, delta], [bl, _dense(blam), _sparse(ca.jacobian(blam, lam))],
+        ["lambda", "eps", "delta"], ["b", "b_lambda", "b_lambda_lambda"], opts)
     F["grf_reference"] = ca.Function("grf_reference", [s], [m.grf_reference(s)], ["s"], ["lambda_ref"], opts)
 
     base = SX.sym("base", 6)  # [theta, p]

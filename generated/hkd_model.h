@@ -48,7 +48,7 @@ typedef enum hkd_function_id {
   HKD_FN_TERMINAL_COST = 7,
   HKD_FN_GRF_CONSTRAINTS = 8,
   HKD_FN_GRF_BARRIER = 9,
-  HKD_FN_GRF_BARRIER_VALUE = 10,
+  HKD_FN_GRF_BARRIER_LEG = 10,
   HKD_FN_GRF_REFERENCE = 11,
   HKD_FN_FOOT_POSITIONS = 12,
   HKD_FN_LEG_KINEMATICS = 13,
@@ -66,7 +66,7 @@ typedef enum hkd_function_id {
  *   terminal_cost(x[24], s[4], ref[48], w[18]) -> (l[1], lx[24], lxx[24x24: 48, sparse])
  *   grf_constraints(u[24], s[4]) -> (g[20], g_u[480])
  *   grf_barrier(u[24], s[4], eps[1], delta[1]) -> (b[1], bu[24], buu[24x24: 28, sparse])
- *   grf_barrier_value(u[24], s[4], eps[1], delta[1]) -> (b[1])
+ *   grf_barrier_leg(lambda[3], eps[1], delta[1]) -> (b[1], b_lambda[3], b_lambda_lambda[3x3: 7, sparse])
  *   grf_reference(s[4]) -> (lambda_ref[12])
  *   foot_positions(base[6], q[12]) -> (p_feet[12])
  *   leg_kinematics(q[12]) -> (p_hip[12], J[36])

@@ -46,7 +46,7 @@ SIGNATURES = [
     ("terminal_cost", [24, 4, 48, 18], [1, 24, 576]),
     ("grf_constraints", [24, 4], [20, 480]),
     ("grf_barrier", [24, 4, 1, 1], [1, 24, 576]),
-    ("grf_barrier_value", [24, 4, 1, 1], [1]),
+    ("grf_barrier_leg", [3, 1, 1], [1, 3, 9]),
     ("grf_reference", [4], [12]),
     ("foot_positions", [6, 12], [12]),
     ("leg_kinematics", [12], [12, 36]),

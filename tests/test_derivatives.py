@@ -115,6 +115,12 @@ def test_grf_constraint_jacobian_and_barrier(compiled):
         if np.min(np.abs(g - delta)[np.repeat(s, 5) > 0], initial=1.0) < 1e-3:
             continue
         b, bu, buu = fb(u, s, eps, delta)
+        # the runtime sums grf_barrier_leg over the stance legs instead: the same value and blocks
+        legs = [compiled.fn["grf_barrier_leg"](u[3 * j: 3 * j + 3], eps, delta) for j in range(4)]
+        assert_close(np.array([sum(legs[j][0][0] for j in range(4) if s[j])]), b, "sum of leg barriers")
+        for j in (j for j in range(4) if s[j]):
+            assert_close(legs[j][1], bu[3 * j: 3 * j + 3], "leg b_lambda")
+            assert_close(legs[j][2], buu[3 * j: 3 * j + 3, 3 * j: 3 * j + 3], "leg b_lambda_lambda")
         assert_close(bu, fd_jacobian(lambda z: fb(z, s, eps, delta)[0], u), "b_u")
         assert_close(buu, fd_jacobian(lambda z: fb(z, s, eps, delta)[1], u), "b_uu")
         active = np.repeat(s, 5) > 0

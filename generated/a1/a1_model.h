@@ -15,7 +15,7 @@
 #include "a1_terminal_cost.h"
 #include "a1_grf_constraints.h"
 #include "a1_grf_barrier.h"
-#include "a1_grf_barrier_value.h"
+#include "a1_grf_barrier_leg.h"
 #include "a1_grf_reference.h"
 #include "a1_foot_positions.h"
 #include "a1_leg_kinematics.h"

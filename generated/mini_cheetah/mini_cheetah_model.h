@@ -15,7 +15,7 @@
 #include "mini_cheetah_terminal_cost.h"
 #include "mini_cheetah_grf_constraints.h"
 #include "mini_cheetah_grf_barrier.h"
-#include "mini_cheetah_grf_barrier_value.h"
+#include "mini_cheetah_grf_barrier_leg.h"
 #include "mini_cheetah_grf_reference.h"
 #include "mini_cheetah_foot_positions.h"
 #include "mini_cheetah_leg_kinematics.h"

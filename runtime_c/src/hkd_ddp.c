@@ -132,9 +132,13 @@ hkd_status hkd_rollout(hkd_mpc* d, hkd_traj* t, const hkd_traj* ref, double alph
       double* out[1] = {d->l1};
       if (hkd_eval(d, HKD_FN_RUNNING_COST_VALUE, in, out)) return HKD_ERR_MODEL_EVAL;
       cost += d->l1[0];
-      const double* inb[4] = {u, s, &d->set.barrier_eps, &d->set.barrier_delta};
-      if (hkd_eval(d, HKD_FN_GRF_BARRIER_VALUE, inb, out)) return HKD_ERR_MODEL_EVAL;
-      cost += dt * d->l1[0];
+      for (int j = 0; j < NL; ++j) { /* GRF barrier of the stance legs (swing legs have none) */
+        if (s[j] == 0.0) continue;
+        const double* inb[3] = {u + 3 * j, &d->set.barrier_eps, &d->set.barrier_delta};
+        double* outb[3] = {d->l1, NULL, NULL};
+        if (hkd_eval(d, HKD_FN_GRF_BARRIER_LEG, inb, outb)) return HKD_ERR_MODEL_EVAL;
+        cost += dt * d->l1[0];
+      }
     }
     int any_td = 0;
     for (int j = 0; j < NL; ++j) {
@@ -385,13 +389,19 @@ hkd_status hkd_step_derivatives(hkd_mpc* d, int k) {
     double* out[6] = {d->l1, d->lx, d->lu, d->lxx, d->luu, d->lux};
     if (hkd_eval(d, HKD_FN_RUNNING_COST, in, out)) return HKD_ERR_MODEL_EVAL;
   }
-  { /* barrier (scaled by dt, as in the objective): gradient added into lu; its Hessian stays in buu, which
-     * backward_step adds to luu (a sparse target must keep its own pattern) */
-    double bu[NU];
-    const double* in[4] = {u, s, &d->set.barrier_eps, &d->set.barrier_delta};
-    double* out[3] = {d->l1 + 1, bu, d->buu};
-    if (hkd_eval(d, HKD_FN_GRF_BARRIER, in, out)) return HKD_ERR_MODEL_EVAL;
-    for (int i = 0; i < NU; ++i) d->lu[i] += dt * bu[i];
+  /* GRF barrier of each stance leg (scaled by dt, as in the objective): gradient added into lu; the Hessian goes
+   * to the leg's 3x3 block of buu (every block rewritten, zero for swing legs), which hkd_q_assembly adds to luu
+   * (luu is a sparse target and keeps its own pattern). */
+  for (int j = 0; j < NL; ++j) {
+    double bl[3], h3[9] = {0.0};
+    if (s[j] != 0.0) {
+      const double* in[3] = {u + 3 * j, &d->set.barrier_eps, &d->set.barrier_delta};
+      double* out[3] = {d->l1 + 1, bl, h3};
+      if (hkd_eval(d, HKD_FN_GRF_BARRIER_LEG, in, out)) return HKD_ERR_MODEL_EVAL;
+      for (int i = 0; i < 3; ++i) d->lu[3 * j + i] += dt * bl[i];
+    }
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) d->buu[(3 * j + r) + NU * (3 * j + c)] = h3[r + 3 * c];
   }
   return HKD_SUCCESS;
 }
