@@ -20,7 +20,9 @@ ROBOTS := $(patsubst robots/%/robot.toml,%,$(wildcard robots/*/robot.toml))
 ROBOT ?= $(ROBOTS)
 
 CC ?= gcc
-OPT ?= -O2
+# -ffp-contract=fast: -std=c99 turns off the fused multiply-adds that GNU C mode allows by default; the kernels are
+# FMA chains. -march=native: the libraries are built on and for the machine that runs the controller.
+OPT ?= -O2 -march=native -ffp-contract=fast
 # Hand-written and template-rendered C: strict. CasADi output: its unused iw/w/mem arguments are expected.
 TOOLS_CFLAGS := -std=c99 -O2 -Wall -Wextra -Werror -pedantic
 STRICT_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Werror -pedantic
@@ -29,7 +31,7 @@ INCLUDES := -Igenerated
 ASAN_CFLAGS := -std=c99 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all \
   -Wall -Wextra -Wno-unused-parameter
 # The HS-DDP runtime (hand-written, robot-agnostic) is linked into every robot's library.
-RT_OPT ?= -O3 -march=native
+RT_OPT ?= -O3 -march=native -ffp-contract=fast
 RT_CFLAGS := -std=c99 $(RT_OPT) -fPIC -fvisibility=hidden -Wall -Wextra -Werror -pedantic -Wshadow -Wstrict-prototypes
 RT_INCLUDES := -Iruntime_c/include -Igenerated
 RT_SRCS := $(wildcard runtime_c/src/*.c)

@@ -2,7 +2,7 @@
 
 Builds ``q_assembly(x, u, s, ref, w, dt, eps, delta, vx, vxx) -> (Qx, Qu, Qxx, Quu, Qux)`` symbolically (the same
 model, cost and barrier the solver uses; Qxx, Quu lower triangles), generates it twice (runtime contact status s,
-and specialised to the trot mode FR+RL), compiles it at -O2 and times it against the runtime path
+and specialised to the trot mode FR+RL), compiles it with the Makefile's flags for generated code and times it against the runtime path
 ``hkd_step_derivatives`` + ``hkd_q_assembly`` on the same point, checking that both give the same numbers. Run with
 ``python -m codegen.q_study [robot]`` (part of ``make bench``); the generated code is not committed."""
 
@@ -53,7 +53,10 @@ def q_assembly(robot_name: str, mode: tuple[float, ...] | None = None, name: str
     return ca.Function(name, ins, outs, names, ["Qx", "Qu", "Qxx", "Quu", "Qux"], dict(cse=True))
 
 
-def study(robot: str = "a1", reps: int = 20000, opt: str = "-O2") -> dict:
+OPT = ("-O2", "-march=native", "-ffp-contract=fast")  # the Makefile's flags for generated code
+
+
+def study(robot: str = "a1", reps: int = 20000, opt: tuple[str, ...] = OPT) -> dict:
     """Generate, compile (at ``opt``), run the harness; timings and the largest relative difference."""
     build = ROOT / "build"
     libs = [build / "libhkd_runtime.a", build / robot / f"lib{robot}_hkd.a"]
@@ -70,12 +73,12 @@ def study(robot: str = "a1", reps: int = 20000, opt: str = "-O2") -> dict:
             cg.generate(str(d) + os.sep)
             src = d / f"{f.name()}.c"
             t0 = time.perf_counter()
-            subprocess.run(["cc", "-std=c99", opt, "-c", str(src), "-o", str(src.with_suffix(".o"))], check=True)
+            subprocess.run(["cc", "-std=c99", *opt, "-c", str(src), "-o", str(src.with_suffix(".o"))], check=True)
             info[tag] = dict(instructions=f.n_instructions(), c_kib=src.stat().st_size / 1024,
                              compile_s=time.perf_counter() - t0)
             srcs.append(src.with_suffix(".o"))
         exe = d / "bench_q"
-        subprocess.run(["cc", "-std=c99", "-O2", "-Iruntime_c/include", "-Igenerated", f"-DHKD_MODEL_FN={robot}_model",
+        subprocess.run(["cc", "-std=c99", *opt, "-Iruntime_c/include", "-Igenerated", f"-DHKD_MODEL_FN={robot}_model",
                         f"-DQ_RT={robot}_q_rt", f"-DQ_MODE={robot}_q_mode", str(HARNESS), *map(str, srcs),
                         *map(str, libs), "-lm", "-o", str(exe)], check=True, cwd=ROOT)
         out = subprocess.run([str(exe), str(reps)], check=True, capture_output=True, text=True).stdout
@@ -94,7 +97,7 @@ def print_study(r: dict) -> None:
         g = r["generated"][tag]
         t = r[f"generated_{tag}_us"]
         print(f"  {label:<40s} {t:7.2f} us  ({t / r['hand_us']:4.1f}x the hand path; {g['instructions']} SX "
-              f"instructions, {g['c_kib']:.0f} KiB C, -O2 compile {g['compile_s']:.1f} s; max rel. diff "
+              f"instructions, {g['c_kib']:.0f} KiB C, compile {g['compile_s']:.1f} s; max rel. diff "
               f"{r[f'max_rel_diff_{tag}']:.1e})")
 
 

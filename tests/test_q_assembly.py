@@ -11,6 +11,6 @@ from codegen.q_study import study
 
 @pytest.mark.parametrize("robot", ["a1", "mini_cheetah"])
 def test_hand_q_assembly_matches_generated(robot):
-    r = study(robot, reps=2, opt="-O0")  # -O0: seconds to compile; the timings are not used here
+    r = study(robot, reps=2, opt=("-O0",))  # -O0: seconds to compile; the timings are not used here
     assert r["max_rel_diff_rt"] <= 1e-12
     assert r["max_rel_diff_mode"] <= 1e-12

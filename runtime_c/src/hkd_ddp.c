@@ -286,7 +286,7 @@ long hkd_q_assembly(hkd_mpc* d, int k) {
  * reduced Q-function of step k, factor, and write K_k, kff_k and the value at node k into (Vx, Vxx).
  * Returns -1 when Quu + mu I is not positive definite. Qxx and Vxx are formed on and below the diagonal only and
  * Vxx is mirrored once at the end. */
-static int backward_step(hkd_mpc* d, int k) {
+int hkd_backward_step(hkd_mpc* d, int k) {
   const int nua = d->nua;
   const int* act = d->active + nua * k;
   const double* restrict Qxx = d->Qxx;
@@ -309,29 +309,44 @@ static int backward_step(hkd_mpc* d, int k) {
   /* W = L^-1 R, row by row (forward substitution over whole aligned rows). */
   for (int i = 0; i < nua; ++i) {
     double* restrict ri = R + NRS * i;
+    double acc[NRS]; /* the row stays in registers while the earlier rows are subtracted */
+    for (int c = 0; c < NRS; ++c) acc[c] = ri[c];
     for (int k2 = 0; k2 < i; ++k2) {
       const double l = L[i + nua * k2];
       const double* restrict rk = R + NRS * k2;
-      for (int c = 0; c < NRS; ++c) ri[c] -= l * rk[c];
+      for (int c = 0; c < NRS; ++c) acc[c] -= l * rk[c];
     }
     const double inv = 1.0 / L[i + nua * i];
-    for (int c = 0; c < NRS; ++c) ri[c] *= inv;
+    for (int c = 0; c < NRS; ++c) ri[c] = acc[c] * inv;
   }
   /* Value at node k: Vx = Qx - W_x^T w_u, Vxx = Qxx - W_x^T W_x (= Qx + Qux^T k, Qxx + Qux^T K). */
   double* restrict Vx = d->Vx;
   double* restrict Vxx = d->Vxx;
   memcpy(Vx, d->Qx, sizeof(double) * NX);
-  for (int c = 0; c < NX; ++c) {
-    const int i0 = c & ~3;
-    double* restrict vc = Vxx + NX * c;
-    const double* restrict qc = Qxx + NX * c;
-    for (int i = i0; i < NX; ++i) vc[i] = qc[i];
-    for (int a = 0; a < nua; ++a) {
-      const double* restrict wa = R + NRS * a;
-      const double wc = wa[c];
-      for (int i = i0; i < NX; ++i) vc[i] -= wa[i] * wc;
+  for (int cb = 0; cb < NX; cb += 4) { /* 4 x 4 blocks on and below the diagonal, summed in registers */
+    for (int ib = cb; ib < NX; ib += 4) {
+      double a0[4] = {0.0}, a1[4] = {0.0}, a2[4] = {0.0}, a3[4] = {0.0};
+      for (int a = 0; a < nua; ++a) {
+        const double* restrict wa = R + NRS * a;
+        const double w0 = wa[cb], w1 = wa[cb + 1], w2 = wa[cb + 2], w3 = wa[cb + 3];
+        for (int l = 0; l < 4; ++l) {
+          const double wi = wa[ib + l];
+          a0[l] += wi * w0;
+          a1[l] += wi * w1;
+          a2[l] += wi * w2;
+          a3[l] += wi * w3;
+        }
+      }
+      double* restrict v = Vxx + ib + NX * cb;
+      const double* restrict q = Qxx + ib + NX * cb;
+      for (int l = 0; l < 4; ++l) {
+        v[l] = q[l] - a0[l];
+        v[l + NX] = q[l + NX] - a1[l];
+        v[l + 2 * NX] = q[l + 2 * NX] - a2[l];
+        v[l + 3 * NX] = q[l + 3 * NX] - a3[l];
+      }
     }
-    fl += 2L * nua * (NX - i0);
+    fl += 8L * nua * (NX - cb);
   }
   for (int a = 0; a < nua; ++a) {
     const double* restrict wa = R + NRS * a;
@@ -344,13 +359,15 @@ static int backward_step(hkd_mpc* d, int k) {
    * d2 = k^T Quu k (unregularised Quu). */
   for (int i = nua - 1; i >= 0; --i) {
     double* restrict ri = R + NRS * i;
+    double acc[NRS];
+    for (int c = 0; c < NRS; ++c) acc[c] = ri[c];
     for (int k2 = i + 1; k2 < nua; ++k2) {
       const double l = L[k2 + nua * i];
       const double* restrict rk = R + NRS * k2;
-      for (int c = 0; c < NRS; ++c) ri[c] -= l * rk[c];
+      for (int c = 0; c < NRS; ++c) acc[c] -= l * rk[c];
     }
     const double inv = 1.0 / L[i + nua * i];
-    for (int c = 0; c < NRS; ++c) ri[c] *= inv;
+    for (int c = 0; c < NRS; ++c) ri[c] = acc[c] * inv;
   }
   for (int a = 0; a < nua; ++a) d->kr[a] = -R[NRS * a + QU_COL];
   for (int a1 = 0; a1 < nua; ++a1) {
@@ -514,7 +531,7 @@ hkd_status backward_sweep(hkd_mpc* d, double* t_deriv) {
       *t_deriv += td;
       return st;
     }
-    if (backward_step(d, k)) {
+    if (hkd_backward_step(d, k)) {
       *t_deriv += td;
       return HKD_ERR_REGULARIZATION;
     }

@@ -101,6 +101,7 @@ hkd_status backward_sweep(hkd_mpc* d, double* t_deriv);
 /* pieces of the sweep, also timed on their own by runtime_c/tools/bench_q_assembly.c */
 hkd_status hkd_step_derivatives(hkd_mpc* d, int k); /* A, B, l*, barrier of step k at the nominal */
 long hkd_q_assembly(hkd_mpc* d, int k);             /* Qx, Qxx, Quu, R = [Qux | Qu] from those and (vx, vxx) */
+int hkd_backward_step(hkd_mpc* d, int k);           /* hkd_q_assembly, factor, gains, value at node k; -1: not PD */
 hkd_status hkd_line_search(hkd_mpc* d, int* accepted, double* t_forward);
 void hkd_al_update(hkd_mpc* d);
 

@@ -3,20 +3,22 @@
 
 #include "hkd_internal.h"
 
+/* Right-looking: after column j is scaled, the trailing lower triangle is updated column by column, so every
+ * inner loop runs down a contiguous column. */
 int hkd_cholesky(int n, double* a) {
   for (int j = 0; j < n; ++j) {
-    double d = a[j + n * j];
-    for (int k = 0; k < j; ++k) d -= a[j + n * k] * a[j + n * k];
+    double* restrict cj = a + n * j;
+    const double d = cj[j];
     if (!(d > 0.0) || !isfinite(d)) return -1; /* also catches NaN */
-    d = sqrt(d);
-    a[j + n * j] = d;
-    const double inv = 1.0 / d; /* one division per column, not per entry */
-    for (int i = j + 1; i < n; ++i) {
-      double v = a[i + n * j];
-      for (int k = 0; k < j; ++k) v -= a[i + n * k] * a[j + n * k];
-      a[i + n * j] = v * inv;
+    const double s = sqrt(d), inv = 1.0 / s;
+    cj[j] = s;
+    for (int i = j + 1; i < n; ++i) cj[i] *= inv;
+    for (int k = j + 1; k < n; ++k) {
+      const double l = cj[k];
+      double* restrict ck = a + n * k;
+      for (int i = k; i < n; ++i) ck[i] -= cj[i] * l;
     }
-    for (int i = 0; i < j; ++i) a[i + n * j] = 0.0; /* keep the upper triangle clean */
+    for (int i = 0; i < j; ++i) cj[i] = 0.0; /* keep the upper triangle clean */
   }
   return 0;
 }

@@ -8,6 +8,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <time.h>
 
 #include "../src/hkd_internal.h"
@@ -147,6 +148,25 @@ int main(int argc, char** argv) {
     printf("gen_%s_us %.4f\ndiff_%s %.3e\n", names[f], best[f] * 1e6, names[f], compare(d, dense));
   }
   printf("hand_us %.4f\n", best[2] * 1e6);
+  /* the runtime's pieces on their own (derivatives already in place): assembly, and the whole backward step;
+   * the value buffers are restored before every step so each call sees the same input */
+  double best_qa = 1e9, best_step = 1e9;
+  static double vx0[NX], vxx0[NXX];
+  for (int i = 0; i < NX; ++i) vx0[i] = d->vx[i];
+  for (int i = 0; i < NXX; ++i) vxx0[i] = d->vxx[i];
+  for (int b = 0; b < 7; ++b) {
+    double t0 = now_s();
+    for (long r = 0; r < reps; ++r) hkd_q_assembly(d, 0);
+    best_qa = fmin(best_qa, (now_s() - t0) / (double)reps);
+    t0 = now_s();
+    for (long r = 0; r < reps; ++r) {
+      memcpy(d->vx, vx0, sizeof vx0);
+      memcpy(d->vxx, vxx0, sizeof vxx0);
+      if (hkd_backward_step(d, 0)) return 5;
+    }
+    best_step = fmin(best_step, (now_s() - t0) / (double)reps);
+  }
+  printf("assembly_us %.4f\nbackward_step_us %.4f\n", best_qa * 1e6, best_step * 1e6);
   hkd_mpc_free(d);
   return 0;
 }
