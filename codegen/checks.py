@@ -16,6 +16,13 @@ from .robot import RobotDescription
 CONTACT_MODES = [tuple(float(b) for b in bits) for bits in itertools.product((0, 1), repeat=NLEG)]
 
 
+def modes_for(name: str) -> list[tuple[float, ...]]:
+    """Contact modes to test a function in: all 16, or the one a q_function_<mode> is specialised to."""
+    if name.startswith("q_function_"):
+        return [tuple(float(b) for b in name.removeprefix("q_function_"))]
+    return CONTACT_MODES
+
+
 def random_state(rng: np.random.Generator, robot: RobotDescription, contact) -> np.ndarray:
     """A plausible HKD state: tilted body near standing height, stance feet near the ground, swing legs near the
     standing pose. Every entry is perturbed so no derivative is tested at a special point."""
@@ -66,6 +73,10 @@ def random_inputs(name: str, rng: np.random.Generator, robot: RobotDescription, 
         return [u, s, rng.uniform(0.01, 0.1), rng.uniform(0.05, 0.2)]
     if name == "grf_barrier_leg":
         return [u[0:3], rng.uniform(0.01, 0.1), rng.uniform(0.05, 0.2)]
+    if name.startswith("q_function_"):  # the mode is part of the name; V symmetric like a value Hessian
+        G = rng.standard_normal((NX, NX))
+        return [x, u, ref, w, rng.uniform(0.005, 0.02), rng.uniform(0.01, 0.1), rng.uniform(0.05, 0.2),
+                rng.standard_normal(NX), G @ G.T / NX + np.eye(NX)]
     if name == "grf_reference":
         return [s]
     if name == "foot_positions":
@@ -91,7 +102,7 @@ def check_robot(name: str, samples: int = 20, seed: int = 0) -> list[tuple[str, 
     rows = []
     for key in cm.FUNCTIONS:
         worst = 0.0
-        for mode in CONTACT_MODES:
+        for mode in modes_for(key):
             for _ in range(samples):
                 args = random_inputs(key, rng, cm.robot, mode)
                 got = cm.fn[key](*args)

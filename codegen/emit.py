@@ -49,9 +49,16 @@ def _signature(f: ca.Function) -> tuple[list[tuple[str, str]], list[tuple[str, s
             [(f.name_out(i), _size(f.sparsity_out(i))) for i in range(f.n_out())])
 
 
+def arithmetic_ops(f: ca.Function) -> int:
+    """Instructions of an SX function that compute (not inputs, outputs or constants): its flop count."""
+    skip = (ca.OP_INPUT, ca.OP_OUTPUT, ca.OP_CONST)
+    return sum(1 for k in range(f.n_instructions()) if f.instruction_id(k) not in skip)
+
+
 def render_interface(functions: dict[str, ca.Function]) -> str:
     return _lookup().get_template("hkd_model.h.mako").render(
         nx=hkd.NX, nu=hkd.NU, nb=hkd.NB, nleg=hkd.NLEG, nref=hkd.NREF, nw=hkd.NW, nwt=hkd.NWT, ngrf=hkd.NGRF,
+        nmode=hkd.NMODE, qrow=hkd.QROW,
         functions=list(functions), signatures={k: _signature(f) for k, f in functions.items()})
 
 
@@ -66,6 +73,7 @@ def render_robot(desc: RobotDescription, functions: dict[str, ca.Function]) -> d
         q_default=desc.q_default.flatten().tolist(), q_lower=desc.q_lower.flatten().tolist(),
         q_upper=desc.q_upper.flatten().tolist(), dq_max=desc.dq_max.flatten().tolist(),
         tau_max=desc.tau_max.flatten().tolist(), work=work,
+        q_flops=[arithmetic_ops(functions[hkd.q_function_name(m)]) for m in range(hkd.NMODE)],
         n_in={k: f.n_in() for k, f in functions.items()}, n_out={k: f.n_out() for k, f in functions.items()},
         gen_srcs=" ".join(f"$({name.upper()}_GEN_DIR)/{name}_{k}.c" for k in names),
     )

@@ -26,6 +26,8 @@ NREF = 48  # [x_B ref (12), swing joint ref (12), stance foothold ref relative t
 NW = 25  # weights: Qb (12), QJ (3), Qf (3), R_lambda (3), R_J (3), w_inactive (1)
 NWT = 18  # terminal weights: Qb (12), QJ (3), Qf (3)
 NGRF = 5  # GRF inequality rows per leg: fz >= 0 and the 4 faces of the friction pyramid
+NMODE = 2 ** NLEG  # contact modes; mode m has leg j in stance when bit j of m is set
+QROW = NX + 4  # rows of a q_function R block: [Qux_a (24); Qu_a; 0; 0; 0] per kept control a (the runtime's layout)
 GRAVITY = 9.81
 
 # Index helpers (Python slices; the same numbers are emitted into the C header).
@@ -185,6 +187,19 @@ class HKDModel:
             c += s[j] * ca.sum1(qf * ((y - x[POS]) - ref[24 + 3 * j: 27 + 3 * j]) ** 2)
         return c
 
+    # ---- Q-function of one DDP step, paper Sec. V-A -------------------------------------------------------------
+    def q_function(self, x, u, s, ref, w, dt, eps, delta, vx, V):
+        """(Qx, Qxx, Qu, Quu, Qux) of l(x, u) + dt B(u) + V'(step(x, u)) to second order with V' = (vx, V) and
+        the Gauss-Newton model of the dynamics (iLQR): Qx = lx + A'vx, Qxx = lxx + A'VA, Qu = lu + B'vx,
+        Quu = luu + B'VB, Qux = lux + B'VA."""
+        xn = self.step(x, u, s, dt)
+        A, B = ca.jacobian(xn, x), ca.jacobian(xn, u)
+        l = self.running_cost(x, u, s, ref, w, dt) + dt * self.grf_barrier(u, s, eps, delta)
+        lx, lu = ca.gradient(l, x), ca.gradient(l, u)
+        VA = V @ A
+        return (lx + A.T @ vx, ca.jacobian(lx, x) + A.T @ VA, lu + B.T @ vx, ca.jacobian(lu, u) + B.T @ V @ B,
+                ca.jacobian(lu, x) + B.T @ VA)
+
     def grf_reference(self, s):
         """Paper eq. (4): lambda_ref_j = m g / (number of stance legs), zero for swing legs and in flight."""
         n = ca.fmax(ca.sum1(s), 1)
@@ -227,13 +242,20 @@ def _sparse(e):
     return ca.sparsify(e)
 
 
+def q_function_name(mode: int) -> str:
+    """q_function_<s_FR s_FL s_RR s_RL>, e.g. q_function_1001 for the trot pair FR + RL in stance."""
+    return "q_function_" + "".join(str((mode >> j) & 1) for j in range(NLEG))
+
+
 def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
     """All CasADi functions that are emitted as C, named without the robot prefix.
 
     Vector outputs are dense. Matrix outputs of the solver's derivatives are sparse (CasADi's compressed-column
     nonzeros, pattern from ``sparsity_out``); densified they are column-major, e.g. A (24x24) with
     A[i + 24 j] = dx+_i/dx_j. ``running_cost_value`` is the value alone, for rollouts; ``grf_barrier_leg`` is one stance leg's barrier, which
-    the runtime calls for stance legs only."""
+    the runtime calls for stance legs only. ``q_function_<mode>`` (16) give the backward sweep's Q-function of one
+    step in the runtime's layout: Qx, Qxx (24x24), R (QROW x 12: column a = [Qux_a; Qu_a; 0]) and Quu (12x12) over
+    the mode's kept controls."""
     m = HKDModel(robot)
     SX = ca.SX
     x, u, s = SX.sym("x", NX), SX.sym("u", NU), SX.sym("s", NLEG)
@@ -301,4 +323,19 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
     J = ca.horzcat(*[ca.jacobian(chain[3 * j: 3 * j + 3], q[3 * j: 3 * j + 3]) for j in range(NLEG)])
     F["leg_kinematics"] = ca.Function(
         "leg_kinematics", [q], [chain, _dense(J)], ["q"], ["p_hip", "J"], opts)
+
+    # One Q-function per contact mode (the mode fixed at generation: the s products vanish and the code is about 3x
+    # faster than with a runtime s; see codegen/q_study.py), over the mode's kept controls in the runtime's order:
+    # per leg, its GRF in stance or its joint-velocity command in swing.
+    vx, Vin = SX.sym("vx", NX), SX.sym("vxx", NX, NX)
+    V = ca.tril2symm(ca.tril(Vin))  # only the lower triangle of vxx is read
+    for mode in range(NMODE):
+        sm = [float((mode >> j) & 1) for j in range(NLEG)]
+        kept = [(3 * j if sm[j] else 12 + 3 * j) + i for j in range(NLEG) for i in range(3)]
+        Qx, Qxx, Qu, Quu, Qux = m.q_function(x, u, ca.DM(sm), ref, w, dt, eps, delta, vx, V)
+        R = ca.vertcat(Qux[kept, :].T, Qu[kept].T, ca.DM.zeros(QROW - NX - 1, len(kept)))
+        F[q_function_name(mode)] = ca.Function(
+            q_function_name(mode), [x, u, ref, w, dt, eps, delta, vx, Vin],
+            [_dense(Qx), _dense(ca.tril2symm(ca.tril(Qxx))), _dense(R), _dense(ca.tril2symm(ca.tril(Quu[kept, kept])))],
+            ["x", "u", "ref", "w", "dt", "eps", "delta", "vx", "vxx"], ["Qx", "Qxx", "R", "Quu"], opts)
     return F

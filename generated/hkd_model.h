@@ -22,6 +22,8 @@ extern "C" {
 #define HKD_NW 25      /* running weights: Qb(12), QJ(3), Qf(3), R_lambda(3), R_J(3), w_inactive(1) */
 #define HKD_NWT 18     /* terminal weights: Qb(12), QJ(3), Qf(3) */
 #define HKD_NGRF 5      /* GRF inequality rows per leg */
+#define HKD_NMODE 16     /* contact modes: leg j in stance when bit j is set */
+#define HKD_QROW 28      /* rows of q_function's R block: [Qux_a (24); Qu_a; 0 ...] per kept control a */
 
 /* A CasADi-generated function: arg/res are arrays of pointers to blocks (inputs dense, column-major). */
 typedef int (*hkd_eval_fn)(const double** arg, double** res, int* iw, double* w, int mem);
@@ -52,7 +54,23 @@ typedef enum hkd_function_id {
   HKD_FN_GRF_REFERENCE = 11,
   HKD_FN_FOOT_POSITIONS = 12,
   HKD_FN_LEG_KINEMATICS = 13,
-  HKD_FN_COUNT = 14
+  HKD_FN_Q_FUNCTION_0000 = 14,
+  HKD_FN_Q_FUNCTION_1000 = 15,
+  HKD_FN_Q_FUNCTION_0100 = 16,
+  HKD_FN_Q_FUNCTION_1100 = 17,
+  HKD_FN_Q_FUNCTION_0010 = 18,
+  HKD_FN_Q_FUNCTION_1010 = 19,
+  HKD_FN_Q_FUNCTION_0110 = 20,
+  HKD_FN_Q_FUNCTION_1110 = 21,
+  HKD_FN_Q_FUNCTION_0001 = 22,
+  HKD_FN_Q_FUNCTION_1001 = 23,
+  HKD_FN_Q_FUNCTION_0101 = 24,
+  HKD_FN_Q_FUNCTION_1101 = 25,
+  HKD_FN_Q_FUNCTION_0011 = 26,
+  HKD_FN_Q_FUNCTION_1011 = 27,
+  HKD_FN_Q_FUNCTION_0111 = 28,
+  HKD_FN_Q_FUNCTION_1111 = 29,
+  HKD_FN_COUNT = 30
 } hkd_function_id;
 
 /* Arguments and results of each function, in order (sizes in doubles; rows x cols: nonzeros when sparse):
@@ -70,6 +88,22 @@ typedef enum hkd_function_id {
  *   grf_reference(s[4]) -> (lambda_ref[12])
  *   foot_positions(base[6], q[12]) -> (p_feet[12])
  *   leg_kinematics(q[12]) -> (p_hip[12], J[36])
+ *   q_function_0000(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1000(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_0100(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1100(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_0010(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1010(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_0110(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1110(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_0001(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1001(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_0101(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1101(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_0011(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1011(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_0111(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1111(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
  */
 
 typedef struct hkd_model {
@@ -82,6 +116,7 @@ typedef struct hkd_model {
   double q_lower[12], q_upper[12], dq_max[12], tau_max[12]; /* (4x3) joint limits */
   double foot_radius, mu, standing_height;
   int max_sz_arg, max_sz_res, max_sz_iw, max_sz_w; /* work sizes covering every function */
+  int q_flops[HKD_NMODE];    /* arithmetic operations of q_function_<mode>, for the flop count (0 if absent) */
   hkd_function fn[HKD_FN_COUNT];
 } hkd_model;
 

@@ -162,7 +162,8 @@ def run_case(robot_name: str, motion_name: str, t_compare: float, steps: int, se
     }
 
 
-VARIANTS = (("default: eliminated controls, sparse A/B", {}),
+VARIANTS = (("default: generated Q-function per contact mode", {}),
+            ("hand-written sparse Q assembly", {"generated_q_function": 0}),
             ("all 24 controls in the sweep", {"eliminate_inactive": 0}),
             ("dense A/B products", {"sparse_kernels": 0}),
             ("both", {"eliminate_inactive": 0, "sparse_kernels": 0}))

@@ -42,7 +42,7 @@ class Settings(C.Structure):
         ("reg_increase", C.c_double), ("reg_decrease", C.c_double), ("ls_shrink", C.c_double),
         ("ls_min_step", C.c_double), ("ls_armijo", C.c_double), ("state_bound", C.c_double),
         ("exact_touchdown_hessian", C.c_int), ("eliminate_inactive", C.c_int), ("sparse_kernels", C.c_int),
-        ("use_feedback_warm_start", C.c_int), ("reuse_multipliers", C.c_int),
+        ("use_feedback_warm_start", C.c_int), ("reuse_multipliers", C.c_int), ("generated_q_function", C.c_int),
     ]
 
     def as_dict(self) -> dict:

@@ -22,6 +22,8 @@ extern "C" {
 #define HKD_NW ${nw}      /* running weights: Qb(12), QJ(3), Qf(3), R_lambda(3), R_J(3), w_inactive(1) */
 #define HKD_NWT ${nwt}     /* terminal weights: Qb(12), QJ(3), Qf(3) */
 #define HKD_NGRF ${ngrf}      /* GRF inequality rows per leg */
+#define HKD_NMODE ${nmode}     /* contact modes: leg j in stance when bit j is set */
+#define HKD_QROW ${qrow}      /* rows of q_function's R block: [Qux_a (24); Qu_a; 0 ...] per kept control a */
 
 /* A CasADi-generated function: arg/res are arrays of pointers to blocks (inputs dense, column-major). */
 typedef int (*hkd_eval_fn)(const double** arg, double** res, int* iw, double* w, int mem);
@@ -60,6 +62,7 @@ typedef struct hkd_model {
   double q_lower[12], q_upper[12], dq_max[12], tau_max[12]; /* (4x3) joint limits */
   double foot_radius, mu, standing_height;
   int max_sz_arg, max_sz_res, max_sz_iw, max_sz_w; /* work sizes covering every function */
+  int q_flops[HKD_NMODE];    /* arithmetic operations of q_function_<mode>, for the flop count (0 if absent) */
   hkd_function fn[HKD_FN_COUNT];
 } hkd_model;
 

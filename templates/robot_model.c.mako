@@ -21,6 +21,7 @@ static const hkd_model ${name}_model_table = {
   .max_sz_res = ${work[1]},
   .max_sz_iw = ${work[2]},
   .max_sz_w = ${work[3]},
+  .q_flops = {${", ".join(str(v) for v in q_flops)}},
   .fn = {
 % for f in functions:
     [HKD_FN_${f.upper()}] = {"${name}_${f}", ${name}_${f}, ${name}_${f}_work, ${name}_${f}_sparsity_out, ${n_in[f]}, ${n_out[f]}},

@@ -31,7 +31,7 @@ class HkdModel(C.Structure):
                 ("dq_max", C.c_double * 12), ("tau_max", C.c_double * 12), ("foot_radius", C.c_double),
                 ("mu", C.c_double), ("standing_height", C.c_double), ("max_sz_arg", C.c_int),
                 ("max_sz_res", C.c_int), ("max_sz_iw", C.c_int), ("max_sz_w", C.c_int),
-                ("fn", HkdFunction * 14)]
+                ("q_flops", C.c_int * 16), ("fn", HkdFunction * 30)]  # no q_function_<mode>: hand kernels
 
 
 # argument and result sizes of each function, in hkd_function_id order

@@ -1,5 +1,5 @@
-"""Generated C equals the symbolic CasADi functions (<= 1e-12 relative), all 16 contact modes, >= 100 random points
-each, and every (before, after) reset combination."""
+"""Generated C equals the symbolic CasADi functions (<= 1e-12 relative), all 16 contact modes (a q_function in its
+own mode), >= 100 random points each, and every (before, after) reset combination."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import zlib
 import numpy as np
 import pytest
 
-from codegen.checks import CONTACT_MODES, random_inputs, random_state, rel_error
+from codegen.checks import CONTACT_MODES, modes_for, random_inputs, random_state, rel_error
 from codegen.compiled import CompiledModel
 
 SAMPLES = 100
@@ -22,7 +22,7 @@ def _as_list(v):
 def test_generated_matches_symbolic(compiled, symbolic, fn):
     rng = np.random.default_rng(zlib.crc32(fn.encode()))  # stable across runs
     worst = 0.0
-    for mode in CONTACT_MODES:
+    for mode in modes_for(fn):
         for _ in range(SAMPLES):
             args = random_inputs(fn, rng, compiled.robot, mode)
             got, want = compiled.fn[fn](*args), _as_list(symbolic[fn](*args))

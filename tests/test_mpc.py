@@ -114,6 +114,24 @@ def test_value_gradient_across_reset_matches_finite_differences(robot_name):
     np.testing.assert_allclose(g, fd, rtol=1e-5, atol=1e-5 * np.max(np.abs(fd)))
 
 
+@pytest.mark.parametrize("robot_name", ROBOTS)
+def test_generated_q_function_gives_the_hand_kernels_plan(robot_name):
+    """The two ways of assembling each step's Q-function (generated q_function_<mode> by default, the hand-written
+    sparse kernels with generated_q_function = 0) solve a trot with touchdowns and takeoffs to the same plan."""
+    robot, st, c, x0, refs = case(robot_name, "trot", vx=0.3)
+    plans, infos = [], []
+    for gen in (1, 0):
+        m = MPC(robot_name, generated_q_function=gen, **TIGHT)
+        infos.append(m.init(x0, 0.0, c, refs, st.w, st.w_terminal))
+        assert infos[-1].status == STATUS["SUCCESS"], infos[-1]
+        plans.append(m.plan())
+    assert infos[0].iterations == infos[1].iterations
+    assert abs(infos[0].cost - infos[1].cost) <= 1e-9 * max(1.0, abs(infos[1].cost))
+    for name in ("X", "U", "K"):
+        a, b = getattr(plans[0], name), getattr(plans[1], name)
+        np.testing.assert_allclose(a, b, rtol=1e-6, atol=1e-8 * np.max(np.abs(b)), err_msg=name)
+
+
 # ---- MPC replanning ------------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("robot_name", ROBOTS)
 def test_replan_after_perturbation_is_close_to_converged(robot_name):

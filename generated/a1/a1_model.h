@@ -19,6 +19,22 @@
 #include "a1_grf_reference.h"
 #include "a1_foot_positions.h"
 #include "a1_leg_kinematics.h"
+#include "a1_q_function_0000.h"
+#include "a1_q_function_1000.h"
+#include "a1_q_function_0100.h"
+#include "a1_q_function_1100.h"
+#include "a1_q_function_0010.h"
+#include "a1_q_function_1010.h"
+#include "a1_q_function_0110.h"
+#include "a1_q_function_1110.h"
+#include "a1_q_function_0001.h"
+#include "a1_q_function_1001.h"
+#include "a1_q_function_0101.h"
+#include "a1_q_function_1101.h"
+#include "a1_q_function_0011.h"
+#include "a1_q_function_1011.h"
+#include "a1_q_function_0111.h"
+#include "a1_q_function_1111.h"
 
 #ifdef __cplusplus
 extern "C" {

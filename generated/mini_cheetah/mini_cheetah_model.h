@@ -19,6 +19,22 @@
 #include "mini_cheetah_grf_reference.h"
 #include "mini_cheetah_foot_positions.h"
 #include "mini_cheetah_leg_kinematics.h"
+#include "mini_cheetah_q_function_0000.h"
+#include "mini_cheetah_q_function_1000.h"
+#include "mini_cheetah_q_function_0100.h"
+#include "mini_cheetah_q_function_1100.h"
+#include "mini_cheetah_q_function_0010.h"
+#include "mini_cheetah_q_function_1010.h"
+#include "mini_cheetah_q_function_0110.h"
+#include "mini_cheetah_q_function_1110.h"
+#include "mini_cheetah_q_function_0001.h"
+#include "mini_cheetah_q_function_1001.h"
+#include "mini_cheetah_q_function_0101.h"
+#include "mini_cheetah_q_function_1101.h"
+#include "mini_cheetah_q_function_0011.h"
+#include "mini_cheetah_q_function_1011.h"
+#include "mini_cheetah_q_function_0111.h"
+#include "mini_cheetah_q_function_1111.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -87,6 +87,9 @@ typedef struct hkd_settings {
   int sparse_kernels;       /* use the structural nonzeros of A and B (default 1); 0 = dense products */
   int use_feedback_warm_start; /* replan's first rollout u = u* + K (x - x*), eq. (11) (default 1) */
   int reuse_multipliers;    /* replan keeps the touchdown multipliers (Sec. V-B.2) (default 1) */
+  int generated_q_function; /* assemble each step's Q-function with the model's generated q_function_<mode>
+                               (default 1) instead of the hand-written sparse kernels; used only with
+                               eliminate_inactive and sparse_kernels, and when the model has all 16 */
 } hkd_settings;
 
 HKD_API void hkd_settings_default(hkd_settings* settings);

@@ -282,16 +282,36 @@ long hkd_q_assembly(hkd_mpc* d, int k) {
   return fl;
 }
 
-/* One step of the backward sweep: given the value (vx, vxx) at x_pre_k (after reset and AL terms), assemble the
- * reduced Q-function of step k, factor, and write K_k, kff_k and the value at node k into (Vx, Vxx).
- * Returns -1 when Quu + mu I is not positive definite. Qxx and Vxx are formed on and below the diagonal only and
- * Vxx is mirrored once at the end. */
-int hkd_backward_step(hkd_mpc* d, int k) {
+/* Upper triangle of a symmetric 24x24 block from its lower one. */
+static void mirror_lower(double* V) {
+  for (int c = 0; c < NX; ++c)
+    for (int r = c + 1; r < NX; ++r) V[c + NX * r] = V[r + NX * c];
+}
+
+/* Q-function of step k from the model's generated q_function of the step's contact mode (derivatives and
+ * assembly in one call, straight into the runtime's blocks: Qx, Qxx, R = [Qux | Qu | 0] rows, Quu). */
+static hkd_status q_generated(hkd_mpc* d, int k, long* fl) {
+  const double* sk = d->s + NL * k;
+  int mode = 0;
+  for (int j = 0; j < NL; ++j) mode |= (sk[j] != 0.0) << j;
+  const double dt = d->set.dt;
+  const double* in[9] = {d->nom.X + NX * k, d->nom.U + NU * k, d->refs + HKD_NREF * k, d->w, &dt,
+                         &d->set.barrier_eps, &d->set.barrier_delta, d->vx, d->vxx};
+  double* out[4] = {d->Qx, d->Qxx, d->R, d->Quu};
+  if (hkd_eval(d, (hkd_function_id)(HKD_FN_Q_FUNCTION_0000 + mode), in, out)) return HKD_ERR_MODEL_EVAL;
+  for (int a = 0; a < d->nua; ++a) d->Qu[a] = d->R[NRS * a + QU_COL];
+  *fl = d->model->q_flops[mode];
+  return HKD_SUCCESS;
+}
+
+/* Factor the Q-function of step k (from hkd_q_assembly or q_generated) and write K_k, kff_k and the value at node
+ * k into (Vx, Vxx). Returns -1 when Quu + mu I is not positive definite. Qxx is read on and below the diagonal
+ * only, and Vxx is mirrored once at the end. */
+static int factor_step(hkd_mpc* d, int k, long fl) {
   const int nua = d->nua;
   const int* act = d->active + nua * k;
   const double* restrict Qxx = d->Qxx;
   double* restrict R = d->R;
-  long fl = hkd_q_assembly(d, k);
 
   /* Factor Quu + mu I = L L^T (Levenberg-Marquardt). An indefinite Quu (the exact AL Hessian can make it so)
    * raises mu for this step only and refactors; the Q-function is not reassembled and the sweep goes on. */
@@ -353,8 +373,7 @@ int hkd_backward_step(hkd_mpc* d, int k) {
     const double wu = wa[QU_COL];
     for (int c = 0; c < NX; ++c) Vx[c] -= wa[c] * wu;
   }
-  for (int c = 0; c < NX; ++c)
-    for (int r = c + 1; r < NX; ++r) Vxx[c + NX * r] = Vxx[r + NX * c];
+  if (!d->gen_q) mirror_lower(Vxx); /* the hand kernels read whole columns; q_function only the lower part */
   /* Back substitution L^T X = W gives Quu^-1 [Qux | Qu]; then kff, K and the expected change d1 = k^T Qu,
    * d2 = k^T Quu k (unregularised Quu). */
   for (int i = nua - 1; i >= 0; --i) {
@@ -391,6 +410,10 @@ int hkd_backward_step(hkd_mpc* d, int k) {
   d->flops += fl;
   return 0;
 }
+
+/* One step of the backward sweep with the hand kernels: given the value (vx, vxx) at x_pre_k (after reset and AL
+ * terms) and the step derivatives, assemble, factor, and write the gains and the value at node k. */
+int hkd_backward_step(hkd_mpc* d, int k) { return factor_step(d, k, hkd_q_assembly(d, k)); }
 
 /* Evaluate every derivative of step k at the nominal trajectory into the scratch blocks. */
 hkd_status hkd_step_derivatives(hkd_mpc* d, int k) {
@@ -431,6 +454,7 @@ static hkd_status value_before_switch(hkd_mpc* d, int k) {
   const double* s = d->s + NL * k;
   const double* xpre = d->nom.Xpre + NX * k;
   if (d->sw[k]) {
+    if (d->gen_q) mirror_lower(d->Vxx); /* the products below read whole columns */
     const double* in[3] = {xpre, s, s + NL};
     double* out[2] = {d->xtmp, d->P};
     if (hkd_eval(d, HKD_FN_RESET_MAP, in, out)) return HKD_ERR_MODEL_EVAL;
@@ -524,14 +548,17 @@ hkd_status backward_sweep(hkd_mpc* d, double* t_deriv) {
   }
   for (int k = N - 1; k >= 0; --k) {
     double t0 = now_s();
-    hkd_status st = hkd_step_derivatives(d, k);
+    long fl = 0;
+    hkd_status st = d->gen_q ? HKD_SUCCESS : hkd_step_derivatives(d, k);
     if (st == HKD_SUCCESS) st = value_before_switch(d, k);
+    if (st == HKD_SUCCESS && d->gen_q) st = q_generated(d, k, &fl); /* timed with the derivatives */
     td += now_s() - t0;
     if (st != HKD_SUCCESS) {
       *t_deriv += td;
       return st;
     }
-    if (hkd_backward_step(d, k)) {
+    if (!d->gen_q) fl = hkd_q_assembly(d, k);
+    if (factor_step(d, k, fl)) {
       *t_deriv += td;
       return HKD_ERR_REGULARIZATION;
     }

@@ -15,8 +15,12 @@ enum {
   NRS = HKD_NX + 4,     /* row stride of [Qux | Qu | 0 0 0]: a multiple of 4 doubles keeps rows 32-byte aligned */
   QU_COL = HKD_NX,      /* column of Qu in those rows */
   MAXOUT = 8,           /* outputs per generated function */
-  HKD_NMODES = 1 << HKD_NLEG
+  HKD_NMODES = HKD_NMODE
 };
+
+/* The generated Q-functions write R in the runtime's row layout, one per mode and in mode order. */
+typedef char hkd_check_qrow[(HKD_QROW == NRS) ? 1 : -1];
+typedef char hkd_check_qmodes[(HKD_FN_Q_FUNCTION_1111 == HKD_FN_Q_FUNCTION_0000 + HKD_NMODE - 1) ? 1 : -1];
 
 /* One trajectory: nominal or line-search candidate. */
 typedef struct hkd_traj {
@@ -81,6 +85,7 @@ struct hkd_mpc {
   int nz_off[HKD_FN_COUNT][MAXOUT];         /* its place in nz */
   double* nz;                               /* nonzeros of one call's sparse outputs, before the scatter */
   int lux_zero;                             /* running_cost's lux has no structural nonzeros */
+  int gen_q;                                /* Q-functions from the generated q_function_<mode> */
   const double** arg;
   double** res;
   int* iw;

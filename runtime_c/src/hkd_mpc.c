@@ -60,6 +60,7 @@ void hkd_settings_default(hkd_settings* s) {
   s->sparse_kernels = 1;
   s->use_feedback_warm_start = 1;
   s->reuse_multipliers = 1;
+  s->generated_q_function = 1;
 }
 
 static double now_s(void) {
@@ -100,6 +101,8 @@ int hkd_model_patterns(const hkd_model* m, hkd_mpc* d) {
   int most = 0;
   for (int f = 0; f < HKD_FN_COUNT; ++f) {
     const hkd_function* fn = &m->fn[f];
+    const int optional = f >= HKD_FN_Q_FUNCTION_0000 && f < HKD_FN_Q_FUNCTION_0000 + HKD_NMODE;
+    if (!fn->eval && optional) continue; /* a model without generated Q-functions uses the hand kernels */
     if (!fn->eval || fn->n_out < 0 || fn->n_out > MAXOUT || fn->n_in < 0 || fn->n_in > m->max_sz_arg ||
         fn->n_out > m->max_sz_res)
       return -1;
@@ -198,6 +201,9 @@ hkd_status hkd_mpc_create(const hkd_model* model, const hkd_settings* settings, 
   d->N = settings->N;
   d->owned = NULL;
   d->nua = settings->eliminate_inactive ? NUA : NUMAX;
+  d->gen_q = settings->generated_q_function && settings->eliminate_inactive && settings->sparse_kernels;
+  for (int m = 0; m < HKD_NMODE; ++m)
+    if (!model->fn[HKD_FN_Q_FUNCTION_0000 + m].eval) d->gen_q = 0;
   hkd_model_patterns(model, d);
   { /* output 5 of running_cost is lux */
     const int* sp = d->sparsity[HKD_FN_RUNNING_COST][5];
