@@ -17,9 +17,10 @@ CONTACT_MODES = [tuple(float(b) for b in bits) for bits in itertools.product((0,
 
 
 def modes_for(name: str) -> list[tuple[float, ...]]:
-    """Contact modes to test a function in: all 16, or the one a q_function_<mode> is specialised to."""
-    if name.startswith("q_function_"):
-        return [tuple(float(b) for b in name.removeprefix("q_function_"))]
+    """Contact modes to test a function in: all 16, or the one a q_function_/stage_<mode> is specialised to."""
+    for prefix in ("q_function_", "stage_"):
+        if name.startswith(prefix):
+            return [tuple(float(b) for b in name.removeprefix(prefix))]
     return CONTACT_MODES
 
 
@@ -63,7 +64,7 @@ def random_inputs(name: str, rng: np.random.Generator, robot: RobotDescription, 
         return [random_state(rng, robot, np.zeros(4)), rng.uniform(-0.05, 0.05)]
     if name == "touchdown_hessian":
         return [random_state(rng, robot, np.zeros(4)), rng.uniform(-50, 50, NLEG)]
-    if name in ("running_cost", "running_cost_value"):
+    if name == "running_cost":
         return [x, u, s, ref, w, rng.uniform(0.005, 0.02)]
     if name == "terminal_cost":
         return [x, s, ref, rng.uniform(0.1, 5, NWT)]
@@ -73,6 +74,8 @@ def random_inputs(name: str, rng: np.random.Generator, robot: RobotDescription, 
         return [u, s, rng.uniform(0.01, 0.1), rng.uniform(0.05, 0.2)]
     if name == "grf_barrier_leg":
         return [u[0:3], rng.uniform(0.01, 0.1), rng.uniform(0.05, 0.2)]
+    if name.startswith("stage_"):
+        return [x, u, ref, w, rng.uniform(0.005, 0.02), rng.uniform(0.01, 0.1), rng.uniform(0.05, 0.2)]
     if name.startswith("q_function_"):  # the mode is part of the name; V symmetric like a value Hessian
         G = rng.standard_normal((NX, NX))
         return [x, u, ref, w, rng.uniform(0.005, 0.02), rng.uniform(0.01, 0.1), rng.uniform(0.05, 0.2),

@@ -11,7 +11,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .model import NLEG, NMODE, NU, NX, q_function_name
+from .model import NLEG, NMODE, NU, NX, q_function_name, stage_name
 from .robot import ROBOTS_DIR, load_robot
 
 BUILD_DIR = ROBOTS_DIR.parent / "build"
@@ -107,9 +107,9 @@ class CompiledModel:
     """The generated C model of one robot, callable from Python."""
 
     FUNCTIONS = ("step", "step_derivatives", "reset_map", "touchdown_constraint", "touchdown_hessian", "running_cost",
-                 "running_cost_value", "terminal_cost", "grf_constraints", "grf_barrier", "grf_barrier_leg",
+                 "terminal_cost", "grf_constraints", "grf_barrier", "grf_barrier_leg",
                  "grf_reference", "foot_positions", "leg_kinematics",
-                 *(q_function_name(m) for m in range(NMODE)))
+                 *(q_function_name(m) for m in range(NMODE)), *(stage_name(m) for m in range(NMODE)))
 
     def __init__(self, name: str, library: Path | None = None):
         self.robot = load_robot(name)

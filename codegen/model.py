@@ -242,9 +242,17 @@ def _sparse(e):
     return ca.sparsify(e)
 
 
+def mode_bits(mode: int) -> str:
+    """<s_FR s_FL s_RR s_RL>, e.g. 1001 for the trot pair FR + RL in stance."""
+    return "".join(str((mode >> j) & 1) for j in range(NLEG))
+
+
 def q_function_name(mode: int) -> str:
-    """q_function_<s_FR s_FL s_RR s_RL>, e.g. q_function_1001 for the trot pair FR + RL in stance."""
-    return "q_function_" + "".join(str((mode >> j) & 1) for j in range(NLEG))
+    return "q_function_" + mode_bits(mode)
+
+
+def stage_name(mode: int) -> str:
+    return "stage_" + mode_bits(mode)
 
 
 def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
@@ -252,10 +260,9 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
 
     Vector outputs are dense. Matrix outputs of the solver's derivatives are sparse (CasADi's compressed-column
     nonzeros, pattern from ``sparsity_out``); densified they are column-major, e.g. A (24x24) with
-    A[i + 24 j] = dx+_i/dx_j. ``running_cost_value`` is the value alone, for rollouts; ``grf_barrier_leg`` is one stance leg's barrier, which
-    the runtime calls for stance legs only. ``q_function_<mode>`` (16) give the backward sweep's Q-function of one
+    A[i + 24 j] = dx+_i/dx_j. ``grf_barrier_leg`` is one stance leg's barrier, which the runtime calls for stance legs only. ``q_function_<mode>`` (16) give the backward sweep's Q-function of one
     step in the runtime's layout: Qx, Qxx (24x24), R (QROW x 12: column a = [Qux_a; Qu_a; 0]) and Quu (12x12) over
-    the mode's kept controls."""
+    the mode's kept controls. ``stage_<mode>`` (16) are one rollout step: x+ and the stage cost, values only."""
     m = HKDModel(robot)
     SX = ca.SX
     x, u, s = SX.sym("x", NX), SX.sym("u", NU), SX.sym("s", NLEG)
@@ -292,8 +299,6 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
         [lr, _dense(lx), _dense(lu), _sparse(ca.jacobian(lx, x)), _sparse(ca.jacobian(lu, u)),
          _sparse(ca.jacobian(lu, x))],
         ["x", "u", "s", "ref", "w", "dt"], ["l", "lx", "lu", "lxx", "luu", "lux"], opts)
-    F["running_cost_value"] = ca.Function(
-        "running_cost_value", [x, u, s, ref, w, dt], [lr], ["x", "u", "s", "ref", "w", "dt"], ["l"], opts)
     lt = m.terminal_cost(x, s, ref, wt)
     ltx = ca.gradient(lt, x)
     F["terminal_cost"] = ca.Function(
@@ -338,4 +343,11 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
             q_function_name(mode), [x, u, ref, w, dt, eps, delta, vx, Vin],
             [_dense(Qx), _dense(ca.tril2symm(ca.tril(Qxx))), _dense(R), _dense(ca.tril2symm(ca.tril(Quu[kept, kept])))],
             ["x", "u", "ref", "w", "dt", "eps", "delta", "vx", "vxx"], ["Qx", "Qxx", "R", "Quu"], opts)
+    # One rollout step per contact mode: x+ and the stage cost (running cost + dt * barrier), values only.
+    for mode in range(NMODE):
+        sm = ca.DM([float((mode >> j) & 1) for j in range(NLEG)])
+        F[stage_name(mode)] = ca.Function(
+            stage_name(mode), [x, u, ref, w, dt, eps, delta],
+            [m.step(x, u, sm, dt), m.running_cost(x, u, sm, ref, w, dt) + dt * m.grf_barrier(u, sm, eps, delta)],
+            ["x", "u", "ref", "w", "dt", "eps", "delta"], ["x_next", "l"], opts)
     return F

@@ -46,31 +46,46 @@ typedef enum hkd_function_id {
   HKD_FN_TOUCHDOWN_CONSTRAINT = 3,
   HKD_FN_TOUCHDOWN_HESSIAN = 4,
   HKD_FN_RUNNING_COST = 5,
-  HKD_FN_RUNNING_COST_VALUE = 6,
-  HKD_FN_TERMINAL_COST = 7,
-  HKD_FN_GRF_CONSTRAINTS = 8,
-  HKD_FN_GRF_BARRIER = 9,
-  HKD_FN_GRF_BARRIER_LEG = 10,
-  HKD_FN_GRF_REFERENCE = 11,
-  HKD_FN_FOOT_POSITIONS = 12,
-  HKD_FN_LEG_KINEMATICS = 13,
-  HKD_FN_Q_FUNCTION_0000 = 14,
-  HKD_FN_Q_FUNCTION_1000 = 15,
-  HKD_FN_Q_FUNCTION_0100 = 16,
-  HKD_FN_Q_FUNCTION_1100 = 17,
-  HKD_FN_Q_FUNCTION_0010 = 18,
-  HKD_FN_Q_FUNCTION_1010 = 19,
-  HKD_FN_Q_FUNCTION_0110 = 20,
-  HKD_FN_Q_FUNCTION_1110 = 21,
-  HKD_FN_Q_FUNCTION_0001 = 22,
-  HKD_FN_Q_FUNCTION_1001 = 23,
-  HKD_FN_Q_FUNCTION_0101 = 24,
-  HKD_FN_Q_FUNCTION_1101 = 25,
-  HKD_FN_Q_FUNCTION_0011 = 26,
-  HKD_FN_Q_FUNCTION_1011 = 27,
-  HKD_FN_Q_FUNCTION_0111 = 28,
-  HKD_FN_Q_FUNCTION_1111 = 29,
-  HKD_FN_COUNT = 30
+  HKD_FN_TERMINAL_COST = 6,
+  HKD_FN_GRF_CONSTRAINTS = 7,
+  HKD_FN_GRF_BARRIER = 8,
+  HKD_FN_GRF_BARRIER_LEG = 9,
+  HKD_FN_GRF_REFERENCE = 10,
+  HKD_FN_FOOT_POSITIONS = 11,
+  HKD_FN_LEG_KINEMATICS = 12,
+  HKD_FN_Q_FUNCTION_0000 = 13,
+  HKD_FN_Q_FUNCTION_1000 = 14,
+  HKD_FN_Q_FUNCTION_0100 = 15,
+  HKD_FN_Q_FUNCTION_1100 = 16,
+  HKD_FN_Q_FUNCTION_0010 = 17,
+  HKD_FN_Q_FUNCTION_1010 = 18,
+  HKD_FN_Q_FUNCTION_0110 = 19,
+  HKD_FN_Q_FUNCTION_1110 = 20,
+  HKD_FN_Q_FUNCTION_0001 = 21,
+  HKD_FN_Q_FUNCTION_1001 = 22,
+  HKD_FN_Q_FUNCTION_0101 = 23,
+  HKD_FN_Q_FUNCTION_1101 = 24,
+  HKD_FN_Q_FUNCTION_0011 = 25,
+  HKD_FN_Q_FUNCTION_1011 = 26,
+  HKD_FN_Q_FUNCTION_0111 = 27,
+  HKD_FN_Q_FUNCTION_1111 = 28,
+  HKD_FN_STAGE_0000 = 29,
+  HKD_FN_STAGE_1000 = 30,
+  HKD_FN_STAGE_0100 = 31,
+  HKD_FN_STAGE_1100 = 32,
+  HKD_FN_STAGE_0010 = 33,
+  HKD_FN_STAGE_1010 = 34,
+  HKD_FN_STAGE_0110 = 35,
+  HKD_FN_STAGE_1110 = 36,
+  HKD_FN_STAGE_0001 = 37,
+  HKD_FN_STAGE_1001 = 38,
+  HKD_FN_STAGE_0101 = 39,
+  HKD_FN_STAGE_1101 = 40,
+  HKD_FN_STAGE_0011 = 41,
+  HKD_FN_STAGE_1011 = 42,
+  HKD_FN_STAGE_0111 = 43,
+  HKD_FN_STAGE_1111 = 44,
+  HKD_FN_COUNT = 45
 } hkd_function_id;
 
 /* Arguments and results of each function, in order (sizes in doubles; rows x cols: nonzeros when sparse):
@@ -80,7 +95,6 @@ typedef enum hkd_function_id {
  *   touchdown_constraint(x[24], ground[1]) -> (h[4], h_x[4x24: 24, sparse])
  *   touchdown_hessian(x[24], weight[4]) -> (h_xx[24x24: 88, sparse])
  *   running_cost(x[24], u[24], s[4], ref[48], w[25], dt[1]) -> (l[1], lx[24], lu[24], lxx[24x24: 48, sparse], luu[24x24: 24, sparse], lux[24x24: 0, sparse])
- *   running_cost_value(x[24], u[24], s[4], ref[48], w[25], dt[1]) -> (l[1])
  *   terminal_cost(x[24], s[4], ref[48], w[18]) -> (l[1], lx[24], lxx[24x24: 48, sparse])
  *   grf_constraints(u[24], s[4]) -> (g[20], g_u[480])
  *   grf_barrier(u[24], s[4], eps[1], delta[1]) -> (b[1], bu[24], buu[24x24: 28, sparse])
@@ -104,6 +118,22 @@ typedef enum hkd_function_id {
  *   q_function_1011(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
  *   q_function_0111(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
  *   q_function_1111(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   stage_0000(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1000(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_0100(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1100(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_0010(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1010(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_0110(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1110(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_0001(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1001(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_0101(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1101(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_0011(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1011(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_0111(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1111(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
  */
 
 typedef struct hkd_model {

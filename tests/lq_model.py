@@ -31,7 +31,7 @@ class HkdModel(C.Structure):
                 ("dq_max", C.c_double * 12), ("tau_max", C.c_double * 12), ("foot_radius", C.c_double),
                 ("mu", C.c_double), ("standing_height", C.c_double), ("max_sz_arg", C.c_int),
                 ("max_sz_res", C.c_int), ("max_sz_iw", C.c_int), ("max_sz_w", C.c_int),
-                ("q_flops", C.c_int * 16), ("fn", HkdFunction * 30)]  # no q_function_<mode>: hand kernels
+                ("q_flops", C.c_int * 16), ("fn", HkdFunction * 45)]  # no q_function_/stage_<mode>: fallbacks
 
 
 # argument and result sizes of each function, in hkd_function_id order
@@ -42,7 +42,6 @@ SIGNATURES = [
     ("touchdown_constraint", [24, 1], [4, 96]),
     ("touchdown_hessian", [24, 4], [576]),
     ("running_cost", [24, 24, 4, 48, 25, 1], [1, 24, 24, 576, 576, 576]),
-    ("running_cost_value", [24, 24, 4, 48, 25, 1], [1]),
     ("terminal_cost", [24, 4, 48, 18], [1, 24, 576]),
     ("grf_constraints", [24, 4], [20, 480]),
     ("grf_barrier", [24, 4, 1, 1], [1, 24, 576]),
@@ -134,9 +133,6 @@ class LQModel:
         p, h = self.p, float(dt[0])
         l = 0.5 * x @ p.Q @ x + 0.5 * u @ p.R @ u + u @ p.S @ x + p.q @ x + p.r @ u
         return [[h * l], h * (p.Q @ x + p.S.T @ u + p.q), h * (p.R @ u + p.S @ x + p.r), h * p.Q, h * p.R, h * p.S]
-
-    def _running_cost_value(self, x, u, s, ref, w, dt):
-        return self._running_cost(x, u, s, ref, w, dt)[:1]
 
     def _terminal_cost(self, x, s, ref, w):
         p = self.p

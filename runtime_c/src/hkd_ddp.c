@@ -122,15 +122,20 @@ hkd_status hkd_rollout(hkd_mpc* d, hkd_traj* t, const hkd_traj* ref, double alph
       }
     }
     double* xpre = t->Xpre + NX * k;
-    {
+    if (d->gen_stage) { /* x+ and the stage cost in one call, specialised to the step's contact mode */
+      int mode = 0;
+      for (int j = 0; j < NL; ++j) mode |= (s[j] != 0.0) << j;
+      const double* in[7] = {x, u, d->refs + HKD_NREF * k, d->w, &dt, &d->set.barrier_eps, &d->set.barrier_delta};
+      double* out[2] = {xpre, d->l1};
+      if (hkd_eval(d, (hkd_function_id)(HKD_FN_STAGE_0000 + mode), in, out)) return HKD_ERR_MODEL_EVAL;
+      cost += d->l1[0];
+    } else { /* values only: the derivatives are evaluated once per iteration, in the backward sweep */
       const double* in[4] = {x, u, s, &dt};
       double* out[1] = {xpre};
       if (hkd_eval(d, HKD_FN_STEP, in, out)) return HKD_ERR_MODEL_EVAL;
-    }
-    { /* values only: the derivatives are evaluated once per iteration, in the backward sweep */
-      const double* in[6] = {x, u, s, d->refs + HKD_NREF * k, d->w, &dt};
-      double* out[1] = {d->l1};
-      if (hkd_eval(d, HKD_FN_RUNNING_COST_VALUE, in, out)) return HKD_ERR_MODEL_EVAL;
+      const double* inl[6] = {x, u, s, d->refs + HKD_NREF * k, d->w, &dt};
+      double* outl[6] = {d->l1, NULL, NULL, NULL, NULL, NULL};
+      if (hkd_eval(d, HKD_FN_RUNNING_COST, inl, outl)) return HKD_ERR_MODEL_EVAL;
       cost += d->l1[0];
       for (int j = 0; j < NL; ++j) { /* GRF barrier of the stance legs (swing legs have none) */
         if (s[j] == 0.0) continue;

@@ -21,6 +21,7 @@ enum {
 /* The generated Q-functions write R in the runtime's row layout, one per mode and in mode order. */
 typedef char hkd_check_qrow[(HKD_QROW == NRS) ? 1 : -1];
 typedef char hkd_check_qmodes[(HKD_FN_Q_FUNCTION_1111 == HKD_FN_Q_FUNCTION_0000 + HKD_NMODE - 1) ? 1 : -1];
+typedef char hkd_check_stages[(HKD_FN_STAGE_1111 == HKD_FN_STAGE_0000 + HKD_NMODE - 1) ? 1 : -1];
 
 /* One trajectory: nominal or line-search candidate. */
 typedef struct hkd_traj {
@@ -86,6 +87,7 @@ struct hkd_mpc {
   double* nz;                               /* nonzeros of one call's sparse outputs, before the scatter */
   int lux_zero;                             /* running_cost's lux has no structural nonzeros */
   int gen_q;                                /* Q-functions from the generated q_function_<mode> */
+  int gen_stage;                            /* rollout steps from the generated stage_<mode> */
   const double** arg;
   double** res;
   int* iw;
