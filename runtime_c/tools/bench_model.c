@@ -13,7 +13,7 @@
 #endif
 const hkd_model* HKD_MODEL_FN(void);
 
-enum { MAX_IO = 8, MAX_BLOCK = 24 * 24 };
+enum { MAX_IO = 12, MAX_BLOCK = 24 * 24, MAX_W = 1 << 16 };
 
 static double now_s(void) {
   struct timespec ts;
@@ -25,11 +25,11 @@ int main(int argc, char** argv) {
   const hkd_model* m = HKD_MODEL_FN();
   long reps = argc > 1 ? atol(argv[1]) : 20000;
   static double in[MAX_IO][MAX_BLOCK], out[MAX_IO][MAX_BLOCK];
-  static double w[4096];
+  static double w[MAX_W];
   static int iw[256];
   const double* arg[MAX_IO];
   double* res[MAX_IO];
-  if (m->max_sz_w > 4096 || m->max_sz_iw > 256 || m->max_sz_arg > MAX_IO || m->max_sz_res > MAX_IO) return 2;
+  if (m->max_sz_w > MAX_W || m->max_sz_iw > 256 || m->max_sz_arg > MAX_IO || m->max_sz_res > MAX_IO) return 2;
   for (int i = 0; i < MAX_IO; ++i) {
     for (int k = 0; k < MAX_BLOCK; ++k) in[i][k] = 0.05 + 0.01 * (double)((k * 7 + i) % 13);
     in[i][0] = 0.01; /* dt, eps, ground: small positive scalars */
