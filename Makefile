@@ -111,7 +111,11 @@ test-c: $(foreach r,$(ROBOT),build/$(r)/test_runtime) build/test_runtime_all
 test-asan: $(foreach r,$(ROBOT),build/asan/$(r)/test_runtime)
 	@for r in $(ROBOT); do ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 build/asan/$$r/test_runtime || exit 1; done
 
-test: $(STAMP) all test-c test-asan
+# Builds on both cores first (the generated per-mode functions take about a minute), then tests one at a time.
+TEST_BINS := $(foreach r,$(ROBOT),build/$(r)/test_runtime build/asan/$(r)/test_runtime) build/test_runtime_all
+test: $(STAMP)
+	$(MAKE) --no-print-directory -j2 all $(TEST_BINS)
+	$(MAKE) --no-print-directory test-c test-asan
 	$(VPY) -m pytest
 
 # The main demo: A1 run-jump-run in MuJoCo, headless; metrics, plots and (if GL is available) an MP4 in build/demo/.
