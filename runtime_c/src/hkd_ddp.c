@@ -79,6 +79,13 @@ hkd_status hkd_probe_patterns(hkd_mpc* d) {
   return HKD_SUCCESS;
 }
 
+/* Index of a contact status (4 flags) among the 16 modes: bit j set when leg j is in stance. */
+static int contact_mode(const double* s) {
+  int mode = 0;
+  for (int j = 0; j < NL; ++j) mode |= (s[j] != 0.0) << j;
+  return mode;
+}
+
 static int finite_bounded(const double* v, int n, double bound) {
   for (int i = 0; i < n; ++i)
     if (!(fabs(v[i]) <= bound)) return 0; /* false for NaN too */
@@ -123,8 +130,7 @@ hkd_status hkd_rollout(hkd_mpc* d, hkd_traj* t, const hkd_traj* ref, double alph
     }
     double* xpre = t->Xpre + NX * k;
     if (d->gen_stage) { /* x+ and the stage cost in one call, specialised to the step's contact mode */
-      int mode = 0;
-      for (int j = 0; j < NL; ++j) mode |= (s[j] != 0.0) << j;
+      const int mode = contact_mode(s);
       const double* in[7] = {x, u, d->refs + HKD_NREF * k, d->w, &dt, &d->set.barrier_eps, &d->set.barrier_delta};
       double* out[2] = {xpre, d->l1};
       if (hkd_eval(d, (hkd_function_id)(HKD_FN_STAGE_0000 + mode), in, out)) return HKD_ERR_MODEL_EVAL;
@@ -194,9 +200,7 @@ static void sparse_tmv(const hkd_pattern* p, const double* M, const double* v, d
  * nua) and R (nua x NRS, row-major) = [Qux | Qu | 0], so that each control's row is one contiguous, aligned vector.
  * Shapes: A, B, lxx, luu, lux, buu 24x24 column-major. Returns the flops it spent. */
 long hkd_q_assembly(hkd_mpc* d, int k) {
-  const double* sk = d->s + NL * k;
-  int mode = 0;
-  for (int j = 0; j < NL; ++j) mode |= (sk[j] != 0.0) << j;
+  const int mode = contact_mode(d->s + NL * k);
   const hkd_pattern *pa = &d->pa[mode], *pb = &d->pb[mode];
   const int nua = d->nua;
   const int* act = d->active + nua * k;
@@ -296,9 +300,7 @@ static void mirror_lower(double* V) {
 /* Q-function of step k from the model's generated q_function of the step's contact mode (derivatives and
  * assembly in one call, straight into the runtime's blocks: Qx, Qxx, R = [Qux | Qu | 0] rows, Quu). */
 static hkd_status q_generated(hkd_mpc* d, int k, long* fl) {
-  const double* sk = d->s + NL * k;
-  int mode = 0;
-  for (int j = 0; j < NL; ++j) mode |= (sk[j] != 0.0) << j;
+  const int mode = contact_mode(d->s + NL * k);
   const double dt = d->set.dt;
   const double* in[9] = {d->nom.X + NX * k, d->nom.U + NU * k, d->refs + HKD_NREF * k, d->w, &dt,
                          &d->set.barrier_eps, &d->set.barrier_delta, d->vx, d->vxx};
