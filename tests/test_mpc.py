@@ -171,6 +171,31 @@ def test_replan_shifts_the_plan_in_time(robot_name):
     assert np.max(np.abs(p1.U - fresh.plan().U)) < 1e-2  # N
 
 
+@pytest.mark.parametrize("robot_name", ROBOTS)
+def test_gains_of_inactive_controls_stay_zero_across_replans(robot_name):
+    """K has zero rows for the controls a step's mode cannot use (a swing leg's GRF, a stance leg's joint velocity),
+    through init and replans whose shifted schedules change leg status (the runtime relies on it)."""
+    robot, st, c, x0, refs = case(robot_name, "trot", vx=0.3)
+    m = MPC(robot_name)
+    assert m.init(x0, 0.0, c, refs, st.w, st.w_terminal).ok
+    dt = m.settings.dt
+    for i in range(1, 16):
+        # the trot moves through the horizon with time, and its tail turns to four-leg stance two steps earlier at
+        # every replan: there the shifted plan's swing legs are stance legs in the new schedule
+        sched = np.vstack([c[i:], np.repeat(c[-1:], i, axis=0)])
+        sched[m.N - 2 * i:] = 1
+        plan = m.plan()
+        info = m.replan(plan.X[1], i * dt, sched, np.vstack([refs[i:], np.repeat(refs[-1:], i, axis=0)]), st.w,
+                        st.w_terminal)
+        assert info.ok, info
+        plan = m.plan()
+        for k in range(m.N):
+            for j in range(4):
+                rows = slice(12 + 3 * j, 15 + 3 * j) if sched[k, j] else slice(3 * j, 3 * j + 3)
+                assert not np.any(plan.K[k][rows]), (i, k, j)
+                assert np.any(plan.K[k][slice(3 * j, 3 * j + 3) if sched[k, j] else slice(12 + 3 * j, 15 + 3 * j)])
+
+
 def test_feedback_warm_start_switch_changes_first_rollout():
     robot, st, c, x0, refs = case("a1", "trot", vx=0.3)
     x = x0.copy()

@@ -404,11 +404,12 @@ static int factor_step(hkd_mpc* d, int k, long fl) {
   }
   fl += nua * nua * nua / 3 + 2L * nua * nua * (NX + 1) + 2L * nua * NX + 2L * nua * nua;
 
-  /* Scatter the reduced gains into the full control space (inactive rows stay 0). */
+  /* Scatter the reduced gains into the full control space. The rows of controls inactive at step k are already 0:
+   * init clears K, and replan's shift keeps only rows of legs whose status is unchanged (whose inactive rows were 0
+   * in the previous plan) and clears the others; tests/test_mpc.py checks it. */
   double* kff = d->kff + NU * k;
   double* K = d->K + NUX * k;
   memset(kff, 0, sizeof(double) * NU);
-  memset(K, 0, sizeof(double) * NUX);
   for (int a = 0; a < nua; ++a) {
     const double* ra = R + NRS * a;
     kff[act[a]] = d->kr[a];

@@ -488,9 +488,14 @@ hkd_status hkd_mpc_replan(const hkd_model* model, hkd_mpc* d, const double* x, d
       const int was = prev[NL * src + j], is = d->contacts[NL * k + j];
       if (is && !was)
         for (int i = 0; i < 3; ++i) u[3 * j + i] = d->refs[HKD_NREF * k + 36 + 3 * j + i];
-      if (is != was) /* the state meaning of y_j changed: drop that leg's stale gains */
-        for (int i = 0; i < 3; ++i)
-          for (int c = 0; c < NX; ++c) d->K[NUX * (size_t)k + (3 * j + i) + NU * c] = d->K[NUX * (size_t)k + (12 + 3 * j + i) + NU * c] = 0.0;
+      if (is != was) { /* the meaning of y_j changed (foothold <-> joint angles): drop the stale gains, both the
+                        * leg's control rows and every control's response to y_j, whose x* means the other thing */
+        double* Kk = d->K + NUX * (size_t)k;
+        for (int i = 0; i < 3; ++i) {
+          for (int c = 0; c < NX; ++c) Kk[(3 * j + i) + NU * c] = Kk[(12 + 3 * j + i) + NU * c] = 0.0;
+          for (int r = 0; r < NU; ++r) Kk[r + NU * (12 + 3 * j + i)] = 0.0;
+        }
+      }
     }
   }
   sanitize_controls(d);
