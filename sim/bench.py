@@ -229,11 +229,16 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=3, help="cold solves per solver (best is kept)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=BUILD_DIR / "bench.json")
+    ap.add_argument("--cpu", type=int, default=max(os.sched_getaffinity(0)),
+                    help="core to pin the benchmark to (default: the last one; -1 leaves it unpinned)")
     args = ap.parse_args(argv)
+    if args.cpu >= 0:  # one core, as the targets are stated; no migration between cores mid-run
+        os.sched_setaffinity(0, {args.cpu})
     t0 = time.time()
     cases = [run_case(r, m, tc, args.steps, args.seed, args.repeats) for r in args.robot for m, tc in CASES]
     variants = variant_study(args.robot[0], "trot", min(args.steps, 300))
-    result = {"machine": machine(), "peak_gflops_assumed": PEAK_GFLOPS, "cases": cases, "variants": variants}
+    result = {"machine": machine(), "pinned_cpu": args.cpu, "peak_gflops_assumed": PEAK_GFLOPS, "cases": cases,
+              "variants": variants}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=2))
     print(f"machine: {result['machine']} (one core; solver's own timer)")

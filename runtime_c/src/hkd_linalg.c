@@ -5,9 +5,9 @@
 
 /* Right-looking: after column j is scaled, the trailing lower triangle is updated column by column, so every
  * inner loop runs down a contiguous column. */
-int hkd_cholesky(int n, double* a) {
+static inline int cholesky(int n, double* restrict a) {
   for (int j = 0; j < n; ++j) {
-    double* restrict cj = a + n * j;
+    double* cj = a + n * j;
     const double d = cj[j];
     if (!(d > 0.0) || !isfinite(d)) return -1; /* also catches NaN */
     const double s = sqrt(d), inv = 1.0 / s;
@@ -15,10 +15,13 @@ int hkd_cholesky(int n, double* a) {
     for (int i = j + 1; i < n; ++i) cj[i] *= inv;
     for (int k = j + 1; k < n; ++k) {
       const double l = cj[k];
-      double* restrict ck = a + n * k;
+      double* ck = a + n * k;
       for (int i = k; i < n; ++i) ck[i] -= cj[i] * l;
     }
     for (int i = 0; i < j; ++i) cj[i] = 0.0; /* keep the upper triangle clean */
   }
   return 0;
 }
+
+/* The sweep's case, n = 12 (the kept controls), with the size known to the compiler: it unrolls the short loops. */
+int hkd_cholesky(int n, double* a) { return n == NUA ? cholesky(NUA, a) : cholesky(n, a); }
