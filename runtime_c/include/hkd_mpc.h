@@ -115,10 +115,12 @@ typedef struct hkd_solve_info {
   double regularization;     /* final mu (largest of the global one and the per-step ones of the last sweep) */
   long regularization_retries; /* Cholesky retries with a raised per-step mu during the call */
   double solve_time;         /* wall time of the call, s */
-  double time_derivatives;   /* of which: evaluating the generated derivatives, s */
-  double time_backward;      /* backward sweep (Q assembly, factorisation, value update), s */
+  double time_derivatives;   /* of which: the generated functions of the sweep (with generated_q_function, the
+                                q_function_<mode> calls, i.e. derivatives and Q assembly) and the reset/AL terms, s */
+  double time_backward;      /* the rest of the backward sweep (hand Q assembly if used, factorisation, value), s */
   double time_forward;       /* forward rollouts of the line search, s */
-  long flops_backward;       /* floating-point operations of one backward sweep (last one) */
+  long flops_backward;       /* floating-point operations of one backward sweep (last one; a generated q_function
+                                counts its CasADi operation count) */
 } hkd_solve_info;
 
 typedef struct hkd_mpc hkd_mpc;
