@@ -1,10 +1,13 @@
 """Who should assemble the per-step Q-function: the runtime's hand-written sparse kernels, or CasADi?
 
-Builds ``q_assembly(x, u, s, ref, w, dt, eps, delta, vx, vxx) -> (Qx, Qu, Qxx, Quu, Qux)`` symbolically (the same
-model, cost and barrier the solver uses; Qxx, Quu lower triangles), generates it twice (runtime contact status s,
-and specialised to the trot mode FR+RL), compiles it with the Makefile's flags for generated code and times it against the runtime path
-``hkd_step_derivatives`` + ``hkd_q_assembly`` on the same point, checking that both give the same numbers. Run with
-``python -m codegen.q_study [robot]`` (part of ``make bench``); the generated code is not committed."""
+Builds the Q-function of one step (``HKDModel.q_function``: the same model, cost and barrier the solver uses) over
+all 24 controls, ``(x, u, s, ref, w, dt, eps, delta, vx, vxx) -> (Qx, Qu, Qxx, Quu, Qux)`` with Qxx, Quu as lower
+triangles. It generates it twice, with a runtime contact status s and specialised to the trot mode FR + RL, compiles
+both with the Makefile's flags for generated code, and times them against the runtime's hand path
+``hkd_step_derivatives`` + ``hkd_q_assembly`` on one point, checking that all three give the same numbers. Run with
+``python -m codegen.q_study [robot]`` (part of ``make bench``). This study is why the committed model has the
+per-mode ``q_function_<mode>`` (built in ``codegen/model.py``, in the runtime's layout); its own functions are
+generated in a temporary folder and not committed."""
 
 from __future__ import annotations
 
@@ -27,8 +30,7 @@ HARNESS = ROOT / "runtime_c" / "tools" / "bench_q_assembly.c"
 
 
 def q_assembly(robot_name: str, mode: tuple[float, ...] | None = None, name: str = "q_assembly") -> ca.Function:
-    """Q-function of one step, paper Sec. V-A: Qx = lx + A'vx, Qxx = lxx + A'VA, Quu = luu + dt buu + B'VB,
-    Qux = lux + B'VA, Qu = lu + dt bu + B'vx, with V symmetric from its lower triangle."""
+    """HKDModel.q_function over all 24 controls, with V symmetric from its lower triangle; s fixed if mode is given."""
     m = HKDModel(load_robot(robot_name))
     SX = ca.SX
     x, u, s = SX.sym("x", NX), SX.sym("u", NU), SX.sym("s", NLEG)
@@ -36,21 +38,13 @@ def q_assembly(robot_name: str, mode: tuple[float, ...] | None = None, name: str
     eps, delta = SX.sym("eps"), SX.sym("delta")
     vx, vl = SX.sym("vx", NX), SX.sym("vxx_lower", NX * (NX + 1) // 2)
     V = ca.tril2symm(SX(ca.Sparsity.lower(NX), vl))
-    sv = ca.DM(mode) if mode is not None else s
-    xn = m.step(x, u, sv, dt)
-    A, B = ca.jacobian(xn, x), ca.jacobian(xn, u)
-    l = m.running_cost(x, u, sv, ref, w, dt)
-    b = m.grf_barrier(u, sv, eps, delta)
-    lx, lu = ca.gradient(l, x), ca.gradient(l, u)
-    bu = ca.gradient(b, u)
-    VA = V @ A
-    outs = [lx + A.T @ vx, lu + dt * bu + B.T @ vx, ca.tril(ca.jacobian(lx, x) + A.T @ VA),
-            ca.tril(ca.jacobian(lu, u) + dt * ca.jacobian(bu, u) + B.T @ V @ B), ca.jacobian(lu, x) + B.T @ VA]
+    Qx, Qxx, Qu, Quu, Qux = m.q_function(x, u, ca.DM(mode) if mode is not None else s, ref, w, dt, eps, delta, vx, V)
     ins = [x, u, s, ref, w, dt, eps, delta, vx, vl]
     names = ["x", "u", "s", "ref", "w", "dt", "eps", "delta", "vx", "vxx_lower"]
     if mode is not None:
         del ins[2], names[2]
-    return ca.Function(name, ins, outs, names, ["Qx", "Qu", "Qxx", "Quu", "Qux"], dict(cse=True))
+    return ca.Function(name, ins, [Qx, Qu, ca.tril(Qxx), ca.tril(Quu), Qux], names, ["Qx", "Qu", "Qxx", "Quu", "Qux"],
+                       dict(cse=True))
 
 
 OPT = ("-O2", "-march=native", "-ffp-contract=fast")  # the Makefile's flags for generated code
