@@ -38,7 +38,7 @@ int hkd_eval(hkd_mpc* d, hkd_function_id id, const double* const* in, double* co
 hkd_status hkd_probe_patterns(hkd_mpc* d) {
   double x[NX], u[NU], s[NL], dt = d->set.dt;
   unsigned seed = 12345u;
-  for (int m = 0; m < HKD_NMODES; ++m) {
+  for (int m = 0; m < HKD_NMODE; ++m) {
     unsigned char ma[NXX], mb[NXX];
     memset(ma, 0, sizeof ma);
     memset(mb, 0, sizeof mb);

@@ -14,8 +14,7 @@ enum {
   NUX = HKD_NU * HKD_NX,
   NRS = HKD_NX + 4,     /* row stride of [Qux | Qu | 0 0 0]: a multiple of 4 doubles keeps rows 32-byte aligned */
   QU_COL = HKD_NX,      /* column of Qu in those rows */
-  MAXOUT = 8,           /* outputs per generated function */
-  HKD_NMODES = HKD_NMODE
+  MAXOUT = 8            /* outputs per generated function */
 };
 
 /* The generated Q-functions write R in the runtime's row layout, one per mode and in mode order. */
@@ -93,7 +92,7 @@ struct hkd_mpc {
   int* iw;
   double* cw;
 
-  hkd_pattern pa[HKD_NMODES], pb[HKD_NMODES]; /* nonzeros of A and B per contact mode (bit j: leg j in stance) */
+  hkd_pattern pa[HKD_NMODE], pb[HKD_NMODE]; /* nonzeros of A and B per contact mode (bit j: leg j in stance) */
   void* owned;          /* set by hkd_mpc_new */
 };
 
