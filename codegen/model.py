@@ -242,9 +242,14 @@ def _sparse(e):
     return ca.sparsify(e)
 
 
+def mode_status(mode: int) -> list[float]:
+    """Contact status s of mode number ``mode``: leg j in stance when bit j is set (the runtime's numbering)."""
+    return [float((mode >> j) & 1) for j in range(NLEG)]
+
+
 def mode_bits(mode: int) -> str:
     """<s_FR s_FL s_RR s_RL>, e.g. 1001 for the trot pair FR + RL in stance."""
-    return "".join(str((mode >> j) & 1) for j in range(NLEG))
+    return "".join(str(int(b)) for b in mode_status(mode))
 
 
 def q_function_name(mode: int) -> str:
@@ -334,18 +339,22 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
     # per leg, its GRF in stance or its joint-velocity command in swing.
     vx, Vin = SX.sym("vx", NX), SX.sym("vxx", NX, NX)
     V = ca.tril2symm(ca.tril(Vin))  # only the lower triangle of vxx is read
+
+    def sym(e):  # symmetric from the lower triangle: each pair computed once
+        return _dense(ca.tril2symm(ca.tril(e)))
+
     for mode in range(NMODE):
-        sm = [float((mode >> j) & 1) for j in range(NLEG)]
+        sm = mode_status(mode)
         kept = [(3 * j if sm[j] else 12 + 3 * j) + i for j in range(NLEG) for i in range(3)]
         Qx, Qxx, Qu, Quu, Qux = m.q_function(x, u, ca.DM(sm), ref, w, dt, eps, delta, vx, V)
         R = ca.vertcat(Qux[kept, :].T, Qu[kept].T, ca.DM.zeros(QROW - NX - 1, len(kept)))
         F[q_function_name(mode)] = ca.Function(
             q_function_name(mode), [x, u, ref, w, dt, eps, delta, vx, Vin],
-            [_dense(Qx), _dense(ca.tril2symm(ca.tril(Qxx))), _dense(R), _dense(ca.tril2symm(ca.tril(Quu[kept, kept])))],
+            [_dense(Qx), sym(Qxx), _dense(R), sym(Quu[kept, kept])],
             ["x", "u", "ref", "w", "dt", "eps", "delta", "vx", "vxx"], ["Qx", "Qxx", "R", "Quu"], opts)
     # One rollout step per contact mode: x+ and the stage cost (running cost + dt * barrier), values only.
     for mode in range(NMODE):
-        sm = ca.DM([float((mode >> j) & 1) for j in range(NLEG)])
+        sm = ca.DM(mode_status(mode))
         F[stage_name(mode)] = ca.Function(
             stage_name(mode), [x, u, ref, w, dt, eps, delta],
             [m.step(x, u, sm, dt), m.running_cost(x, u, sm, ref, w, dt) + dt * m.grf_barrier(u, sm, eps, delta)],

@@ -97,13 +97,20 @@ static void* take(arena* a, size_t bytes) {
 }
 #define TAKE_D(a, n) ((double*)take((a), sizeof(double) * (size_t)(n)))
 
+/* The per-mode functions (q_function_<mode>, stage_<mode>) are optional: without them the general ones serve. */
+static int in_mode_range(int f, int first) { return f >= first && f < first + HKD_NMODE; }
+
+static int has_all_modes(const hkd_model* m, int first) {
+  for (int i = 0; i < HKD_NMODE; ++i)
+    if (!m->fn[first + i].eval) return 0;
+  return 1;
+}
+
 int hkd_model_patterns(const hkd_model* m, hkd_mpc* d) {
   int most = 0;
   for (int f = 0; f < HKD_FN_COUNT; ++f) {
     const hkd_function* fn = &m->fn[f];
-    const int optional = (f >= HKD_FN_Q_FUNCTION_0000 && f < HKD_FN_Q_FUNCTION_0000 + HKD_NMODE) ||
-                         (f >= HKD_FN_STAGE_0000 && f < HKD_FN_STAGE_0000 + HKD_NMODE);
-    if (!fn->eval && optional) continue; /* without the per-mode functions the general ones are used */
+    if (!fn->eval && (in_mode_range(f, HKD_FN_Q_FUNCTION_0000) || in_mode_range(f, HKD_FN_STAGE_0000))) continue;
     if (!fn->eval || fn->n_out < 0 || fn->n_out > MAXOUT || fn->n_in < 0 || fn->n_in > m->max_sz_arg ||
         fn->n_out > m->max_sz_res)
       return -1;
@@ -202,12 +209,9 @@ hkd_status hkd_mpc_create(const hkd_model* model, const hkd_settings* settings, 
   d->N = settings->N;
   d->owned = NULL;
   d->nua = settings->eliminate_inactive ? NUA : NUMAX;
-  d->gen_q = settings->generated_q_function && settings->eliminate_inactive && settings->sparse_kernels;
-  d->gen_stage = 1;
-  for (int m = 0; m < HKD_NMODE; ++m) {
-    if (!model->fn[HKD_FN_Q_FUNCTION_0000 + m].eval) d->gen_q = 0;
-    if (!model->fn[HKD_FN_STAGE_0000 + m].eval) d->gen_stage = 0;
-  }
+  d->gen_q = settings->generated_q_function && settings->eliminate_inactive && settings->sparse_kernels &&
+             has_all_modes(model, HKD_FN_Q_FUNCTION_0000);
+  d->gen_stage = has_all_modes(model, HKD_FN_STAGE_0000);
   hkd_model_patterns(model, d);
   { /* output 5 of running_cost is lux */
     const int* sp = d->sparsity[HKD_FN_RUNNING_COST][5];
