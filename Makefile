@@ -23,10 +23,15 @@ CC ?= gcc
 # -ffp-contract=fast: -std=c99 turns off the fused multiply-adds that GNU C mode allows by default; the kernels are
 # FMA chains. -march=native: the libraries are built on and for the machine that runs the controller.
 OPT ?= -O2 -march=native -ffp-contract=fast
+# The q_function_<mode> kernels are loops over fixed sparsity patterns; -O3's vectoriser turns all of them into
+# vector code, -O2's cheap cost model about a third (1.34 -> 0.70 us per call, a trot mode).
+KERNEL_OPT ?= -O3 -march=native -ffp-contract=fast
 # Hand-written and template-rendered C: strict. CasADi output: its unused iw/w/mem arguments are expected.
 TOOLS_CFLAGS := -std=c99 -O2 -Wall -Wextra -Werror -pedantic
 STRICT_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Werror -pedantic
-GEN_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Werror -Wno-unused-parameter
+GEN_WARN := -fPIC -Wall -Wextra -Werror -Wno-unused-parameter
+GEN_CFLAGS := -std=c99 $(OPT) $(GEN_WARN)
+KERNEL_CFLAGS := -std=c99 $(KERNEL_OPT) $(GEN_WARN)
 INCLUDES := -Igenerated
 ASAN_CFLAGS := -std=c99 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all \
   -Wall -Wextra -Wno-unused-parameter
@@ -75,6 +80,7 @@ build/%.o: generated/%.c
 
 define ROBOT_LIB
 $(1)_OBJS := $$(patsubst generated/%.c,build/%.o,$$($(2)_GEN_SRCS) $$($(2)_MODEL_SRC))
+$$(filter build/$(1)/$(1)_q_function_%,$$($(1)_OBJS)): GEN_CFLAGS := $$(KERNEL_CFLAGS)
 build/$(1)/lib$(1)_hkd.so: $$($(1)_OBJS) $$(RT_OBJS)
 	$$(CC) -shared -o $$@ $$^ -lm
 build/$(1)/lib$(1)_hkd.a: $$($(1)_OBJS)

@@ -76,10 +76,11 @@ def random_inputs(name: str, rng: np.random.Generator, robot: RobotDescription, 
         return [u[0:3], rng.uniform(0.01, 0.1), rng.uniform(0.05, 0.2)]
     if name.startswith("stage_"):
         return [x, u, ref, w, rng.uniform(0.005, 0.02), rng.uniform(0.01, 0.1), rng.uniform(0.05, 0.2)]
-    if name.startswith("q_function_"):  # the mode is part of the name; V symmetric like a value Hessian
+    if name.startswith("q_function_"):  # the mode is part of the name; V's lower triangle like a value Hessian's
         G = rng.standard_normal((NX, NX))
+        junk = np.triu(rng.standard_normal((NX, NX)), 1)  # the upper triangle must not be read
         return [x, u, ref, w, rng.uniform(0.005, 0.02), rng.uniform(0.01, 0.1), rng.uniform(0.05, 0.2),
-                rng.standard_normal(NX), G @ G.T / NX + np.eye(NX)]
+                rng.standard_normal(NX), np.tril(G @ G.T / NX + np.eye(NX)) + junk]
     if name == "grf_reference":
         return [s]
     if name == "foot_positions":

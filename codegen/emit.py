@@ -22,6 +22,7 @@ import casadi as ca
 from mako.lookup import TemplateLookup
 
 from . import model as hkd
+from . import q_kernel
 from .robot import RobotDescription, load_robot
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -62,9 +63,15 @@ def render_interface(functions: dict[str, ca.Function]) -> str:
         functions=list(functions), signatures={k: _signature(f) for k, f in functions.items()})
 
 
-def render_robot(desc: RobotDescription, functions: dict[str, ca.Function]) -> dict[str, str]:
+def _work(f: ca.Function) -> tuple[int, int, int, int]:
+    return f.sz_arg(), f.sz_res(), f.sz_iw(), f.sz_w()
+
+
+def render_robot(desc: RobotDescription, functions: dict[str, ca.Function],
+                 kernels: dict[int, q_kernel.QKernel]) -> dict[str, str]:
     name, names = desc.name, list(functions)
-    work = [max(getattr(f, attr)() for f in functions.values()) for attr in ("sz_arg", "sz_res", "sz_iw", "sz_w")]
+    sizes = [_work(f) for f in functions.values()] + [k.work() for k in kernels.values()]
+    work = [max(s[i] for s in sizes) for i in range(4)]
     ctx = dict(
         name=name, NAME=name.upper(), source=desc.source, robot_file=f"robots/{name}/{desc.path.name}", c=c_float,
         functions=names, mass=desc.mass, foot_radius=desc.foot_radius, mu=desc.mu,
@@ -73,9 +80,10 @@ def render_robot(desc: RobotDescription, functions: dict[str, ca.Function]) -> d
         q_default=desc.q_default.flatten().tolist(), q_lower=desc.q_lower.flatten().tolist(),
         q_upper=desc.q_upper.flatten().tolist(), dq_max=desc.dq_max.flatten().tolist(),
         tau_max=desc.tau_max.flatten().tolist(), work=work,
-        q_flops=[arithmetic_ops(functions[hkd.q_function_name(m)]) for m in range(hkd.NMODE)],
+        q_flops=[kernels[m].flops() for m in range(hkd.NMODE)],
         n_in={k: f.n_in() for k, f in functions.items()}, n_out={k: f.n_out() for k, f in functions.items()},
-        gen_srcs=" ".join(f"$({name.upper()}_GEN_DIR)/{name}_{k}.c" for k in names),
+        gen_srcs=" ".join(f"$({name.upper()}_GEN_DIR)/{name}_{k}.c"
+                          for k in names + [k.derivatives.name() for k in kernels.values()]),
     )
     lk = _lookup()
     return {
@@ -102,6 +110,9 @@ def generate(robot: str | Path, out_root: Path = GENERATED_DIR,
     """Validate the robot file, then (re)write ``out_root/<name>/`` and ``out_root/hkd_model.h`` atomically."""
     desc = load_robot(robot)  # raises RobotFileError before anything is written
     functions = hkd.build_functions(desc)
+    kernels = q_kernel.build_kernels(desc)
+    kernel_of = {hkd.q_function_name(m): k for m, k in kernels.items()}
+    lookup = _lookup()
     out_root = Path(out_root)
     out_root.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{desc.name}-", dir=out_root))
@@ -109,8 +120,14 @@ def generate(robot: str | Path, out_root: Path = GENERATED_DIR,
         for key, f in functions.items():
             if progress:
                 progress(key)
-            _write_function(f, f"{desc.name}_{key}", tmp)
-        for fname, text in render_robot(desc, functions).items():
+            k = kernel_of.get(key)
+            if k:  # derivatives from CasADi, products from the template
+                _write_function(k.derivatives, f"{desc.name}_{k.derivatives.name()}", tmp)
+                for fname, text in q_kernel.render(desc.name, k, lookup).items():
+                    (tmp / fname).write_text(text)
+            else:
+                _write_function(f, f"{desc.name}_{key}", tmp)
+        for fname, text in render_robot(desc, functions, kernels).items():
             (tmp / fname).write_text(text)
         (tmp / "hkd_model.h.new").write_text(render_interface(functions))
         final, backup = out_root / desc.name, out_root / f".{desc.name}.old"

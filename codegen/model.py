@@ -252,6 +252,13 @@ def mode_bits(mode: int) -> str:
     return "".join(str(int(b)) for b in mode_status(mode))
 
 
+def kept_controls(mode: int) -> list[int]:
+    """The controls a mode can use, in the runtime's order: per leg, its GRF in stance or its joint-velocity
+    command in swing (3 each, 12 in all)."""
+    sm = mode_status(mode)
+    return [(3 * j if sm[j] else 12 + 3 * j) + i for j in range(NLEG) for i in range(3)]
+
+
 def q_function_name(mode: int) -> str:
     return "q_function_" + mode_bits(mode)
 
@@ -344,9 +351,8 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
         return _dense(ca.tril2symm(ca.tril(e)))
 
     for mode in range(NMODE):
-        sm = mode_status(mode)
-        kept = [(3 * j if sm[j] else 12 + 3 * j) + i for j in range(NLEG) for i in range(3)]
-        Qx, Qxx, Qu, Quu, Qux = m.q_function(x, u, ca.DM(sm), ref, w, dt, eps, delta, vx, V)
+        kept = kept_controls(mode)
+        Qx, Qxx, Qu, Quu, Qux = m.q_function(x, u, ca.DM(mode_status(mode)), ref, w, dt, eps, delta, vx, V)
         R = ca.vertcat(Qux[kept, :].T, Qu[kept].T, ca.DM.zeros(QROW - NX - 1, len(kept)))
         F[q_function_name(mode)] = ca.Function(
             q_function_name(mode), [x, u, ref, w, dt, eps, delta, vx, Vin],

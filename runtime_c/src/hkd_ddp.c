@@ -311,11 +311,27 @@ static hkd_status q_generated(hkd_mpc* d, int k, long* fl) {
   return HKD_SUCCESS;
 }
 
+/* V[ib .. ib+4nb, cb .. cb+4] = Q - sum_a w_a[ib ..] w_a[cb ..]^T over the rows w_a of R (stride NRS): one tile of
+ * the update Vxx = Qxx - W^T W, with 4 nb x 4 sums held in registers while the nua rows stream past. */
+static inline void syrk_tile(const double* restrict R, int nua, const double* restrict Q, double* restrict V, int ib,
+                             int cb, int nb) {
+  double acc[4][12] = {{0.0}};
+  const int nr = 4 * nb;
+  for (int a = 0; a < nua; ++a) {
+    const double* restrict w = R + NRS * a;
+    for (int c = 0; c < 4; ++c) {
+      const double wc = w[cb + c];
+      for (int r = 0; r < nr; ++r) acc[c][r] += w[ib + r] * wc;
+    }
+  }
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < nr; ++r) V[ib + r + NX * (cb + c)] = Q[ib + r + NX * (cb + c)] - acc[c][r];
+}
+
 /* Factor the Q-function of step k (from hkd_q_assembly or q_generated) and write K_k, kff_k and the value at node
  * k into (Vx, Vxx). Returns -1 when Quu + mu I is not positive definite. Qxx is read on and below the diagonal
  * only, and Vxx is mirrored once at the end. */
-static int factor_step(hkd_mpc* d, int k, long fl) {
-  const int nua = d->nua;
+static inline int factor_core(hkd_mpc* d, int k, long fl, const int nua) {
   const int* act = d->active + nua * k;
   const double* restrict Qxx = d->Qxx;
   double* restrict R = d->R;
@@ -334,10 +350,12 @@ static int factor_step(hkd_mpc* d, int k, long fl) {
   }
   if (mu > d->reg_step_max) d->reg_step_max = mu;
   /* W = L^-1 R, row by row (forward substitution over whole aligned rows). */
+#pragma GCC unroll 12
   for (int i = 0; i < nua; ++i) {
     double* restrict ri = R + NRS * i;
     double acc[NRS]; /* the row stays in registers while the earlier rows are subtracted */
     for (int c = 0; c < NRS; ++c) acc[c] = ri[c];
+#pragma GCC unroll 12
     for (int k2 = 0; k2 < i; ++k2) {
       const double l = L[i + nua * k2];
       const double* restrict rk = R + NRS * k2;
@@ -350,30 +368,18 @@ static int factor_step(hkd_mpc* d, int k, long fl) {
   double* restrict Vx = d->Vx;
   double* restrict Vxx = d->Vxx;
   memcpy(Vx, d->Qx, sizeof(double) * NX);
-  for (int cb = 0; cb < NX; cb += 4) { /* 4 x 4 blocks on and below the diagonal, summed in registers */
-    for (int ib = cb; ib < NX; ib += 4) {
-      double a0[4] = {0.0}, a1[4] = {0.0}, a2[4] = {0.0}, a3[4] = {0.0};
-      for (int a = 0; a < nua; ++a) {
-        const double* restrict wa = R + NRS * a;
-        const double w0 = wa[cb], w1 = wa[cb + 1], w2 = wa[cb + 2], w3 = wa[cb + 3];
-        for (int l = 0; l < 4; ++l) {
-          const double wi = wa[ib + l];
-          a0[l] += wi * w0;
-          a1[l] += wi * w1;
-          a2[l] += wi * w2;
-          a3[l] += wi * w3;
-        }
-      }
-      double* restrict v = Vxx + ib + NX * cb;
-      const double* restrict q = Qxx + ib + NX * cb;
-      for (int l = 0; l < 4; ++l) {
-        v[l] = q[l] - a0[l];
-        v[l + NX] = q[l + NX] - a1[l];
-        v[l + 2 * NX] = q[l + 2 * NX] - a2[l];
-        v[l + 3 * NX] = q[l + 3 * NX] - a3[l];
-      }
+  /* 4-column tiles of 4, 8 or 12 rows on and below the diagonal, summed in registers */
+  for (int cb = 0; cb < NX; cb += 4) {
+    const int rows = NX - cb;
+    switch (rows) {
+      case 24: syrk_tile(R, nua, Qxx, Vxx, cb, cb, 3); syrk_tile(R, nua, Qxx, Vxx, cb + 12, cb, 3); break;
+      case 20: syrk_tile(R, nua, Qxx, Vxx, cb, cb, 3); syrk_tile(R, nua, Qxx, Vxx, cb + 12, cb, 2); break;
+      case 16: syrk_tile(R, nua, Qxx, Vxx, cb, cb, 2); syrk_tile(R, nua, Qxx, Vxx, cb + 8, cb, 2); break;
+      case 12: syrk_tile(R, nua, Qxx, Vxx, cb, cb, 3); break;
+      case 8: syrk_tile(R, nua, Qxx, Vxx, cb, cb, 2); break;
+      default: syrk_tile(R, nua, Qxx, Vxx, cb, cb, 1); break;
     }
-    fl += 8L * nua * (NX - cb);
+    fl += 2L * nua * 4 * rows;
   }
   for (int a = 0; a < nua; ++a) {
     const double* restrict wa = R + NRS * a;
@@ -383,10 +389,12 @@ static int factor_step(hkd_mpc* d, int k, long fl) {
   if (!d->gen_q) mirror_lower(Vxx); /* the hand kernels read whole columns; q_function only the lower part */
   /* Back substitution L^T X = W gives Quu^-1 [Qux | Qu]; then kff, K and the expected change d1 = k^T Qu,
    * d2 = k^T Quu k (unregularised Quu). */
+#pragma GCC unroll 12
   for (int i = nua - 1; i >= 0; --i) {
     double* restrict ri = R + NRS * i;
     double acc[NRS];
     for (int c = 0; c < NRS; ++c) acc[c] = ri[c];
+#pragma GCC unroll 12
     for (int k2 = i + 1; k2 < nua; ++k2) {
       const double l = L[k2 + nua * i];
       const double* restrict rk = R + NRS * k2;
@@ -417,6 +425,12 @@ static int factor_step(hkd_mpc* d, int k, long fl) {
   }
   d->flops += fl;
   return 0;
+}
+
+/* The usual case, 12 kept controls, with the size known to the compiler: the triangular loops are unrolled, so
+ * their changing trip counts cost no branch mispredictions. */
+static int factor_step(hkd_mpc* d, int k, long fl) {
+  return d->nua == NUA ? factor_core(d, k, fl, NUA) : factor_core(d, k, fl, d->nua);
 }
 
 /* One step of the backward sweep with the hand kernels: given the value (vx, vxx) at x_pre_k (after reset and AL
