@@ -116,6 +116,6 @@ void hkd_al_update(hkd_mpc* d);
 int hkd_model_patterns(const hkd_model* m, hkd_mpc* d);
 
 /* hkd_linalg.c: small dense kernels, column-major */
-int hkd_cholesky(int n, double* a);                                /* lower factor in place; -1 if not PD */
+int hkd_cholesky(int n, double* a); /* lower factor in place (upper triangle untouched); -1 if not PD */
 
 #endif /* HKD_INTERNAL_H */

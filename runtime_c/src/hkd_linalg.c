@@ -4,13 +4,14 @@
 #include "hkd_internal.h"
 
 /* Right-looking: after column j is scaled, the trailing lower triangle is updated column by column, so every
- * inner loop runs down a contiguous column. */
+ * inner loop runs down a contiguous column. Only the lower triangle is read and written. 1/sqrt(d) is formed as
+ * sqrt(d) * (1/d): the square root and the division run in parallel, which shortens the column-to-column chain. */
 static inline int cholesky(int n, double* restrict a) {
   for (int j = 0; j < n; ++j) {
     double* cj = a + n * j;
     const double d = cj[j];
     if (!(d > 0.0) || !isfinite(d)) return -1; /* also catches NaN */
-    const double s = sqrt(d), inv = 1.0 / s;
+    const double s = sqrt(d), inv = s * (1.0 / d);
     cj[j] = s;
     for (int i = j + 1; i < n; ++i) cj[i] *= inv;
     for (int k = j + 1; k < n; ++k) {
@@ -18,7 +19,6 @@ static inline int cholesky(int n, double* restrict a) {
       double* ck = a + n * k;
       for (int i = k; i < n; ++i) ck[i] -= cj[i] * l;
     }
-    for (int i = 0; i < j; ++i) cj[i] = 0.0; /* keep the upper triangle clean */
   }
   return 0;
 }
