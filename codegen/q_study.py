@@ -1,13 +1,15 @@
-"""Who should assemble the per-step Q-function: the runtime's hand-written sparse kernels, or CasADi?
+"""Who should assemble the per-step Q-function: hand-written kernels, CasADi, or CasADi plus a generated kernel?
 
 Builds the Q-function of one step (``HKDModel.q_function``: the same model, cost and barrier the solver uses) over
 all 24 controls, ``(x, u, s, ref, w, dt, eps, delta, vx, vxx) -> (Qx, Qu, Qxx, Quu, Qux)`` with Qxx, Quu as lower
-triangles. It generates it twice, with a runtime contact status s and specialised to the trot mode FR + RL, compiles
-both with the Makefile's flags for generated code, and times them against the runtime's hand path
-``hkd_step_derivatives`` + ``hkd_q_assembly`` on one point, checking that all three give the same numbers. Run with
-``python -m codegen.q_study [robot]`` (part of ``make bench``). This study is why the committed model has the
-per-mode ``q_function_<mode>`` (built in ``codegen/model.py``, in the runtime's layout); its own functions are
-generated in a temporary folder and not committed."""
+triangles. It generates it twice as one CasADi function, with a runtime contact status s and specialised to the trot
+mode FR + RL, compiles both with the Makefile's flags for generated code, and times them on one point against
+- the hand path ``hkd_step_derivatives`` + ``hkd_q_assembly`` (sparse kernels over patterns probed at run time), and
+- the committed model's ``q_function_1001`` (codegen/q_kernel.py: CasADi derivatives + a Mako kernel over the
+  mode's fixed patterns), the runtime's default,
+checking that all four give the same numbers. Each is timed back to back and with another function called before
+each call, as in a backward sweep. Run with ``python -m codegen.q_study [robot]`` (part of ``make bench``); its own
+functions are generated in a temporary folder and not committed."""
 
 from __future__ import annotations
 
@@ -77,22 +79,28 @@ def study(robot: str = "a1", reps: int = 20000, opt: tuple[str, ...] = OPT) -> d
                         *map(str, libs), "-lm", "-o", str(exe)], check=True, cwd=ROOT)
         out = subprocess.run([str(exe), str(reps)], check=True, capture_output=True, text=True).stdout
     vals = dict(line.split() for line in out.strip().splitlines())
-    res = {"robot": robot, "mode": "trot (FR+RL stance)", "hand_us": float(vals["hand_us"]),
-           "generated_rt_us": float(vals["gen_rt_us"]), "generated_mode_us": float(vals["gen_mode_us"]),
-           "max_rel_diff_rt": float(vals["diff_rt"]), "max_rel_diff_mode": float(vals["diff_mode"]),
-           "generated": info}
+    res = {"robot": robot, "mode": "trot (FR+RL stance)", "generated": info,
+           **{f"{key}_us": float(vals[f"{key}_us"]) for key in ("hand", "gen_rt", "gen_mode", "model")},
+           **{f"{key}_sweep_us": float(vals[f"{key}_sweep_us"]) for key in ("hand", "gen_rt", "gen_mode", "model")},
+           **{f"max_rel_diff_{key}": float(vals[f"diff_{key}"]) for key in ("rt", "mode", "model")}}
     return res
 
 
 def print_study(r: dict) -> None:
-    print(f"\nQ-function assembly per step, robot {r['robot']}, {r['mode']} (derivatives included, one core):")
-    print(f"  hand-written sparse kernels (runtime)     {r['hand_us']:7.2f} us")
-    for tag, label in (("rt", "CasADi-generated, runtime s"), ("mode", "CasADi-generated, trot-specialised")):
-        g = r["generated"][tag]
-        t = r[f"generated_{tag}_us"]
-        print(f"  {label:<40s} {t:7.2f} us  ({t / r['hand_us']:4.1f}x the hand path; {g['instructions']} SX "
-              f"instructions, {g['c_kib']:.0f} KiB C, compile {g['compile_s']:.1f} s; max rel. diff "
-              f"{r[f'max_rel_diff_{tag}']:.1e})")
+    print(f"\nQ-function of one step, robot {r['robot']}, {r['mode']} (derivatives included, one core), us per call:")
+    print(f"  {'':58s} {'back to back':>12s} {'in a sweep':>10s}")
+    rows = (("hand", "hand-written sparse kernels (generated_q_function = 0)", ""),
+            ("gen_rt", "one CasADi function, runtime s", "rt"),
+            ("gen_mode", "one CasADi function, trot-specialised", "mode"),
+            ("model", "CasADi derivatives + pattern kernel (runtime default)", "model"))
+    for key, label, diff in rows:
+        extra = ""
+        if key in ("gen_rt", "gen_mode"):
+            g = r["generated"][key.removeprefix("gen_")]
+            extra = f"  ({g['instructions']} SX instructions, {g['c_kib']:.0f} KiB C, compile {g['compile_s']:.1f} s)"
+        if diff:
+            extra += f"  max rel. diff {r[f'max_rel_diff_{diff}']:.1e}"
+        print(f"  {label:58s} {r[f'{key}_us']:12.2f} {r[f'{key}_sweep_us']:10.2f}{extra}")
 
 
 def main() -> int:

@@ -1,9 +1,12 @@
-/* bench_q_assembly: the per-step Q-function two ways on one point (trot mode, FR + RL in stance):
- *   hand       hkd_step_derivatives + hkd_q_assembly (the runtime's path: generated derivatives, sparse kernels)
- *   gen_rt     a CasADi-generated q_assembly with the contact status as a runtime input
- *   gen_mode   the same, specialised to the trot mode
- * Prints "<key> <value>" lines: microseconds per call (best of 7 interleaved batches) and the largest relative difference of
- * the generated Q blocks from the hand ones. Built and run by codegen/q_study.py, which generates Q_RT / Q_MODE. */
+/* bench_q_assembly: the per-step Q-function four ways on one point (trot mode, FR + RL in stance):
+ *   hand       hkd_step_derivatives + hkd_q_assembly (hand-written sparse kernels over runtime patterns)
+ *   gen_rt     one CasADi-generated function with the contact status as a runtime input
+ *   gen_mode   the same, specialised to the trot mode (straight-line code)
+ *   model      the model's q_function_1001: CasADi derivatives + the Mako kernel over the mode's fixed patterns
+ * Each is timed back to back and "in a sweep", i.e. with another function (a rollout step) called before each call,
+ * as the factorisation is between two Q-functions in a backward sweep: code that does not fit the instruction cache
+ * then runs cold. Prints "<key> <value>" lines: microseconds per call (best of 7 interleaved batches) and the largest
+ * relative difference of each Q from the hand one. Built and run by codegen/q_study.py (it generates Q_RT, Q_MODE). */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
 #include <stdio.h>
@@ -77,6 +80,20 @@ static double compare(const hkd_mpc* d, double (*dense)[NXX]) {
   return worst;
 }
 
+/* The same comparison for a Q-function in the runtime's layout (the model's q_function_<mode>). */
+static double compare_runtime_layout(const hkd_mpc* d, const double* Qx, const double* Qxx, const double* R,
+                                     const double* Quu) {
+  double worst = 0.0;
+  for (int i = 0; i < NX; ++i) worst = fmax(worst, rel(Qx[i], d->Qx[i]));
+  for (int c = 0; c < NX; ++c)
+    for (int i = c; i < NX; ++i) worst = fmax(worst, rel(Qxx[i + NX * c], d->Qxx[i + NX * c]));
+  for (int a = 0; a < d->nua; ++a) {
+    for (int c = 0; c <= NX; ++c) worst = fmax(worst, rel(R[c + HKD_QROW * a], d->R[NRS * a + c]));
+    for (int a2 = 0; a2 < d->nua; ++a2) worst = fmax(worst, rel(Quu[a + NUA * a2], d->Quu[a + d->nua * a2]));
+  }
+  return worst;
+}
+
 int main(int argc, char** argv) {
   const long reps = argc > 1 ? atol(argv[1]) : 20000;
   const hkd_model* m = HKD_MODEL_FN();
@@ -126,28 +143,55 @@ int main(int argc, char** argv) {
   const double** args[2] = {args_rt, args_mode};
   const char* names[2] = {"rt", "mode"};
 
-  /* batches interleaved, so that a slow spell of the machine hits all three alike; best batch each */
-  double best[3] = {1e9, 1e9, 1e9};
+  /* the model's q_function of the trot mode, in the runtime's layout (R rows [Qux | Qu | 0], lower vxx read) */
+  const hkd_function* qm = &m->fn[HKD_FN_Q_FUNCTION_0000 + 9]; /* mode 9 = FR (bit 0) + RL (bit 3) */
+  static double mQx[NX], mQxx[NXX], mR[HKD_QROW * NUA], mQuu[NUA * NUA];
+  double* mres[4] = {mQx, mQxx, mR, mQuu};
+  const double* margs[9] = {x, u, d->refs, d->w, &dt, &eps, &delta, d->vx, d->vxx};
+  /* "another function": one rollout step of the other trot mode */
+  const hkd_function* other = &m->fn[HKD_FN_STAGE_0000 + 6];
+  static double xo[NX], lo[1];
+  double* ores[2] = {xo, lo};
+
+  /* batches interleaved, so that a slow spell of the machine hits all alike; best batch each.
+   * index: 0 gen_rt, 1 gen_mode, 2 hand, 3 model; + 4: the same with the other function in between */
+  double best[8];
+  for (int i = 0; i < 8; ++i) best[i] = 1e9;
   for (int b = 0; b < 7; ++b) {
-    double t0 = now_s();
-    for (long r = 0; r < reps; ++r) {
-      if (hkd_step_derivatives(d, 0) != HKD_SUCCESS) return 3;
-      hkd_q_assembly(d, 0);
-    }
-    best[2] = fmin(best[2], (now_s() - t0) / (double)reps);
-    for (int f = 0; f < 2; ++f) {
-      t0 = now_s();
-      for (long r = 0; r < reps; ++r)
-        if (fns[f](args[f], res, iw, work, 0)) return 4;
-      best[f] = fmin(best[f], (now_s() - t0) / (double)reps);
+    for (int sweep = 0; sweep < 2; ++sweep) {
+      double t = 0.0;
+      for (long r = 0; r < reps; ++r) {
+        if (sweep && other->eval(args_mode, ores, iw, work, 0)) return 4;
+        const double t0 = now_s();
+        if (hkd_step_derivatives(d, 0) != HKD_SUCCESS) return 3;
+        hkd_q_assembly(d, 0);
+        t += now_s() - t0;
+      }
+      best[2 + 4 * sweep] = fmin(best[2 + 4 * sweep], t / (double)reps);
+      for (int f = 0; f < 3; ++f) {
+        t = 0.0;
+        for (long r = 0; r < reps; ++r) {
+          if (sweep && other->eval(args_mode, ores, iw, work, 0)) return 4;
+          const double t0 = now_s();
+          const int st = f < 2 ? fns[f](args[f], res, iw, work, 0) : qm->eval(margs, mres, iw, work, 0);
+          t += now_s() - t0;
+          if (st) return 4;
+        }
+        const int slot = (f < 2 ? f : 3) + 4 * sweep;
+        best[slot] = fmin(best[slot], t / (double)reps);
+      }
     }
   }
   for (int f = 0; f < 2; ++f) {
     if (fns[f](args[f], res, iw, work, 0)) return 4;
     for (int i = 0; i < NOUT; ++i) densify(sps[f], i, nz[i], dense[i]);
-    printf("gen_%s_us %.4f\ndiff_%s %.3e\n", names[f], best[f] * 1e6, names[f], compare(d, dense));
+    printf("gen_%s_us %.4f\ngen_%s_sweep_us %.4f\ndiff_%s %.3e\n", names[f], best[f] * 1e6, names[f],
+           best[f + 4] * 1e6, names[f], compare(d, dense));
   }
-  printf("hand_us %.4f\n", best[2] * 1e6);
+  printf("hand_us %.4f\nhand_sweep_us %.4f\n", best[2] * 1e6, best[6] * 1e6);
+  if (qm->eval(margs, mres, iw, work, 0)) return 4;
+  printf("model_us %.4f\nmodel_sweep_us %.4f\ndiff_model %.3e\n", best[3] * 1e6, best[7] * 1e6,
+         compare_runtime_layout(d, mQx, mQxx, mR, mQuu));
   /* the runtime's pieces on their own (derivatives already in place): assembly, and the whole backward step;
    * the value buffers are restored before every step so each call sees the same input */
   double best_qa = 1e9, best_step = 1e9;
