@@ -2,7 +2,8 @@
 
 For each robot and motion: the first (cold) solve, then one replan per 10 ms step while the plan is rolled out
 through the HKD model (``u = u* + K (x - x*)``, reset maps at switches) with noise on the body velocities. Times are
-the C solver's own timer. Then the OCP of one horizon in the middle of the run is solved cold by HS-DDP, fatrop
+the C solver's own timer. The same sequence is run in several passes, interleaved across the cases, and the
+statistics pool all passes: this VM has slow spells of seconds, which would otherwise land on whichever case runs. Then the OCP of one horizon in the middle of the run is solved cold by HS-DDP, fatrop
 and ipopt from the same symbolic model, and the ratios are printed. Writes ``build/bench.json``.
 """
 
@@ -13,6 +14,7 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # numpy's BLAS threads spin and steal the solver's core
 
 import argparse  # noqa: E402
+from dataclasses import dataclass  # noqa: E402
 import json  # noqa: E402
 import platform  # noqa: E402
 import time  # noqa: E402
@@ -69,11 +71,18 @@ def best_of(fn, repeats: int) -> tuple[float, object]:
     return best, out
 
 
-def run_case(robot_name: str, motion_name: str, t_compare: float, steps: int, seed: int, repeats: int) -> dict:
-    robot = load_robot(robot_name)
-    motion = load_motion(motion_name)
-    model = CompiledModel(robot_name)
-    cfg = load_config()
+@dataclass
+class ReplanPass:
+    """One pass along a case's moving trajectory: the cold first solve, then one replan per step."""
+    first: object
+    infos: list
+    start: tuple      # (x, contacts, refs) of the first solve
+    snapshot: tuple   # (x, contacts, refs, t, shifted previous plan (X, U), replan info) at the compared horizon
+
+
+def replan_pass(robot_name: str, motion_name: str, t_compare: float, steps: int, seed: int, label: str) -> ReplanPass:
+    robot, motion, model, cfg = load_robot(robot_name), load_motion(motion_name), CompiledModel(robot_name), \
+        load_config()
     w, wt = cfg.w, cfg.w_terminal
     gen = ReferenceGenerator(robot, motion, N=cfg.N, dt=cfg.dt)
     rng = np.random.default_rng(seed)
@@ -88,7 +97,7 @@ def run_case(robot_name: str, motion_name: str, t_compare: float, steps: int, se
         raise RuntimeError(f"{robot_name}/{motion_name}: first solve failed: {first.status_name}")
     steps = min(steps, int(round(motion.duration / dt)) - N)
     infos, snapshot = [], None
-    for i in tqdm(range(1, steps + 1), desc=f"{robot_name} {motion_name}", leave=False):
+    for i in tqdm(range(1, steps + 1), desc=label, leave=False):
         plan = mpc.plan()
         x = advance(model, plan, x, dt, rng)
         t = i * dt
@@ -100,12 +109,26 @@ def run_case(robot_name: str, motion_name: str, t_compare: float, steps: int, se
         infos.append(info)
         if snapshot is None and t >= t_compare - 1e-9:
             snapshot = (x.copy(), c.copy(), refs.copy(), t, previous, info)
+    if snapshot is None:
+        raise ValueError(f"{robot_name}/{motion_name}: --steps {steps} ends before the compared horizon at "
+                         f"t = {t_compare} s; use at least {int(t_compare / dt) + 1} steps")
+    return ReplanPass(first, infos, start, snapshot)
+
+
+def run_case(robot_name: str, motion_name: str, t_compare: float, passes: list[ReplanPass], repeats: int) -> dict:
+    """Replan statistics pooled over the passes (the same replans, repeated), then the three-solver comparison."""
+    robot, cfg = load_robot(robot_name), load_config()
+    w, wt = cfg.w, cfg.w_terminal
+    N, dt = cfg.N, cfg.dt
+    infos = [i for p in passes for i in p.infos]
+    start, snapshot = passes[0].start, passes[0].snapshot
     ok = [i for i in infos if i.ok]
     it = np.array([i.iterations for i in ok], dtype=float)
     per_iter = np.array([i.solve_time for i in ok]) / it
     split = {k: float(np.mean([getattr(i, f"time_{k}") / i.iterations for i in ok]) * 1e3)
              for k in ("derivatives", "backward", "forward")}
     flops = int(np.median([i.flops_backward for i in ok]))
+    sweep_ms = split["derivatives"] + split["backward"]  # the flops are those of the whole sweep
 
     # The same OCPs three ways: the first-solve problem (t = 0) and one horizon in the middle of the run, cold
     # (ipopt/fatrop from their default "hold" guess, HS-DDP from its balanced-GRF rollout), and the mid-run one
@@ -124,9 +147,6 @@ def run_case(robot_name: str, motion_name: str, t_compare: float, steps: int, se
             return r.solve_time, r
         return run
 
-    if snapshot is None:
-        raise ValueError(f"{robot_name}/{motion_name}: --steps {steps} ends before the compared horizon at "
-                         f"t = {t_compare} s; use at least {int(t_compare / dt) + 1} steps")
     x_first, c_first, r_first = start
     compare = {}
     for tag, (x_, c_, r_, t_) in (("first", (x_first, c_first, r_first, 0.0)), ("mid", snapshot[:4])):
@@ -145,14 +165,16 @@ def run_case(robot_name: str, motion_name: str, t_compare: float, steps: int, se
     for i in infos:
         statuses[i.status_name] = statuses.get(i.status_name, 0) + 1
     return {
-        "robot": robot_name, "schedule": motion_name, "replans": len(infos), "status_counts": statuses,
+        "robot": robot_name, "schedule": motion_name, "replans": len(infos), "passes": len(passes),
+        "status_counts": statuses,
         "replan_ms": stats([i.solve_time for i in ok]),
+        "pass_mean_ms": [float(np.mean([i.solve_time for i in p.infos]) * 1e3) for p in passes],
         "iterations_mean": float(it.mean()),
         "iteration_ms": float(per_iter.mean() * 1e3),
         "iteration_split_ms": split,
-        "flops_backward_per_iteration": flops,
-        "backward_gflops": flops / (split["backward"] * 1e-3) / 1e9,
-        "backward_peak_fraction": flops / (split["backward"] * 1e-3) / (PEAK_GFLOPS * 1e9),
+        "flops_sweep_per_iteration": flops,
+        "sweep_gflops": flops / (sweep_ms * 1e-3) / 1e9,
+        "sweep_peak_fraction": flops / (sweep_ms * 1e-3) / (PEAK_GFLOPS * 1e9),
         "replan_p99_ms": float(np.percentile([i.solve_time for i in ok], 99) * 1e3),
         "first_solve_ms": compare["first"]["ddp_ms"],
         "fatrop_ms": compare["first"]["fatrop_ms"],
@@ -195,15 +217,17 @@ def variant_study(robot_name: str, motion_name: str, steps: int) -> list[dict]:
 
 
 def print_table(cases: list[dict]) -> None:
-    head = (f"{'robot':13s} {'motion':13s} {'replan mean':>11s} {'std':>6s} {'max':>6s} {'min':>6s} {'it/repl':>7s} "
-            f"{'ms/it':>6s} {'deriv':>6s} {'bwd':>6s} {'fwd':>6s} {'GF/s':>5s} {'peak':>5s} {'first':>6s}")
+    head = (f"{'robot':13s} {'motion':13s} {'replan mean':>11s} {'std':>6s} {'max':>6s} {'min':>6s} {'p99':>6s} "
+            f"{'pass means':>11s} {'it/repl':>7s} {'ms/it':>6s} {'deriv':>6s} {'bwd':>6s} {'fwd':>6s} {'GF/s':>5s} "
+            f"{'peak':>5s} {'first':>6s}")
     print(head)
     for c in cases:
         r, s = c["replan_ms"], c["iteration_split_ms"]
+        pm = f"{min(c['pass_mean_ms']):.3f}-{max(c['pass_mean_ms']):.3f}"
         print(f"{c['robot']:13s} {c['schedule']:13s} {r['mean']:11.3f} {r['std']:6.3f} {r['max']:6.3f} "
-              f"{r['min']:6.3f} {c['iterations_mean']:7.2f} {c['iteration_ms']:6.3f} {s['derivatives']:6.3f} "
-              f"{s['backward']:6.3f} {s['forward']:6.3f} {c['backward_gflops']:5.1f} "
-              f"{100 * c['backward_peak_fraction']:4.1f}% {c['first_solve_ms']:6.2f}")
+              f"{r['min']:6.3f} {c['replan_p99_ms']:6.3f} {pm:>11s} {c['iterations_mean']:7.2f} "
+              f"{c['iteration_ms']:6.3f} {s['derivatives']:6.3f} {s['backward']:6.3f} {s['forward']:6.3f} "
+              f"{c['sweep_gflops']:5.1f} {100 * c['sweep_peak_fraction']:4.1f}% {c['first_solve_ms']:6.2f}")
     print("\nsame OCP, three solvers, best of repeats: ms [cost]; first = the t = 0 problem, mid = a horizon of the run")
     print(f"{'robot':13s} {'motion':13s} {'OCP':5s} {'HS-DDP':>18s} {'fatrop':>18s} {'ipopt':>18s} "
           f"{'fatrop/DDP':>10s} {'ipopt/DDP':>9s}")
@@ -227,6 +251,9 @@ def main(argv=None) -> int:
     ap.add_argument("--robot", nargs="*", default=["a1", "mini_cheetah"])
     ap.add_argument("--steps", type=int, default=1000, help="replans per case (capped by the motion length)")
     ap.add_argument("--repeats", type=int, default=3, help="cold solves per solver (best is kept)")
+    ap.add_argument("--passes", type=int, default=5,
+                    help="passes over each case's replans, interleaved across the cases so that a slow spell of the "
+                         "machine is spread over all of them; statistics pool every pass")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", type=Path, default=BUILD_DIR / "bench.json")
     ap.add_argument("--cpu", type=int, default=max(os.sched_getaffinity(0)),
@@ -235,7 +262,12 @@ def main(argv=None) -> int:
     if args.cpu >= 0:  # one core, as the targets are stated; no migration between cores mid-run
         os.sched_setaffinity(0, {args.cpu})
     t0 = time.time()
-    cases = [run_case(r, m, tc, args.steps, args.seed, args.repeats) for r in args.robot for m, tc in CASES]
+    todo = [(r, m, tc) for r in args.robot for m, tc in CASES]
+    passes: dict[tuple, list[ReplanPass]] = {case: [] for case in todo}
+    for k in range(args.passes):
+        for case in todo:
+            passes[case].append(replan_pass(*case, args.steps, args.seed, f"pass {k + 1}/{args.passes} {case[0]} {case[1]}"))
+    cases = [run_case(*case, passes[case], args.repeats) for case in todo]
     variants = variant_study(args.robot[0], "trot", min(args.steps, 300))
     result = {"machine": machine(), "pinned_cpu": args.cpu, "peak_gflops_assumed": PEAK_GFLOPS, "cases": cases,
               "variants": variants}
