@@ -29,7 +29,7 @@ KERNEL_OPT ?= -O3 -march=native -ffp-contract=fast
 # Hand-written and template-rendered C: strict. CasADi output: its unused iw/w/mem arguments are expected.
 TOOLS_CFLAGS := -std=c99 -O2 -Wall -Wextra -Werror -pedantic
 STRICT_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Werror -pedantic
-GEN_WARN := -fPIC -Wall -Wextra -Werror -Wno-unused-parameter
+GEN_WARN := -fPIC -fno-semantic-interposition -Wall -Wextra -Werror -Wno-unused-parameter
 GEN_CFLAGS := -std=c99 $(OPT) $(GEN_WARN)
 KERNEL_CFLAGS := -std=c99 $(KERNEL_OPT) $(GEN_WARN)
 INCLUDES := -Igenerated
