@@ -50,12 +50,6 @@ def _signature(f: ca.Function) -> tuple[list[tuple[str, str]], list[tuple[str, s
             [(f.name_out(i), _size(f.sparsity_out(i))) for i in range(f.n_out())])
 
 
-def arithmetic_ops(f: ca.Function) -> int:
-    """Instructions of an SX function that compute (not inputs, outputs or constants): its flop count."""
-    skip = (ca.OP_INPUT, ca.OP_OUTPUT, ca.OP_CONST)
-    return sum(1 for k in range(f.n_instructions()) if f.instruction_id(k) not in skip)
-
-
 def render_interface(functions: dict[str, ca.Function]) -> str:
     return _lookup().get_template("hkd_model.h.mako").render(
         nx=hkd.NX, nu=hkd.NU, nb=hkd.NB, nleg=hkd.NLEG, nref=hkd.NREF, nw=hkd.NW, nwt=hkd.NWT, ngrf=hkd.NGRF,

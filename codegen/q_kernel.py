@@ -1,8 +1,9 @@
 """The emitted form of ``q_function_<mode>``: CasADi derivatives plus products specialised to the mode's sparsity.
 
 The symbolic ``q_function_<mode>`` (model.py) is the reference. Emitted by CasADi as one straight-line function, it
-is about 93 KB of machine code for a two-stance mode. That is too large to stay in the instruction cache between
-the steps of a backward sweep, and there it ran at half its isolated speed. Here the C is split in two:
+is about 93 KB of scalar machine code for a two-stance mode. That is too large to stay in the instruction cache
+between the steps of a backward sweep, and there it ran 40-50 % slower than back to back (codegen/q_study.py). Here
+the C is split in two:
 
 - ``q_derivatives_<mode>``, CasADi-generated. It returns the nonzeros of A, B (kept columns), lx, lu, lxx, luu and
   lux at one point: every first and second derivative of paper eq. (1) and the stage cost with the barrier.
@@ -46,8 +47,6 @@ class QKernel:
 
     def flops(self) -> int:
         """Arithmetic of one call: the derivatives' CasADi instructions plus the kernel's multiply-adds."""
-        from .emit import arithmetic_ops
-
         nx, na = hkd.NX, hkd.NX // 2
         fl = arithmetic_ops(self.derivatives)
         fl += 2 * nx * len(self.a) + 2 * len(self.a)                      # M = V A, Qx
@@ -55,6 +54,12 @@ class QKernel:
         fl += 2 * (2 * nx + 1) * len(self.b)                              # [Qux | Qu], V B
         fl += sum(2 * len(self.column("b", a1)) * (a1 + 1) for a1 in range(na))       # Quu, lower
         return fl + len(self.lxx) + len(self.luu) + len(self.lux)
+
+
+def arithmetic_ops(f: ca.Function) -> int:
+    """Instructions of an SX function that compute (not inputs, outputs or constants): its flop count."""
+    skip = (ca.OP_INPUT, ca.OP_OUTPUT, ca.OP_CONST)
+    return sum(1 for k in range(f.n_instructions()) if f.instruction_id(k) not in skip)
 
 
 def _pattern(sp: ca.Sparsity) -> list[tuple[int, int, int]]:

@@ -63,12 +63,15 @@ def advance(model: CompiledModel, plan, x: np.ndarray, dt: float, rng: np.random
     return x
 
 
-def best_of(fn, repeats: int) -> tuple[float, object]:
-    best, out = np.inf, None
+def best_of_interleaved(fns, repeats: int) -> list[tuple[float, object]]:
+    """Best time and a result of each solve, run in rounds (one of each per round), so that a slow spell of the
+    machine hits every solver alike."""
+    best = [(np.inf, None)] * len(fns)
     for _ in range(repeats):
-        t, out = fn()
-        best = min(best, t)
-    return best, out
+        for k, fn in enumerate(fns):
+            t, out = fn()
+            best[k] = (min(best[k][0], t), out)
+    return best
 
 
 @dataclass
@@ -150,17 +153,17 @@ def run_case(robot_name: str, motion_name: str, t_compare: float, passes: list[R
     x_first, c_first, r_first = start
     compare = {}
     for tag, (x_, c_, r_, t_) in (("first", (x_first, c_first, r_first, 0.0)), ("mid", snapshot[:4])):
-        d_ms, d_info = best_of(ddp(x_, t_, c_, r_), repeats)
-        f_ms, f_sol = best_of(reference("fatrop", x_, c_, r_), repeats)
-        i_ms, i_sol = best_of(reference("ipopt", x_, c_, r_), repeats)
+        (d_ms, d_info), (f_ms, f_sol), (i_ms, i_sol) = best_of_interleaved(
+            [ddp(x_, t_, c_, r_), reference("fatrop", x_, c_, r_), reference("ipopt", x_, c_, r_)], repeats)
         compare[tag] = {"ddp_ms": d_ms * 1e3, "ddp_cost": d_info.cost, "ddp_iterations": d_info.iterations,
                         "ddp_status": d_info.status_name, "fatrop_ms": f_ms * 1e3, "fatrop_cost": f_sol.cost,
                         "fatrop_iterations": f_sol.iterations, "ipopt_ms": i_ms * 1e3, "ipopt_cost": i_sol.cost,
                         "ipopt_iterations": i_sol.iterations}
     Xw, Uw = snapshot[4]
-    fw_ms, fw_sol = best_of(reference("fatrop", *snapshot[:3], warm=(Xw, Uw)), repeats)
+    ((fw_ms, fw_sol),) = best_of_interleaved([reference("fatrop", *snapshot[:3], warm=(Xw, Uw))], repeats)
+    replan_ms = min(p.snapshot[5].solve_time for p in passes)  # the same replan in every pass: its best, like fatrop's
     compare["mid"].update({"fatrop_warm_ms": fw_ms * 1e3, "fatrop_warm_cost": fw_sol.cost,
-                           "ddp_replan_ms": snapshot[5].solve_time * 1e3, "ddp_replan_cost": snapshot[5].cost})
+                           "ddp_replan_ms": replan_ms * 1e3, "ddp_replan_cost": snapshot[5].cost})
     statuses = {}
     for i in infos:
         statuses[i.status_name] = statuses.get(i.status_name, 0) + 1
@@ -250,7 +253,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m sim.bench", description=__doc__.splitlines()[0])
     ap.add_argument("--robot", nargs="*", default=["a1", "mini_cheetah"])
     ap.add_argument("--steps", type=int, default=1000, help="replans per case (capped by the motion length)")
-    ap.add_argument("--repeats", type=int, default=3, help="cold solves per solver (best is kept)")
+    ap.add_argument("--repeats", type=int, default=5,
+                    help="rounds of the three-solver comparison, solvers interleaved (each one's best is kept)")
     ap.add_argument("--passes", type=int, default=5,
                     help="passes over each case's replans, interleaved across the cases so that a slow spell of the "
                          "machine is spread over all of them; statistics pool every pass")

@@ -36,7 +36,8 @@ class Settings(C.Structure):
     _fields_ = [
         ("N", C.c_int), ("dt", C.c_double), ("ground", C.c_double), ("barrier_eps", C.c_double),
         ("barrier_delta", C.c_double), ("max_iterations", C.c_int), ("replan_iterations", C.c_int),
-        ("cost_tolerance", C.c_double), ("constraint_tolerance", C.c_double), ("sigma_init", C.c_double),
+        ("cost_tolerance", C.c_double), ("al_inner_tolerance", C.c_double), ("constraint_tolerance", C.c_double),
+        ("sigma_init", C.c_double),
         ("sigma_growth", C.c_double), ("sigma_max", C.c_double), ("penalty_threshold", C.c_double),
         ("reg_init", C.c_double), ("reg_min", C.c_double), ("reg_floor", C.c_double), ("reg_max", C.c_double),
         ("reg_increase", C.c_double), ("reg_decrease", C.c_double), ("ls_shrink", C.c_double),

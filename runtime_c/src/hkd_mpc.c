@@ -40,6 +40,7 @@ void hkd_settings_default(hkd_settings* s) {
   s->max_iterations = 100;
   s->replan_iterations = 3;
   s->cost_tolerance = 1e-6;
+  s->al_inner_tolerance = 1e-4;
   s->constraint_tolerance = 1e-3;
   s->sigma_init = 50.0;
   s->sigma_growth = 5.0;
@@ -70,8 +71,8 @@ static double now_s(void) {
 }
 
 static int settings_valid(const hkd_settings* s) {
-  const double pos[] = {s->dt, s->barrier_delta, s->cost_tolerance, s->constraint_tolerance, s->sigma_init,
-                        s->sigma_max, s->penalty_threshold, s->reg_floor, s->reg_max, s->ls_min_step,
+  const double pos[] = {s->dt, s->barrier_delta, s->cost_tolerance, s->al_inner_tolerance, s->constraint_tolerance,
+                        s->sigma_init, s->sigma_max, s->penalty_threshold, s->reg_floor, s->reg_max, s->ls_min_step,
                         s->state_bound};
   for (size_t i = 0; i < sizeof pos / sizeof pos[0]; ++i)
     if (!(pos[i] > 0.0) || !isfinite(pos[i])) return 0;
@@ -367,8 +368,9 @@ static void fill_info(const hkd_mpc* d, hkd_solve_info* info, int status, int it
 }
 
 /* One DDP iteration: backward sweep, line search, regularisation schedule. *converged: the merit change met the
- * cost tolerance (or no descent direction is left). */
-static hkd_status iterate(hkd_mpc* d, int* converged, int* ls_failed, double* tder, double* tbwd, double* tfwd) {
+ * relative tolerance tol_rel (or no descent direction is left). */
+static hkd_status iterate(hkd_mpc* d, double tol_rel, int* converged, int* ls_failed, double* tder, double* tbwd,
+                          double* tfwd) {
   const double m0 = d->nom.merit;
   double t0 = now_s();
   hkd_status st = backward_sweep(d, tder);
@@ -377,7 +379,7 @@ static hkd_status iterate(hkd_mpc* d, int* converged, int* ls_failed, double* td
   int accepted = 0;
   st = hkd_line_search(d, &accepted, tfwd);
   if (st != HKD_SUCCESS) return st;
-  const double tol = d->set.cost_tolerance * (1.0 + fabs(m0));
+  const double tol = tol_rel * (1.0 + fabs(m0));
   *ls_failed = !accepted;
   if (accepted) {
     d->reg /= d->set.reg_decrease;
@@ -428,7 +430,11 @@ hkd_status hkd_mpc_init(const hkd_model* model, hkd_mpc* d, const double* x0, do
   hkd_status result = HKD_MAX_ITERATIONS;
   while (iters < d->set.max_iterations) {
     int converged = 0, failed = 0;
-    st = iterate(d, &converged, &failed, &tder, &tbwd, &tfwd);
+    /* inexact inner solves while a touchdown is violated (the usual AL practice): the multipliers move sooner; the
+     * inner solve that ends the loop meets cost_tolerance */
+    const int far = d->nom.max_violation > d->set.constraint_tolerance;
+    const double tol = far ? fmax(d->set.al_inner_tolerance, d->set.cost_tolerance) : d->set.cost_tolerance;
+    st = iterate(d, tol, &converged, &failed, &tder, &tbwd, &tfwd);
     ++iters;
     if (st != HKD_SUCCESS) {
       fill_info(d, info, st, iters, al, lsf, t_start, tder, tbwd, tfwd);
@@ -438,6 +444,7 @@ hkd_status hkd_mpc_init(const hkd_model* model, hkd_mpc* d, const double* x0, do
     lsf_run = failed ? lsf_run + 1 : 0;
     if (converged || lsf_run >= 3) {
       if (d->nom.max_violation <= d->set.constraint_tolerance) {
+        if (far && lsf_run < 3) continue; /* met only the loose tolerance: one more solve at cost_tolerance */
         result = HKD_SUCCESS;
         break;
       }
@@ -522,7 +529,7 @@ hkd_status hkd_mpc_replan(const hkd_model* model, hkd_mpc* d, const double* x, d
   int iters = 0, al = 0, lsf = 0;
   for (; iters < d->set.replan_iterations;) {
     int converged = 0, failed = 0;
-    st = iterate(d, &converged, &failed, &tder, &tbwd, &tfwd);
+    st = iterate(d, d->set.cost_tolerance, &converged, &failed, &tder, &tbwd, &tfwd);
     ++iters;
     if (st != HKD_SUCCESS) {
       fill_info(d, info, st, iters, al, lsf, t_start, tder, tbwd, tfwd);
