@@ -23,15 +23,18 @@ CC ?= gcc
 # -ffp-contract=fast: -std=c99 turns off the fused multiply-adds that GNU C mode allows by default; the kernels are
 # FMA chains. -march=native: the libraries are built on and for the machine that runs the controller.
 OPT ?= -O2 -march=native -ffp-contract=fast
-# The q_function_<mode> kernels are loops over fixed sparsity patterns; -O3's vectoriser turns all of them into
-# vector code, -O2's cheap cost model about a third (1.34 -> 0.70 us per call, a trot mode).
-KERNEL_OPT ?= -O3 -march=native -ffp-contract=fast
+# The q_function_<mode> kernels (templates/q_function.c.mako) are loops over fixed sparsity patterns; -O3's
+# vectoriser turns all of them into vector code, -O2's cheap cost model about a third (1.34 -> 0.90 us per call in a
+# sweep, a trot mode). The rest of OPT applies to them too.
+KERNEL_OPT ?= -O3 $(filter-out -O%,$(OPT))
+# -fno-semantic-interposition: calls inside one generated file (CasADi's casadi_sq, ...) stay direct in the shared
+# library instead of going through its PLT.
+GEN_PIC := -fPIC -fno-semantic-interposition
 # Hand-written and template-rendered C: strict. CasADi output: its unused iw/w/mem arguments are expected.
 TOOLS_CFLAGS := -std=c99 -O2 -Wall -Wextra -Werror -pedantic
 STRICT_CFLAGS := -std=c99 $(OPT) -fPIC -Wall -Wextra -Werror -pedantic
-GEN_WARN := -fPIC -fno-semantic-interposition -Wall -Wextra -Werror -Wno-unused-parameter
-GEN_CFLAGS := -std=c99 $(OPT) $(GEN_WARN)
-KERNEL_CFLAGS := -std=c99 $(KERNEL_OPT) $(GEN_WARN)
+GEN_CFLAGS := -std=c99 $(OPT) $(GEN_PIC) -Wall -Wextra -Werror -Wno-unused-parameter
+KERNEL_CFLAGS := -std=c99 $(KERNEL_OPT) $(GEN_PIC) -Wall -Wextra -Werror -pedantic
 INCLUDES := -Igenerated
 ASAN_CFLAGS := -std=c99 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all \
   -Wall -Wextra -Wno-unused-parameter
@@ -43,7 +46,8 @@ RT_SRCS := $(wildcard runtime_c/src/*.c)
 RT_HDRS := $(wildcard runtime_c/src/*.h) runtime_c/include/hkd_mpc.h generated/hkd_model.h
 RT_OBJS := $(patsubst runtime_c/src/%.c,build/runtime/%.o,$(RT_SRCS))
 
-.PHONY: all venv generate check-generated test test-c test-asan demo bench sim-suite clean distclean
+.PHONY: all venv generate check-generated test test-c test-asan demo bench sim-suite clean distclean FORCE
+FORCE:
 all: build/libhkd_runtime.a $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.so build/$(r)/lib$(r)_hkd.a)
 
 # Static libraries: one runtime for any number of robot models (link libhkd_runtime.a + lib<robot>_hkd.a ...).
@@ -62,19 +66,26 @@ venv: $(STAMP)
 # --- generated C -> libraries ---------------------------------------------------------------------------------
 -include $(foreach r,$(ROBOTS),generated/$(r)/build.mk)
 
-build/%_model.o: generated/%_model.c generated/hkd_model.h
+# Objects depend on the compiler flags too: a changed OPT, KERNEL_OPT or RT_OPT (or an edited flag line) rebuilds.
+FLAGS_STAMP := build/flags.txt
+FLAGS_NOW := $(CC) | $(STRICT_CFLAGS) | $(GEN_CFLAGS) | $(KERNEL_CFLAGS) | $(RT_CFLAGS) | $(ASAN_CFLAGS)
+$(FLAGS_STAMP): FORCE
+	@mkdir -p $(dir $@)
+	@if [ "$$(cat $@ 2>/dev/null)" != '$(FLAGS_NOW)' ]; then echo '$(FLAGS_NOW)' > $@; fi
+
+build/%_model.o: generated/%_model.c generated/hkd_model.h $(FLAGS_STAMP)
 	@mkdir -p $(dir $@)
 	$(CC) $(STRICT_CFLAGS) $(INCLUDES) -I$(dir $<) -c $< -o $@
 
-build/runtime/%.o: runtime_c/src/%.c $(RT_HDRS)
+build/runtime/%.o: runtime_c/src/%.c $(RT_HDRS) $(FLAGS_STAMP)
 	@mkdir -p $(dir $@)
 	$(CC) $(RT_CFLAGS) $(RT_INCLUDES) -c $< -o $@
 
-build/asan/%.o: generated/%.c
+build/asan/%.o: generated/%.c $(FLAGS_STAMP)
 	@mkdir -p $(dir $@)
 	$(CC) $(ASAN_CFLAGS) -O0 $(INCLUDES) -I$(dir $<) -c $< -o $@
 
-build/%.o: generated/%.c
+build/%.o: generated/%.c $(FLAGS_STAMP)
 	@mkdir -p $(dir $@)
 	$(CC) $(GEN_CFLAGS) $(INCLUDES) -c $< -o $@
 

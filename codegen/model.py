@@ -27,6 +27,7 @@ NW = 25  # weights: Qb (12), QJ (3), Qf (3), R_lambda (3), R_J (3), w_inactive (
 NWT = 18  # terminal weights: Qb (12), QJ (3), Qf (3)
 NGRF = 5  # GRF inequality rows per leg: fz >= 0 and the 4 faces of the friction pyramid
 NMODE = 2 ** NLEG  # contact modes; mode m has leg j in stance when bit j of m is set
+NKEPT = 3 * NLEG  # controls a contact mode keeps: per leg its GRF in stance, its joint-velocity command in swing
 QROW = NX + 4  # rows of a q_function R block: [Qux_a (24); Qu_a; 0; 0; 0] per kept control a (the runtime's layout)
 GRAVITY = 9.81
 
@@ -272,9 +273,11 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
 
     Vector outputs are dense. Matrix outputs of the solver's derivatives are sparse (CasADi's compressed-column
     nonzeros, pattern from ``sparsity_out``); densified they are column-major, e.g. A (24x24) with
-    A[i + 24 j] = dx+_i/dx_j. ``grf_barrier_leg`` is one stance leg's barrier, which the runtime calls for stance legs only. ``q_function_<mode>`` (16) give the backward sweep's Q-function of one
-    step in the runtime's layout: Qx, Qxx (24x24), R (QROW x 12: column a = [Qux_a; Qu_a; 0]) and Quu (12x12) over
-    the mode's kept controls. ``stage_<mode>`` (16) are one rollout step: x+ and the stage cost, values only."""
+    A[i + 24 j] = dx+_i/dx_j. ``grf_barrier_leg`` is one stance leg's barrier, which the runtime calls for stance
+    legs only. ``q_function_<mode>`` (16) give the backward sweep's Q-function of one step in the runtime's layout:
+    Qx, Qxx (24x24), R (QROW x 12: column a = [Qux_a; Qu_a; 0]) and Quu (12x12) over the mode's kept controls; they
+    are the reference of the emitted kernels (codegen/q_kernel.py). ``stage_<mode>`` (16) are one rollout step: x+
+    and the stage cost, values only."""
     m = HKDModel(robot)
     SX = ca.SX
     x, u, s = SX.sym("x", NX), SX.sym("u", NU), SX.sym("s", NLEG)
@@ -353,7 +356,7 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
     for mode in range(NMODE):
         kept = kept_controls(mode)
         Qx, Qxx, Qu, Quu, Qux = m.q_function(x, u, ca.DM(mode_status(mode)), ref, w, dt, eps, delta, vx, V)
-        R = ca.vertcat(Qux[kept, :].T, Qu[kept].T, ca.DM.zeros(QROW - NX - 1, len(kept)))
+        R = ca.vertcat(Qux[kept, :].T, Qu[kept].T, ca.DM.zeros(QROW - NX - 1, NKEPT))
         F[q_function_name(mode)] = ca.Function(
             q_function_name(mode), [x, u, ref, w, dt, eps, delta, vx, Vin],
             [_dense(Qx), sym(Qxx), _dense(R), sym(Quu[kept, kept])],

@@ -29,7 +29,7 @@ class QKernel:
     (row, column, nonzero index) of each output's structural nonzeros, in CasADi's compressed-column order."""
 
     mode: int
-    derivatives: ca.Function  # (x, u, ref, w, dt, eps, delta) -> (lx, lu, A, B, lxx, luu, lux)
+    derivatives: ca.Function  # (x, u, ref, w, dt, eps, delta) -> (lx, lu, A, B, lxx, luu, lux); lx, lu dense
     a: list[tuple[int, int, int]]    # A = dx+/dx (24 x 24)
     b: list[tuple[int, int, int]]    # B over the kept controls (24 x 12)
     lxx: list[tuple[int, int, int]]  # lower triangle of lxx (24 x 24)
@@ -41,13 +41,13 @@ class QKernel:
         return [(r, e) for r, cc, e in getattr(self, pattern) if cc == c]
 
     def work(self) -> tuple[int, int, int, int]:
-        """(sz_arg, sz_res, sz_iw, sz_w) of the emitted q_function."""
-        return max(9, self.derivatives.sz_arg()), max(4, self.derivatives.sz_res()), self.derivatives.sz_iw(), \
-            _layout(self)[1]
+        """(sz_arg, sz_res, sz_iw, sz_w) of the emitted q_function (its call of the derivatives takes its argument
+        and result arrays from the stack)."""
+        return 9, 4, self.derivatives.sz_iw(), _layout(self)[1]
 
     def flops(self) -> int:
         """Arithmetic of one call: the derivatives' CasADi instructions plus the kernel's multiply-adds."""
-        nx, na = hkd.NX, hkd.NX // 2
+        nx, na = hkd.NX, hkd.NKEPT
         fl = arithmetic_ops(self.derivatives)
         fl += 2 * nx * len(self.a) + 2 * len(self.a)                      # M = V A, Qx
         fl += sum(2 * (nx - (c & ~3)) * len(self.column("a", c)) for c in range(nx))  # Qxx, lower
@@ -79,7 +79,7 @@ def build_kernel(m: hkd.HKDModel, mode: int) -> QKernel:
     l = m.running_cost(x, u, s, ref, w, dt) + dt * m.grf_barrier(u, s, eps, delta)
     lx, lu = ca.gradient(l, x), ca.gradient(l, u)
     lxx, luu, lux = ca.tril(ca.jacobian(lx, x)), ca.tril(ca.jacobian(lu, u)[kept, kept]), ca.jacobian(lu, x)[kept, :]
-    outs = [lx, lu[kept], A, B, lxx, luu, lux]
+    outs = [ca.densify(lx), ca.densify(lu[kept]), A, B, lxx, luu, lux]  # the kernel indexes lx, lu as dense
     f = ca.Function(f"q_derivatives_{hkd.mode_bits(mode)}", [x, u, ref, w, dt, eps, delta], outs,
                     ["x", "u", "ref", "w", "dt", "eps", "delta"], ["lx", "lu", "A", "B", "lxx", "luu", "lux"],
                     dict(cse=True))
@@ -97,11 +97,11 @@ def _aligned(n: int) -> int:
 
 def _layout(k: QKernel) -> tuple[list[tuple[str, int]], int]:
     """Offsets in w of the derivative outputs and the kernel's blocks, and the total."""
-    nx, nua = hkd.NX, hkd.NX // 2
+    nx, nua = hkd.NX, hkd.NKEPT
     sizes = [("lx", nx), ("lu", nua), ("a_nz", len(k.a)), ("b_nz", len(k.b)), ("lxx", len(k.lxx)),
              ("luu", len(k.luu)), ("lux", len(k.lux)), ("v_full", nx * nx), ("m_va", nx * nx), ("mt_va", nx * nx),
              ("v_b", nx * nua)]
-    offsets, off = [], _aligned(k.derivatives.sz_w())
+    offsets, off = [], _aligned(k.derivatives.sz_w())  # CasADi's bound on the derivatives' own work
     for key, n in sizes:
         offsets.append((key, off))
         off += _aligned(max(n, 1))
@@ -111,12 +111,13 @@ def _layout(k: QKernel) -> tuple[list[tuple[str, int]], int]:
 def render(robot_name: str, k: QKernel, lookup) -> dict[str, str]:
     """C source and header of ``<robot>_q_function_<mode>`` (the derivatives are emitted by CasADi as usual)."""
     f = k.derivatives
-    nx, nua, qrow = hkd.NX, hkd.NX // 2, hkd.QROW
+    nx, nua, qrow = hkd.NX, hkd.NKEPT, hkd.QROW
     offsets, off = _layout(k)
     sz_arg, sz_res, sz_iw, _ = k.work()
     bits = hkd.mode_bits(k.mode)
     ctx = dict(name=robot_name, fname=hkd.q_function_name(k.mode), dname=f.name(), bits=bits, k=k, nx=nx, nua=nua,
-               qrow=qrow, offsets=offsets, sz_w=off, sz_arg=sz_arg, sz_res=sz_res, sz_iw=sz_iw, d_sz_arg=f.sz_arg(), d_sz_res=f.sz_res(), d_n_in=f.n_in(), n_in=9, n_out=4,
+               qrow=qrow, offsets=offsets, sz_w=off, sz_arg=sz_arg, sz_res=sz_res, sz_iw=sz_iw,
+               d_sz_arg=f.sz_arg(), d_sz_res=f.sz_res(), d_n_in=f.n_in(), n_in=9, n_out=4,
                sp_in=[(nx, 1), (hkd.NU, 1), (hkd.NREF, 1), (hkd.NW, 1), (1, 1), (1, 1), (1, 1), (nx, 1), (nx, nx)],
                sp_out=[(nx, 1), (nx, nx), (qrow, nua), (nua, nua)])
     fn = f"{robot_name}_{hkd.q_function_name(k.mode)}"

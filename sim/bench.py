@@ -3,7 +3,8 @@
 For each robot and motion: the first (cold) solve, then one replan per 10 ms step while the plan is rolled out
 through the HKD model (``u = u* + K (x - x*)``, reset maps at switches) with noise on the body velocities. Times are
 the C solver's own timer. The same sequence is run in several passes, interleaved across the cases, and the
-statistics pool all passes: this VM has slow spells of seconds, which would otherwise land on whichever case runs. Then the OCP of one horizon in the middle of the run is solved cold by HS-DDP, fatrop
+statistics pool all passes: this VM has slow spells of seconds, which would otherwise land on whichever case
+runs. Then the OCP of one horizon in the middle of the run is solved cold by HS-DDP, fatrop
 and ipopt from the same symbolic model, and the ratios are printed. Writes ``build/bench.json``.
 """
 
@@ -65,7 +66,7 @@ def advance(model: CompiledModel, plan, x: np.ndarray, dt: float, rng: np.random
 
 def best_of_interleaved(fns, repeats: int) -> list[tuple[float, object]]:
     """Best time and a result of each solve, run in rounds (one of each per round), so that a slow spell of the
-    machine hits every solver alike."""
+    machine hits every solver alike. The solves are deterministic, so any round's result stands for all."""
     best = [(np.inf, None)] * len(fns)
     for _ in range(repeats):
         for k, fn in enumerate(fns):
@@ -77,13 +78,14 @@ def best_of_interleaved(fns, repeats: int) -> list[tuple[float, object]]:
 @dataclass
 class ReplanPass:
     """One pass along a case's moving trajectory: the cold first solve, then one replan per step."""
-    first: object
     infos: list
     start: tuple      # (x, contacts, refs) of the first solve
     snapshot: tuple   # (x, contacts, refs, t, shifted previous plan (X, U), replan info) at the compared horizon
+    problems: list    # (x, t, contacts, refs) of every replan, if asked for (sim/replay.py)
 
 
-def replan_pass(robot_name: str, motion_name: str, t_compare: float, steps: int, seed: int, label: str) -> ReplanPass:
+def replan_pass(robot_name: str, motion_name: str, t_compare: float, steps: int, seed: int, label: str,
+                keep_problems: bool = False) -> ReplanPass:
     robot, motion, model, cfg = load_robot(robot_name), load_motion(motion_name), CompiledModel(robot_name), \
         load_config()
     w, wt = cfg.w, cfg.w_terminal
@@ -99,7 +101,7 @@ def replan_pass(robot_name: str, motion_name: str, t_compare: float, steps: int,
     if not first.ok:
         raise RuntimeError(f"{robot_name}/{motion_name}: first solve failed: {first.status_name}")
     steps = min(steps, int(round(motion.duration / dt)) - N)
-    infos, snapshot = [], None
+    infos, snapshot, problems = [], None, []
     for i in tqdm(range(1, steps + 1), desc=label, leave=False):
         plan = mpc.plan()
         x = advance(model, plan, x, dt, rng)
@@ -110,12 +112,14 @@ def replan_pass(robot_name: str, motion_name: str, t_compare: float, steps: int,
             previous[0][0] = x
         info = mpc.replan(x, t, c, refs, w, wt)
         infos.append(info)
+        if keep_problems:
+            problems.append((x.copy(), t, c.copy(), refs.copy()))
         if snapshot is None and t >= t_compare - 1e-9:
             snapshot = (x.copy(), c.copy(), refs.copy(), t, previous, info)
     if snapshot is None:
         raise ValueError(f"{robot_name}/{motion_name}: --steps {steps} ends before the compared horizon at "
                          f"t = {t_compare} s; use at least {int(t_compare / dt) + 1} steps")
-    return ReplanPass(first, infos, start, snapshot)
+    return ReplanPass(infos, start, snapshot, problems)
 
 
 def run_case(robot_name: str, motion_name: str, t_compare: float, passes: list[ReplanPass], repeats: int) -> dict:
@@ -169,9 +173,10 @@ def run_case(robot_name: str, motion_name: str, t_compare: float, passes: list[R
         statuses[i.status_name] = statuses.get(i.status_name, 0) + 1
     return {
         "robot": robot_name, "schedule": motion_name, "replans": len(infos), "passes": len(passes),
+        "distinct_replans": len(passes[0].infos), "replans_over_1_5_ms": sum(i.solve_time > 1.5e-3 for i in ok),
         "status_counts": statuses,
         "replan_ms": stats([i.solve_time for i in ok]),
-        "pass_mean_ms": [float(np.mean([i.solve_time for i in p.infos]) * 1e3) for p in passes],
+        "pass_mean_ms": [float(np.mean([i.solve_time for i in p.infos if i.ok]) * 1e3) for p in passes],
         "iterations_mean": float(it.mean()),
         "iteration_ms": float(per_iter.mean() * 1e3),
         "iteration_split_ms": split,
@@ -231,7 +236,8 @@ def print_table(cases: list[dict]) -> None:
               f"{r['min']:6.3f} {c['replan_p99_ms']:6.3f} {pm:>11s} {c['iterations_mean']:7.2f} "
               f"{c['iteration_ms']:6.3f} {s['derivatives']:6.3f} {s['backward']:6.3f} {s['forward']:6.3f} "
               f"{c['sweep_gflops']:5.1f} {100 * c['sweep_peak_fraction']:4.1f}% {c['first_solve_ms']:6.2f}")
-    print("\nsame OCP, three solvers, best of repeats: ms [cost]; first = the t = 0 problem, mid = a horizon of the run")
+    print("\nsame OCP, three solvers, best of interleaved rounds: ms [cost]; first = the t = 0 problem, "
+          "mid = a horizon of the run")
     print(f"{'robot':13s} {'motion':13s} {'OCP':5s} {'HS-DDP':>18s} {'fatrop':>18s} {'ipopt':>18s} "
           f"{'fatrop/DDP':>10s} {'ipopt/DDP':>9s}")
     for c in cases:
@@ -270,7 +276,8 @@ def main(argv=None) -> int:
     passes: dict[tuple, list[ReplanPass]] = {case: [] for case in todo}
     for k in range(args.passes):
         for case in todo:
-            passes[case].append(replan_pass(*case, args.steps, args.seed, f"pass {k + 1}/{args.passes} {case[0]} {case[1]}"))
+            label = f"pass {k + 1}/{args.passes} {case[0]} {case[1]}"
+            passes[case].append(replan_pass(*case, args.steps, args.seed, label))
     cases = [run_case(*case, passes[case], args.repeats) for case in todo]
     variants = variant_study(args.robot[0], "trot", min(args.steps, 300))
     result = {"machine": machine(), "pinned_cpu": args.cpu, "peak_gflops_assumed": PEAK_GFLOPS, "cases": cases,

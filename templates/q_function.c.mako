@@ -11,13 +11,15 @@
  * (vx, V) over the structural nonzeros of A (${len(k.a)}) and B (${len(k.b)} in the kept columns), so each is a
  * ${nx}-long vector update:
  *   Qx = lx + A'vx, Qxx = lxx + A'VA, R[:, a] = [lux_a + (B'VA)_a ; lu_a + B_a'vx ; 0 ...], Quu = luu + B'VB.
+ * (Paper Sec. V-A; the value passed in is that of x_pre, after the reset and touchdown terms.)
  * Same arguments and results as the symbolic q_function_${bits}, except that every pointer is required.
- * Only the lower triangle of vxx is read. Qxx and Quu are returned whole (symmetric). Column-major throughout.
+ * Only the lower triangle of vxx is used. Qxx and Quu are returned whole (symmetric). Column-major throughout.
  */
 #include "${fn}.h"
 #include "${dfn}.h"
 
-/* work layout (doubles, from w): the derivatives' own work, their outputs, then V, M = V A, MT = M', VB = V B */
+/* work layout (doubles, from w): room for the derivatives' own work (CasADi's bound), their outputs, then V,
+ * M = V A, MT = M', VB = V B */
 enum {
 % for key, off in offsets:
   ${key.upper()} = ${off},

@@ -10,6 +10,7 @@ import pytest
 
 from codegen.checks import CONTACT_MODES, modes_for, random_inputs, random_state, rel_error
 from codegen.compiled import CompiledModel
+from codegen.robot import load_robot
 
 SAMPLES = 100
 
@@ -50,3 +51,30 @@ def test_bad_shapes_are_rejected(compiled):
         compiled.step(np.zeros(24), np.zeros(24), [1, 1, 0.5, 1])
     with pytest.raises(ValueError, match="leg must be 0..3"):
         compiled.foot_position(np.zeros(24), 4, [0, 0, 0])
+
+
+@pytest.mark.parametrize("mode_bits", ["1001", "1111"])
+def test_q_function_kernel_without_avx_matches_symbolic(tmp_path, robot_name, symbolic, mode_bits):
+    """The q_function kernels transpose 4x4 tiles with AVX when the compiler targets it (the committed build does)
+    and with plain C otherwise: the plain-C path, built here without AVX, must give the same numbers."""
+    import ctypes
+    import subprocess
+
+    from codegen.compiled import CFunction
+    from codegen.emit import GENERATED_DIR
+
+    src = [GENERATED_DIR / robot_name / f"{robot_name}_{f}_{mode_bits}.c" for f in ("q_function", "q_derivatives")]
+    lib = tmp_path / "libq.so"
+    subprocess.run(["cc", "-std=c99", "-O1", "-mno-avx", "-fPIC", "-shared", f"-I{GENERATED_DIR}", *map(str, src),
+                    "-lm", "-o", str(lib)], check=True)
+    text = src[0].read_text()
+    assert "tile_load_transposed" in text and "#if defined(__AVX__)" in text  # the path this test is about
+    fn = CFunction(ctypes.CDLL(str(lib)), f"{robot_name}_q_function_{mode_bits}")
+    name = f"q_function_{mode_bits}"
+    rng = np.random.default_rng(zlib.crc32(name.encode()) + 1)
+    worst = 0.0
+    for _ in range(20):
+        args = random_inputs(name, rng, load_robot(robot_name), modes_for(name)[0])
+        got, want = fn(*args), _as_list(symbolic[name](*args))
+        worst = max(worst, *(rel_error(g, np.array(w)) for g, w in zip(got, want)))
+    assert worst <= 1e-12

@@ -115,6 +115,26 @@ def test_value_gradient_across_reset_matches_finite_differences(robot_name):
 
 
 @pytest.mark.parametrize("robot_name", ROBOTS)
+def test_inexact_inner_solves_reach_the_exact_schedules_solution(robot_name):
+    """al_inner_tolerance (inexact inner solves while a touchdown is violated) ends at a solution as converged as the
+    exact schedule's (al_inner_tolerance = cost_tolerance): both SUCCESS within the touchdown tolerance, costs within
+    1e-6 relative (seen: 0 on A1, 2e-7 on Mini Cheetah; ending on a loose inner solve instead gave 2-5e-6), and no
+    more iterations (Mini Cheetah: 8 against 10)."""
+    robot, st, c, x0, refs = case(robot_name, "trot", vx=0.3)
+    assert touchdowns(c)
+    runs = {}
+    for label, tol in (("exact", 1e-6), ("inexact", 1e-4)):
+        m = MPC(robot_name, cost_tolerance=1e-6, al_inner_tolerance=tol)
+        runs[label] = m.init(x0, 0.0, c, refs, st.w, st.w_terminal)
+        assert runs[label].status == STATUS["SUCCESS"], (label, runs[label])
+        assert runs[label].max_violation <= 1e-3
+    exact, inexact = runs["exact"], runs["inexact"]
+    assert inexact.al_updates >= 1, "the case must exercise the outer loop"
+    assert abs(inexact.cost - exact.cost) <= 1e-6 * max(1.0, abs(exact.cost)), (inexact.cost, exact.cost)
+    assert inexact.iterations <= exact.iterations, (inexact.iterations, exact.iterations)
+
+
+@pytest.mark.parametrize("robot_name", ROBOTS)
 def test_generated_q_function_gives_the_hand_kernels_plan(robot_name):
     """The two ways of assembling each step's Q-function (generated q_function_<mode> by default, the hand-written
     sparse kernels with generated_q_function = 0) solve a trot with touchdowns and takeoffs to the same plan."""
@@ -261,7 +281,8 @@ def test_time_going_backwards_is_rejected(solved):
 
 
 def test_invalid_settings_and_uninitialised():
-    for bad in (dict(dt=-0.01), dict(dt=0.0), dict(N=0), dict(dt=float("nan")), dict(ls_shrink=1.5)):
+    for bad in (dict(dt=-0.01), dict(dt=0.0), dict(N=0), dict(dt=float("nan")), dict(ls_shrink=1.5),
+                dict(al_inner_tolerance=0.0)):
         with pytest.raises(ValueError, match="ERR_INVALID_SETTINGS"):
             MPC("a1", **bad)
     m = MPC("a1")

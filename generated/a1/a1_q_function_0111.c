@@ -5,13 +5,15 @@
  * (vx, V) over the structural nonzeros of A (89) and B (39 in the kept columns), so each is a
  * 24-long vector update:
  *   Qx = lx + A'vx, Qxx = lxx + A'VA, R[:, a] = [lux_a + (B'VA)_a ; lu_a + B_a'vx ; 0 ...], Quu = luu + B'VB.
+ * (Paper Sec. V-A; the value passed in is that of x_pre, after the reset and touchdown terms.)
  * Same arguments and results as the symbolic q_function_0111, except that every pointer is required.
- * Only the lower triangle of vxx is read. Qxx and Quu are returned whole (symmetric). Column-major throughout.
+ * Only the lower triangle of vxx is used. Qxx and Quu are returned whole (symmetric). Column-major throughout.
  */
 #include "a1_q_function_0111.h"
 #include "a1_q_derivatives_0111.h"
 
-/* work layout (doubles, from w): the derivatives' own work, their outputs, then V, M = V A, MT = M', VB = V B */
+/* work layout (doubles, from w): room for the derivatives' own work (CasADi's bound), their outputs, then V,
+ * M = V A, MT = M', VB = V B */
 enum {
   LX = 192,
   LU = 216,
@@ -410,7 +412,7 @@ int a1_q_function_0111(const double** arg, double** res, int* iw, double* w, int
 
 int a1_q_function_0111_work(int* sz_arg, int* sz_res, int* sz_iw, int* sz_w) {
   if (sz_arg) *sz_arg = 9;
-  if (sz_res) *sz_res = 7;
+  if (sz_res) *sz_res = 4;
   if (sz_iw) *sz_iw = 0;
   if (sz_w) *sz_w = SZ_W;
   return 0;

@@ -8,7 +8,7 @@
 extern "C" {
 #endif
 
-/* arg: x, u, ref, w, dt, eps, delta, vx, vxx (lower triangle read); res: Qx, Qxx, R, Quu. Returns 0 on success,
+/* arg: x, u, ref, w, dt, eps, delta, vx, vxx (lower triangle used); res: Qx, Qxx, R, Quu. Returns 0 on success,
  * 1 on a NULL pointer or a failed derivative evaluation. */
 int mini_cheetah_q_function_1110(const double** arg, double** res, int* iw, double* w, int mem);
 int mini_cheetah_q_function_1110_work(int* sz_arg, int* sz_res, int* sz_iw, int* sz_w);

@@ -65,10 +65,9 @@ typedef struct hkd_settings {
   int max_iterations;       /* DDP iterations of init (default 100, as in the paper) */
   int replan_iterations;    /* DDP iterations per replan (default 3) */
   double cost_tolerance;    /* inner stop: |merit change| <= cost_tolerance * (1 + |merit|) (default 1e-6) */
-  double al_inner_tolerance; /* init: the same test's tolerance while a touchdown is violated by more than
-                               constraint_tolerance (inexact inner solves move the multipliers sooner; default
-                               1e-4, 20-30 % fewer iterations on cold solves); the final inner solve meets
-                               cost_tolerance */
+  double al_inner_tolerance; /* init: the inner stop's tolerance while some touchdown |h| > constraint_tolerance,
+                               if larger than cost_tolerance (default 1e-4): inexact inner solves move the
+                               multipliers sooner. The inner solve that ends init meets cost_tolerance */
   double constraint_tolerance; /* outer stop: max touchdown |h| (default 1e-3 m) */
   double sigma_init;        /* AL penalty at start and after each replan's reset (default 50) */
   double sigma_growth;      /* penalty factor when |h| stays above penalty_threshold (default 5) */

@@ -312,7 +312,8 @@ static hkd_status q_generated(hkd_mpc* d, int k, long* fl) {
 }
 
 /* V[ib .. ib+4nb, cb .. cb+4] = Q - sum_a w_a[ib ..] w_a[cb ..]^T over the rows w_a of R (stride NRS): one tile of
- * the update Vxx = Qxx - W^T W, with 4 nb x 4 sums held in registers while the nua rows stream past. */
+ * the value update Vxx = Qxx - W^T W (Sec. V-A), with 4 nb x 4 sums held in registers while the nua rows stream
+ * past. A diagonal tile (ib == cb) also fills, and reads Q, a little above the diagonal; those entries are unused. */
 static inline void syrk_tile(const double* restrict R, int nua, const double* restrict Q, double* restrict V, int ib,
                              int cb, int nb) {
   double acc[4][12] = {{0.0}};
@@ -329,8 +330,8 @@ static inline void syrk_tile(const double* restrict R, int nua, const double* re
 }
 
 /* Factor the Q-function of step k (from hkd_q_assembly or q_generated) and write K_k, kff_k and the value at node
- * k into (Vx, Vxx). Returns -1 when Quu + mu I is not positive definite. Qxx is read on and below the diagonal
- * only, and Vxx is mirrored once at the end. */
+ * k into (Vx, Vxx). Returns -1 when Quu + mu I is not positive definite. Only the lower triangle of Qxx is used, and
+ * Vxx is valid on and below the diagonal (mirrored for the hand kernels, which read whole columns). */
 static inline int factor_core(hkd_mpc* d, int k, long fl, const int nua) {
   const int* act = d->active + nua * k;
   const double* restrict Qxx = d->Qxx;
@@ -350,12 +351,12 @@ static inline int factor_core(hkd_mpc* d, int k, long fl, const int nua) {
   }
   if (mu > d->reg_step_max) d->reg_step_max = mu;
   /* W = L^-1 R, row by row (forward substitution over whole aligned rows). */
-#pragma GCC unroll 12
+HKD_UNROLL_12
   for (int i = 0; i < nua; ++i) {
     double* restrict ri = R + NRS * i;
     double acc[NRS]; /* the row stays in registers while the earlier rows are subtracted */
     for (int c = 0; c < NRS; ++c) acc[c] = ri[c];
-#pragma GCC unroll 12
+HKD_UNROLL_12
     for (int k2 = 0; k2 < i; ++k2) {
       const double l = L[i + nua * k2];
       const double* restrict rk = R + NRS * k2;
@@ -389,12 +390,12 @@ static inline int factor_core(hkd_mpc* d, int k, long fl, const int nua) {
   if (!d->gen_q) mirror_lower(Vxx); /* the hand kernels read whole columns; q_function only the lower part */
   /* Back substitution L^T X = W gives Quu^-1 [Qux | Qu]; then kff, K and the expected change d1 = k^T Qu,
    * d2 = k^T Quu k (unregularised Quu). */
-#pragma GCC unroll 12
+HKD_UNROLL_12
   for (int i = nua - 1; i >= 0; --i) {
     double* restrict ri = R + NRS * i;
     double acc[NRS];
     for (int c = 0; c < NRS; ++c) acc[c] = ri[c];
-#pragma GCC unroll 12
+HKD_UNROLL_12
     for (int k2 = i + 1; k2 < nua; ++k2) {
       const double l = L[k2 + nua * i];
       const double* restrict rk = R + NRS * k2;

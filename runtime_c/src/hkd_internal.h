@@ -17,6 +17,13 @@ enum {
   MAXOUT = 8            /* outputs per generated function */
 };
 
+/* Full unrolling of the short triangular loops of the factorisation (GCC >= 8; other compilers keep the loops). */
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 8
+#define HKD_UNROLL_12 _Pragma("GCC unroll 12")
+#else
+#define HKD_UNROLL_12
+#endif
+
 /* The generated Q-functions write R in the runtime's row layout, one per mode and in mode order. */
 typedef char hkd_check_qrow[(HKD_QROW == NRS) ? 1 : -1];
 typedef char hkd_check_qmodes[(HKD_FN_Q_FUNCTION_1111 == HKD_FN_Q_FUNCTION_0000 + HKD_NMODE - 1) ? 1 : -1];

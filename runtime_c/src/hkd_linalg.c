@@ -1,4 +1,5 @@
 /* hkd_linalg.c: the few dense kernels the backward sweep needs (n <= 24, column-major). */
+#include <float.h>
 #include <math.h>
 
 #include "hkd_internal.h"
@@ -10,7 +11,7 @@ static inline int cholesky(int n, double* restrict a) {
   for (int j = 0; j < n; ++j) {
     double* cj = a + n * j;
     const double d = cj[j];
-    if (!(d > 0.0) || !isfinite(d)) return -1; /* also catches NaN */
+    if (!(d >= DBL_MIN) || !isfinite(d)) return -1; /* also NaN, and a pivot so small that 1/d would overflow */
     const double s = sqrt(d), inv = s * (1.0 / d);
     cj[j] = s;
     for (int i = j + 1; i < n; ++i) cj[i] *= inv;

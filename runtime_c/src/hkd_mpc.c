@@ -430,8 +430,9 @@ hkd_status hkd_mpc_init(const hkd_model* model, hkd_mpc* d, const double* x0, do
   hkd_status result = HKD_MAX_ITERATIONS;
   while (iters < d->set.max_iterations) {
     int converged = 0, failed = 0;
-    /* inexact inner solves while a touchdown is violated (the usual AL practice): the multipliers move sooner; the
-     * inner solve that ends the loop meets cost_tolerance */
+    /* Inexact inner solves while a touchdown is violated, as in the bound-constrained Lagrangian method (Nocedal &
+     * Wright, Numerical Optimization, 2nd ed., Alg. 17.4): the multipliers move sooner. The inner solve that ends
+     * the loop meets cost_tolerance. */
     const int far = d->nom.max_violation > d->set.constraint_tolerance;
     const double tol = far ? fmax(d->set.al_inner_tolerance, d->set.cost_tolerance) : d->set.cost_tolerance;
     st = iterate(d, tol, &converged, &failed, &tder, &tbwd, &tfwd);
@@ -444,7 +445,7 @@ hkd_status hkd_mpc_init(const hkd_model* model, hkd_mpc* d, const double* x0, do
     lsf_run = failed ? lsf_run + 1 : 0;
     if (converged || lsf_run >= 3) {
       if (d->nom.max_violation <= d->set.constraint_tolerance) {
-        if (far && lsf_run < 3) continue; /* met only the loose tolerance: one more solve at cost_tolerance */
+        if (far) continue; /* met only the loose tolerance: go on at cost_tolerance (the iteration cap still holds) */
         result = HKD_SUCCESS;
         break;
       }
