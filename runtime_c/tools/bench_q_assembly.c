@@ -5,8 +5,9 @@
  *   model      the model's q_function_1001: CasADi derivatives + the Mako kernel over the mode's fixed patterns
  * Each is timed back to back and "in a sweep", i.e. with another function (a rollout step) called before each call,
  * as the factorisation is between two Q-functions in a backward sweep: code that does not fit the instruction cache
- * then runs cold. Prints "<key> <value>" lines: microseconds per call (best of 7 interleaved batches) and the largest
- * relative difference of each Q from the hand one. Built and run by codegen/q_study.py (it generates Q_RT, Q_MODE). */
+ * then runs cold. Every call is timed on its own, so each figure includes two clock reads (some 40 ns). Prints
+ * "<key> <value>" lines: microseconds per call (best of 7 interleaved batches) and the largest relative difference
+ * of each Q from the hand one. Built and run by codegen/q_study.py (it generates Q_RT, Q_MODE). */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
 #include <stdio.h>
