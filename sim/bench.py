@@ -85,13 +85,13 @@ class ReplanPass:
 
 
 def replan_pass(robot_name: str, motion_name: str, t_compare: float, steps: int, seed: int, label: str,
-                keep_problems: bool = False) -> ReplanPass:
+                keep_problems: bool = False, settings: dict | None = None) -> ReplanPass:
     robot, motion, model, cfg = load_robot(robot_name), load_motion(motion_name), CompiledModel(robot_name), \
         load_config()
     w, wt = cfg.w, cfg.w_terminal
     gen = ReferenceGenerator(robot, motion, N=cfg.N, dt=cfg.dt)
     rng = np.random.default_rng(seed)
-    mpc = MPC(robot_name, **cfg.mpc_settings())
+    mpc = MPC(robot_name, **{**cfg.mpc_settings(), **(settings or {})})
     dt, N = mpc.settings.dt, mpc.N
 
     x = standing_state(robot, motion.contact(0.5 * dt))
@@ -199,28 +199,21 @@ VARIANTS = (("default: generated Q-function per contact mode", {}),
             ("both", {"eliminate_inactive": 0, "sparse_kernels": 0}))
 
 
-def variant_study(robot_name: str, motion_name: str, steps: int) -> list[dict]:
-    """Replan time of the solver variants on one run (same references and noise): the effect of eliminating the
-    controls a mode cannot use and of the sparse kernels."""
+def variant_study(robot_name: str, motion_name: str, steps: int, seed: int, passes: int) -> list[dict]:
+    """Replan time of the solver variants on one run (same references and noise), in passes interleaved across the
+    variants and pooled: the effect of eliminating the controls a mode cannot use and of the sparse kernels."""
+    runs: dict[str, list[ReplanPass]] = {label: [] for label, _ in VARIANTS}
+    for k in range(passes):
+        for label, extra in VARIANTS:
+            runs[label].append(replan_pass(robot_name, motion_name, 0.0, steps, seed, f"pass {k + 1}/{passes} {label}",
+                                           settings=extra))
     out = []
     for label, extra in VARIANTS:
-        robot, motion, model, cfg = load_robot(robot_name), load_motion(motion_name), CompiledModel(robot_name), \
-            load_config()
-        gen = ReferenceGenerator(robot, motion, N=cfg.N, dt=cfg.dt)
-        rng = np.random.default_rng(0)
-        mpc = MPC(robot_name, **cfg.mpc_settings(), **extra)
-        x = standing_state(robot, motion.contact(0.5 * cfg.dt))
-        c, refs = gen(0.0, x)
-        mpc.init(x, 0.0, c, refs, cfg.w, cfg.w_terminal)
-        times, costs = [], []
-        for i in range(1, steps + 1):
-            x = advance(model, mpc.plan(), x, cfg.dt, rng)
-            c, refs = gen(i * cfg.dt, x)
-            info = mpc.replan(x, i * cfg.dt, c, refs, cfg.w, cfg.w_terminal)
-            times.append(info.solve_time)
-            costs.append(info.cost)
-        out.append({"variant": label, "settings": extra, "replan_median_ms": float(np.median(times) * 1e3),
-                    "replan_mean_ms": float(np.mean(times) * 1e3), "mean_cost": float(np.mean(costs))})
+        times = [i.solve_time for p in runs[label] for i in p.infos]
+        costs = [i.cost for i in runs[label][0].infos]
+        out.append({"variant": label, "settings": extra, "passes": passes,
+                    "replan_median_ms": float(np.median(times) * 1e3), "replan_mean_ms": float(np.mean(times) * 1e3),
+                    "mean_cost": float(np.mean(costs))})
     return out
 
 
@@ -279,14 +272,14 @@ def main(argv=None) -> int:
             label = f"pass {k + 1}/{args.passes} {case[0]} {case[1]}"
             passes[case].append(replan_pass(*case, args.steps, args.seed, label))
     cases = [run_case(*case, passes[case], args.repeats) for case in todo]
-    variants = variant_study(args.robot[0], "trot", min(args.steps, 300))
+    variants = variant_study(args.robot[0], "trot", min(args.steps, 300), args.seed, args.passes)
     result = {"machine": machine(), "pinned_cpu": args.cpu, "peak_gflops_assumed": PEAK_GFLOPS, "cases": cases,
               "variants": variants}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=2))
     print(f"machine: {result['machine']} (one core; solver's own timer)")
     print_table(cases)
-    print(f"\nsolver variants, {args.robot[0]} trot, {min(args.steps, 300)} replans:")
+    print(f"\nsolver variants, {args.robot[0]} trot, {min(args.steps, 300)} replans x {args.passes} passes (pooled):")
     base = variants[0]["replan_median_ms"]
     for v in variants:
         print(f"  {v['variant']:42s} median {v['replan_median_ms']:6.3f} ms  ({v['replan_median_ms'] / base:4.2f}x)"
