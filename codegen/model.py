@@ -189,17 +189,22 @@ class HKDModel:
         return c
 
     # ---- Q-function of one DDP step, paper Sec. V-A -------------------------------------------------------------
-    def q_function(self, x, u, s, ref, w, dt, eps, delta, vx, V):
-        """(Qx, Qxx, Qu, Quu, Qux) of l(x, u) + dt B(u) + V'(step(x, u)) to second order with V' = (vx, V) and
-        the Gauss-Newton model of the dynamics (iLQR): Qx = lx + A'vx, Qxx = lxx + A'VA, Qu = lu + B'vx,
-        Quu = luu + B'VB, Qux = lux + B'VA."""
+    def stage_derivatives(self, x, u, s, ref, w, dt, eps, delta):
+        """What one DDP step needs of the dynamics and of the stage cost l(x, u) + dt B(u), over all 24 controls:
+        (A, B, lx, lu, lxx, luu, lux), with A = dx+/dx, B = dx+/du (Gauss-Newton: no second derivatives of x+)."""
         xn = self.step(x, u, s, dt)
         A, B = ca.jacobian(xn, x), ca.jacobian(xn, u)
         l = self.running_cost(x, u, s, ref, w, dt) + dt * self.grf_barrier(u, s, eps, delta)
         lx, lu = ca.gradient(l, x), ca.gradient(l, u)
+        return A, B, lx, lu, ca.jacobian(lx, x), ca.jacobian(lu, u), ca.jacobian(lu, x)
+
+    def q_function(self, x, u, s, ref, w, dt, eps, delta, vx, V):
+        """(Qx, Qxx, Qu, Quu, Qux) of l(x, u) + dt B(u) + V'(step(x, u)) to second order with V' = (vx, V) and
+        the Gauss-Newton model of the dynamics (iLQR): Qx = lx + A'vx, Qxx = lxx + A'VA, Qu = lu + B'vx,
+        Quu = luu + B'VB, Qux = lux + B'VA."""
+        A, B, lx, lu, lxx, luu, lux = self.stage_derivatives(x, u, s, ref, w, dt, eps, delta)
         VA = V @ A
-        return (lx + A.T @ vx, ca.jacobian(lx, x) + A.T @ VA, lu + B.T @ vx, ca.jacobian(lu, u) + B.T @ V @ B,
-                ca.jacobian(lu, x) + B.T @ VA)
+        return lx + A.T @ vx, lxx + A.T @ VA, lu + B.T @ vx, luu + B.T @ V @ B, lux + B.T @ VA
 
     def grf_reference(self, s):
         """Paper eq. (4): lambda_ref_j = m g / (number of stance legs), zero for swing legs and in flight."""

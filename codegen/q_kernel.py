@@ -74,12 +74,9 @@ def build_kernel(m: hkd.HKDModel, mode: int) -> QKernel:
     dt, eps, delta = SX.sym("dt"), SX.sym("eps"), SX.sym("delta")
     s = ca.DM(hkd.mode_status(mode))
     kept = hkd.kept_controls(mode)
-    xn = m.step(x, u, s, dt)
-    A, B = ca.jacobian(xn, x), ca.jacobian(xn, u)[:, kept]
-    l = m.running_cost(x, u, s, ref, w, dt) + dt * m.grf_barrier(u, s, eps, delta)
-    lx, lu = ca.gradient(l, x), ca.gradient(l, u)
-    lxx, luu, lux = ca.tril(ca.jacobian(lx, x)), ca.tril(ca.jacobian(lu, u)[kept, kept]), ca.jacobian(lu, x)[kept, :]
-    outs = [ca.densify(lx), ca.densify(lu[kept]), A, B, lxx, luu, lux]  # the kernel indexes lx, lu as dense
+    A, B, lx, lu, lxx, luu, lux = m.stage_derivatives(x, u, s, ref, w, dt, eps, delta)
+    outs = [ca.densify(lx), ca.densify(lu[kept]), A, B[:, kept], ca.tril(lxx), ca.tril(luu[kept, kept]),
+            lux[kept, :]]  # the kernel indexes lx, lu as dense
     f = ca.Function(f"q_derivatives_{hkd.mode_bits(mode)}", [x, u, ref, w, dt, eps, delta], outs,
                     ["x", "u", "ref", "w", "dt", "eps", "delta"], ["lx", "lu", "A", "B", "lxx", "luu", "lux"],
                     dict(cse=True))

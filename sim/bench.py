@@ -15,6 +15,7 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # numpy's BLAS threads spin and steal the solver's core
 
 import argparse  # noqa: E402
+from collections import Counter  # noqa: E402
 from dataclasses import dataclass  # noqa: E402
 import json  # noqa: E402
 import platform  # noqa: E402
@@ -168,9 +169,7 @@ def run_case(robot_name: str, motion_name: str, t_compare: float, passes: list[R
     replan_ms = min(p.snapshot[5].solve_time for p in passes)  # the same replan in every pass: its best, like fatrop's
     compare["mid"].update({"fatrop_warm_ms": fw_ms * 1e3, "fatrop_warm_cost": fw_sol.cost,
                            "ddp_replan_ms": replan_ms * 1e3, "ddp_replan_cost": snapshot[5].cost})
-    statuses = {}
-    for i in infos:
-        statuses[i.status_name] = statuses.get(i.status_name, 0) + 1
+    statuses = dict(Counter(i.status_name for i in infos))
     return {
         "robot": robot_name, "schedule": motion_name, "replans": len(infos), "passes": len(passes),
         "distinct_replans": len(passes[0].infos), "replans_over_1_5_ms": sum(i.solve_time > 1.5e-3 for i in ok),
