@@ -9,8 +9,11 @@
 #   make bench                 speed of the generated functions, hand vs generated Q assembly, then MPC replans
 #                              vs CasADi + fatrop / ipopt
 #   make test-c / test-asan    C tests of the runtime, plain / with AddressSanitizer + UBSan (part of make test)
+#   make example               install into build/install, build examples/stand_replan.c against it, run it
+#   make install PREFIX=/usr/local   headers into PREFIX/include/hkd, libraries into PREFIX/lib
 #   make sim-suite             every motion on both robots in MuJoCo, summary in build/sim/suite.json
 
+.DEFAULT_GOAL := all
 PYTHON ?= python3
 VENV := .venv
 VPY := $(VENV)/bin/python
@@ -43,10 +46,11 @@ RT_OPT ?= -O3 -march=native -ffp-contract=fast
 RT_CFLAGS := -std=c99 $(RT_OPT) -fPIC -fvisibility=hidden -Wall -Wextra -Werror -pedantic -Wshadow -Wstrict-prototypes
 RT_INCLUDES := -Iruntime_c/include -Igenerated
 RT_SRCS := $(wildcard runtime_c/src/*.c)
-RT_HDRS := $(wildcard runtime_c/src/*.h) runtime_c/include/hkd_mpc.h generated/hkd_model.h
+RT_HDRS := $(wildcard runtime_c/src/*.h runtime_c/include/*.h) generated/hkd_model.h
 RT_OBJS := $(patsubst runtime_c/src/%.c,build/runtime/%.o,$(RT_SRCS))
 
-.PHONY: all venv generate check-generated test test-c test-asan demo bench sim-suite clean distclean FORCE
+.PHONY: all venv generate check-generated test test-c test-asan example install demo bench sim-suite clean distclean \
+  FORCE
 FORCE:
 all: build/libhkd_runtime.a $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.so build/$(r)/lib$(r)_hkd.a)
 
@@ -104,7 +108,7 @@ $(1)_ASAN_OBJS := $$(patsubst generated/%.c,build/asan/%.o,$$($(2)_GEN_SRCS) $$(
 build/asan/$(1)/test_runtime: runtime_c/tests/test_runtime.c $$(RT_SRCS) $$(RT_HDRS) $$($(1)_ASAN_OBJS)
 	@mkdir -p $$(dir $$@)
 	$$(CC) $$(ASAN_CFLAGS) -O1 $$(RT_INCLUDES) -DHKD_MODEL_FN=$(1)_model $$< $$(RT_SRCS) $$($(1)_ASAN_OBJS) -lm -o $$@
-build/$(1)/bench_model: runtime_c/tools/bench_model.c build/$(1)/lib$(1)_hkd.a
+build/$(1)/bench_model: bench/c/bench_model.c build/$(1)/lib$(1)_hkd.a
 	$$(CC) $$(TOOLS_CFLAGS) $$(INCLUDES) -DHKD_MODEL_FN=$(1)_model $$< build/$(1)/lib$(1)_hkd.a -lm -o $$@
 endef
 $(foreach r,$(ROBOTS),$(eval $(call ROBOT_LIB,$(r),$(shell echo $(r) | tr a-z A-Z))))
@@ -132,8 +136,24 @@ test-asan: $(foreach r,$(ROBOT),build/asan/$(r)/test_runtime)
 TEST_BINS := $(foreach r,$(ROBOT),build/$(r)/test_runtime build/asan/$(r)/test_runtime) build/test_runtime_all
 test: $(STAMP)
 	$(MAKE) --no-print-directory -j2 all $(TEST_BINS)
-	$(MAKE) --no-print-directory test-c test-asan
+	$(MAKE) --no-print-directory test-c test-asan example
 	$(VPY) -m pytest
+
+# --- install and the example that links the installed libraries ------------------------------------------------
+PREFIX ?= /usr/local
+install: all
+	install -d $(PREFIX)/include/hkd $(PREFIX)/lib
+	install -m 644 runtime_c/include/hkd_mpc.h runtime_c/include/hkd_constants.h generated/hkd_model.h \
+	  $(PREFIX)/include/hkd
+	install -m 644 build/libhkd_runtime.a $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.a) $(PREFIX)/lib
+	install -m 755 $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.so) $(PREFIX)/lib
+
+EXAMPLE_PREFIX := build/install
+example: all
+	@$(MAKE) --no-print-directory install PREFIX=$(EXAMPLE_PREFIX) ROBOT=a1 > /dev/null
+	$(CC) $(TOOLS_CFLAGS) examples/stand_replan.c -I$(EXAMPLE_PREFIX)/include/hkd -L$(EXAMPLE_PREFIX)/lib \
+	  -l:liba1_hkd.a -l:libhkd_runtime.a -lm -o build/stand_replan
+	build/stand_replan
 
 # The main demo: A1 run-jump-run in MuJoCo, headless; metrics, plots and (if GL is available) an MP4 in build/demo/.
 demo: $(STAMP)
@@ -142,10 +162,10 @@ demo: $(STAMP)
 	  --video build/demo/a1_run_jump_run.mp4
 
 bench: $(STAMP) all $(foreach r,$(ROBOT),build/$(r)/bench_model)
-	$(VPY) -m codegen.cli bench $(ROBOT)
-	$(VPY) -m codegen.mode_study
-	$(foreach r,$(ROBOT),$(VPY) -m codegen.q_study $(r) &&) true
-	OPENBLAS_NUM_THREADS=1 $(VPY) -m sim.bench --robot $(ROBOT)
+	$(VPY) -m sim.cli bench $(ROBOT)
+	$(VPY) -m bench.mode_study
+	$(foreach r,$(ROBOT),$(VPY) -m bench.q_study $(r) &&) true
+	OPENBLAS_NUM_THREADS=1 $(VPY) -m bench.mpc --robot $(ROBOT)
 
 # Every motion on both robots in MuJoCo, with metrics and plots per run (build/sim/suite/, build/sim/suite.json).
 sim-suite: $(STAMP) all

@@ -1,6 +1,5 @@
-"""hkd codegen: robot description -> symbolic HKD model (CasADi) -> generated C, plus Python access to it."""
+"""hkd codegen: robot description -> symbolic HKD model (CasADi) -> generated C (the bindings are in hkd/)."""
 
-from .compiled import CompiledModel
 from .robot import RobotDescription, RobotFileError, list_robots, load_robot
 
-__all__ = ["CompiledModel", "RobotDescription", "RobotFileError", "list_robots", "load_robot"]
+__all__ = ["RobotDescription", "RobotFileError", "list_robots", "load_robot"]

@@ -3,8 +3,8 @@
   hkd robot import URDF --name NAME   write robots/NAME/ (robot.toml + MJCF) from a 12-joint quadruped URDF
   hkd generate [ROBOT ...]            regenerate generated/ROBOT/ (all robots by default)
   hkd check-generated                 regenerate into a temporary folder and compare with generated/
-  hkd check [ROBOT ...]               compiled C vs symbolic CasADi on random points, printed as a table
-  hkd bench [ROBOT ...]               evaluation time of each generated function (C, ctypes, CasADi VM)
+(``hkd check`` and ``hkd bench``, on the compiled model, are added by hkd/checks.py; the simulator's commands by
+sim/cli.py, which builds the ``hkd`` command.)
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ def _triple(text: str) -> tuple[float, float, float]:
 def _progress(items, desc: str):
     from tqdm import tqdm
 
-    return tqdm(items, desc=desc, unit="fn", leave=False, disable=not sys.stderr.isatty())
+    return tqdm(items, desc=desc, unit="fn", leave=False, disable=not sys.stderr.isatty())  # items None: a counter
 
 
 def cmd_import(a: argparse.Namespace) -> int:
@@ -49,14 +49,13 @@ def cmd_import(a: argparse.Namespace) -> int:
 
 
 def _generate_all(robots: list[str], out_root: Path) -> None:
-    from .compiled import CompiledModel
     from .emit import generate
     from .robot import load_robot
 
     for r in robots:  # validate every robot file before writing anything
         load_robot(r)
     for r in robots:
-        bar = _progress(range(len(CompiledModel.FUNCTIONS)), f"generate {r}")
+        bar = _progress(None, f"generate {r}")
         generate(r, out_root, progress=lambda _k: bar.update(1))
         bar.close()
 
@@ -101,34 +100,8 @@ def cmd_check_generated(a: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_check(a: argparse.Namespace) -> int:
-    from .checks import check_robot
-
-    rc = 0
-    for r in a.robots or list_robots():
-        rows = check_robot(r, a.samples)
-        print(f"\n{r}: compiled C vs symbolic CasADi, {a.samples} random points x 16 contact modes")
-        print(f"  {'function':<22} {'max rel. error':>14}  ok")
-        for name, err in rows:
-            ok = err <= 1e-12
-            rc |= 0 if ok else 1
-            print(f"  {name:<22} {err:14.2e}  {'yes' if ok else 'NO'}")
-    return rc
-
-
-def cmd_bench(a: argparse.Namespace) -> int:
-    from .checks import bench_robot
-
-    for r in a.robots or list_robots():
-        print(f"\n{r}: evaluation time per call (microseconds)")
-        print(f"  {'function':<22} {'C':>8} {'ctypes':>8} {'CasADi VM':>10} {'VM/C':>7}")
-        for name, t_c, t_py, t_vm in bench_robot(r):
-            print(f"  {name:<22} {t_c:8.2f} {t_py:8.2f} {t_vm:10.2f} {t_vm / t_c:7.0f}")
-    return 0
-
-
 def build_parser() -> tuple[argparse.ArgumentParser, argparse._SubParsersAction]:
-    """The code-generation commands; ``sim.cli`` adds the simulator's to the same ``hkd`` command."""
+    """The code-generation commands; ``sim.cli`` adds the others to the same ``hkd`` command."""
     p = argparse.ArgumentParser(prog="hkd", description="HKD-MPC toolchain: robot -> CasADi model -> C -> MPC.")
     sub = p.add_subparsers(dest="cmd", required=True)
     rob = sub.add_parser("robot", help="robot descriptions").add_subparsers(dest="robot_cmd", required=True)
@@ -150,13 +123,6 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse._SubParsersAction]
     gen.set_defaults(func=cmd_generate)
     chk = sub.add_parser("check-generated", help="fail if generated/ differs from a fresh regeneration")
     chk.set_defaults(func=cmd_check_generated)
-    c = sub.add_parser("check", help="compiled C vs symbolic model on random points")
-    c.add_argument("robots", nargs="*")
-    c.add_argument("--samples", type=int, default=20)
-    c.set_defaults(func=cmd_check)
-    b = sub.add_parser("bench", help="evaluation speed of the generated functions")
-    b.add_argument("robots", nargs="*")
-    b.set_defaults(func=cmd_bench)
     return p, sub
 
 

@@ -1,7 +1,8 @@
 """Emission: CasADi's CodeGenerator writes the math, Mako templates write the glue around it.
 
 Output for robot NAME, all symbols prefixed ``NAME_``:
-  generated/hkd_model.h          robot-independent interface (dimensions, dispatch-table type)
+  generated/hkd_model.h          robot-independent interface (dimensions, layout offsets, dispatch-table type)
+  generated/hkd_abi.json         the same facts and the runtime's structs and statuses, for the Python binding
   generated/NAME/NAME_<fn>.c/.h  one CasADi translation unit per function (small files compile fast)
   generated/NAME/NAME_model.h/.c robot constants and the dispatch table
   generated/NAME/build.mk        source lists for the Makefile
@@ -23,6 +24,8 @@ from mako.lookup import TemplateLookup
 
 from . import model as hkd
 from . import q_kernel
+from .abi import render_abi
+from .layout import LAYOUTS
 from .robot import RobotDescription, load_robot
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -53,7 +56,7 @@ def _signature(f: ca.Function) -> tuple[list[tuple[str, str]], list[tuple[str, s
 def render_interface(functions: dict[str, ca.Function]) -> str:
     return _lookup().get_template("hkd_model.h.mako").render(
         nx=hkd.NX, nu=hkd.NU, nb=hkd.NB, nleg=hkd.NLEG, nref=hkd.NREF, nw=hkd.NW, nwt=hkd.NWT, ngrf=hkd.NGRF,
-        nmode=hkd.NMODE, qrow=hkd.QROW,
+        nmode=hkd.NMODE, nkept=hkd.NKEPT, qrow=hkd.QROW, layouts=LAYOUTS,
         functions=list(functions), signatures={k: _signature(f) for k, f in functions.items()})
 
 
@@ -124,9 +127,11 @@ def generate(robot: str | Path, out_root: Path = GENERATED_DIR,
         for fname, text in render_robot(desc, functions, kernels).items():
             (tmp / fname).write_text(text)
         (tmp / "hkd_model.h.new").write_text(render_interface(functions))
+        (tmp / "hkd_abi.json.new").write_text(render_abi(list(functions)))
         final, backup = out_root / desc.name, out_root / f".{desc.name}.old"
         shutil.rmtree(backup, ignore_errors=True)
         os.replace(tmp / "hkd_model.h.new", out_root / "hkd_model.h")
+        os.replace(tmp / "hkd_abi.json.new", out_root / "hkd_abi.json")
         if final.exists():
             os.replace(final, backup)
         os.replace(tmp, final)

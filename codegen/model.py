@@ -1,12 +1,12 @@
 """Symbolic hybrid kinodynamic (HKD) model of paper Sec. II and IV, in CasADi SX.
 
-Conventions (public API, see README):
+Conventions (public API, see docs/conventions.md):
   x (24) = [theta(3), p(3), omega(3), v(3), y_1..y_4 (3 each)]        paper eq. (6)
   u (24) = [lambda_1..lambda_4 (3 each), uJ_1..uJ_4 (3 each)]          paper eq. (7)
   theta = (roll, pitch, yaw), R = Rz(yaw) Ry(pitch) Rx(roll) maps body to world; omega in the body frame;
   p (the body-frame origin = the SRB CoM), v, lambda and foot positions in the world frame;
   y_j = foot-sphere centre (world) while leg j is in stance, its joint angles (abad, hip, knee) while in swing.
-  Leg order FR, FL, RR, RL. Contact status s in {0,1}^4 is a runtime input (see README for the measurement).
+  Leg order FR, FL, RR, RL. Contact status s in {0,1}^4 is a runtime input (see docs/conventions.md).
 
 Every function here is built once per robot by :func:`build_functions` and is the single source of both the
 generated C and the symbolic reference the tests compare against.
@@ -18,33 +18,20 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from .layout import CONTROL, NLEG, REFERENCE, STATE, TERMINAL_WEIGHTS, WEIGHTS
 from .robot import RobotDescription
 
-NX, NU, NLEG = 24, 24, 4
-NB = 12  # body state [theta, p, omega, v]
-NREF = 48  # [x_B ref (12), swing joint ref (12), stance foothold ref relative to p (12), GRF ref (12)]
-NW = 25  # weights: Qb (12), QJ (3), Qf (3), R_lambda (3), R_J (3), w_inactive (1)
-NWT = 18  # terminal weights: Qb (12), QJ (3), Qf (3)
+NX, NU = STATE.size, CONTROL.size
+NB = STATE.feet.offset  # body state [theta, p, omega, v]
+NREF, NW, NWT = REFERENCE.size, WEIGHTS.size, TERMINAL_WEIGHTS.size  # layouts in codegen/layout.py
 NGRF = 5  # GRF inequality rows per leg: fz >= 0 and the 4 faces of the friction pyramid
 NMODE = 2 ** NLEG  # contact modes; mode m has leg j in stance when bit j of m is set
 NKEPT = 3 * NLEG  # controls a contact mode keeps: per leg its GRF in stance, its joint-velocity command in swing
 QROW = NX + 4  # rows of a q_function R block: [Qux_a (24); Qu_a; 0; 0; 0] per kept control a (the runtime's layout)
 GRAVITY = 9.81
 
-# Index helpers (Python slices; the same numbers are emitted into the C header).
-TH, POS, OM, VEL = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12)
-
-
-def y_slice(j: int) -> slice:
-    return slice(12 + 3 * j, 15 + 3 * j)
-
-
-def lam_slice(j: int) -> slice:
-    return slice(3 * j, 3 * j + 3)
-
-
-def uj_slice(j: int) -> slice:
-    return slice(12 + 3 * j, 15 + 3 * j)
+TH, POS, OM, VEL = STATE.theta.slice, STATE.position.slice, STATE.omega.slice, STATE.velocity.slice
+y_slice, lam_slice, uj_slice = STATE.feet.leg, CONTROL.grf.leg, CONTROL.joint_velocity.leg
 
 
 def rot_x(a):
@@ -166,26 +153,30 @@ class HKDModel:
 
         The last term is the documented cost on controls that have no effect in the current mode (the GRF of a
         swing leg, the joint-velocity command of a stance leg); it keeps Quu positive definite."""
-        qb, qj, qf, rl, rj, w_in = w[0:12], w[12:15], w[15:18], w[18:21], w[21:24], w[24]
-        dxb = x[0:NB] - ref[0:NB]
+        W = WEIGHTS
+        qb, qj, qf, rl, rj = (w[W.body.slice], w[W.joint.slice], w[W.foothold.slice], w[W.grf.slice],
+                              w[W.joint_velocity.slice])
+        w_in = w[W.inactive.offset]
+        dxb = x[0:NB] - ref[REFERENCE.body.slice]
         c = ca.sum1(qb * dxb**2)
         for j in range(NLEG):
             y, lam, uj = x[y_slice(j)], u[lam_slice(j)], u[uj_slice(j)]
-            dq = y - ref[12 + 3 * j: 15 + 3 * j]
-            dfoot = (y - x[POS]) - ref[24 + 3 * j: 27 + 3 * j]
-            dlam = lam - ref[36 + 3 * j: 39 + 3 * j]
+            dq = y - ref[REFERENCE.joint.leg(j)]
+            dfoot = (y - x[POS]) - ref[REFERENCE.foothold.leg(j)]
+            dlam = lam - ref[REFERENCE.grf.leg(j)]
             c += (1 - s[j]) * (ca.sum1(qj * dq**2) + ca.sum1(rj * uj**2) + w_in * ca.sumsqr(lam))
             c += s[j] * (ca.sum1(qf * dfoot**2) + ca.sum1(rl * dlam**2) + w_in * ca.sumsqr(uj))
         return dt * c
 
     def terminal_cost(self, x, s, ref, w):
         """Paper eq. (10) terminal cost: body tracking and foot regularisation, no GRF term."""
-        qb, qj, qf = w[0:12], w[12:15], w[15:18]
-        c = ca.sum1(qb * (x[0:NB] - ref[0:NB]) ** 2)
+        WT = TERMINAL_WEIGHTS
+        qb, qj, qf = w[WT.body.slice], w[WT.joint.slice], w[WT.foothold.slice]
+        c = ca.sum1(qb * (x[0:NB] - ref[REFERENCE.body.slice]) ** 2)
         for j in range(NLEG):
             y = x[y_slice(j)]
-            c += (1 - s[j]) * ca.sum1(qj * (y - ref[12 + 3 * j: 15 + 3 * j]) ** 2)
-            c += s[j] * ca.sum1(qf * ((y - x[POS]) - ref[24 + 3 * j: 27 + 3 * j]) ** 2)
+            c += (1 - s[j]) * ca.sum1(qj * (y - ref[REFERENCE.joint.leg(j)]) ** 2)
+            c += s[j] * ca.sum1(qf * ((y - x[POS]) - ref[REFERENCE.foothold.leg(j)]) ** 2)
         return c
 
     # ---- Q-function of one DDP step, paper Sec. V-A -------------------------------------------------------------
@@ -262,7 +253,7 @@ def kept_controls(mode: int) -> list[int]:
     """The controls a mode can use, in the runtime's order: per leg, its GRF in stance or its joint-velocity
     command in swing (3 each, 12 in all)."""
     sm = mode_status(mode)
-    return [(3 * j if sm[j] else 12 + 3 * j) + i for j in range(NLEG) for i in range(3)]
+    return [(lam_slice(j) if sm[j] else uj_slice(j)).start + i for j in range(NLEG) for i in range(3)]
 
 
 def q_function_name(mode: int) -> str:
@@ -350,7 +341,7 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
         "leg_kinematics", [q], [chain, _dense(J)], ["q"], ["p_hip", "J"], opts)
 
     # One Q-function per contact mode (the mode fixed at generation: the s products vanish and the code is about 3x
-    # faster than with a runtime s; see codegen/q_study.py), over the mode's kept controls in the runtime's order:
+    # faster than with a runtime s; see bench/q_study.py), over the mode's kept controls in the runtime's order:
     # per leg, its GRF in stance or its joint-velocity command in swing.
     vx, Vin = SX.sym("vx", NX), SX.sym("vxx", NX, NX)
     V = ca.tril2symm(ca.tril(Vin))  # only the lower triangle of vxx is read

@@ -2,7 +2,7 @@
 
 The symbolic ``q_function_<mode>`` (model.py) is the reference. Emitted by CasADi as one straight-line function, it
 is about 93 KB of scalar machine code for a two-stance mode. That is too large to stay in the instruction cache
-between the steps of a backward sweep, and there it ran up to 55 % slower than back to back (codegen/q_study.py).
+between the steps of a backward sweep, and there it ran up to 55 % slower than back to back (bench/q_study.py).
 Here the C is split in two:
 
 - ``q_derivatives_<mode>``, CasADi-generated. It returns the nonzeros of A, B (kept columns), lx, lu, lxx, luu and

@@ -30,7 +30,7 @@ Objective (eqs. 8a, 10) -- the barrier is part of the objective, scaled by dt li
   exactly as in HS-DDP. The barrier parameters (eps, delta) are fixed, not driven to zero.
 
 Reference (``ref_k``, 48) = [x_B ref (12), swing joint ref (12), stance foothold ref as p_f - p (12), GRF ref (12)]
-and weights ``w`` (25) = [Qb, QJ, Qf, R_lambda, R_J, w_inactive], ``w_terminal`` (18) = [Qb, QJ, Qf]; see README.
+and weights ``w`` (25) = [Qb, QJ, Qf, R_lambda, R_J, w_inactive], ``w_terminal`` (18) = [Qb, QJ, Qf]; see docs/conventions.md.
 
 Everything here works in numpy float64 and returns numpy arrays; no CasADi object leaks out.
 """
@@ -53,7 +53,7 @@ Array = NDArray[np.float64]
 
 # ---- weights and settings ------------------------------------------------------------------------------------------
 def default_weights() -> tuple[Array, Array]:
-    """(w (25), w_terminal (18)) from the authors' table (original-implementation.md), mapped onto our layout.
+    """(w (25), w_terminal (18)) from the authors' table (the authors' implementation notes), mapped onto our layout.
 
     Their Euler weights (1, 4, 5) are listed in their order (yaw, pitch, roll); ours is (roll, pitch, yaw), hence
     (5, 4, 1); likewise their terminal (1, 1, 2) becomes (2, 1, 1). Stance foothold 20 diag(3, 1, 0), terminal 20x

@@ -17,7 +17,7 @@ import numpy as np
 
 from .robot import LEG_NAMES, NAME_CHARS, ROBOTS_DIR, RobotFileError, check_inertia, parse_robot
 
-DEFAULT_MU = 0.7  # the HKD-MPC authors' value (shared/reference/original-implementation.md)
+DEFAULT_MU = 0.7  # the HKD-MPC authors' value (the authors' implementation notes)
 
 
 class URDFImportError(ValueError):

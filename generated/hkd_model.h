@@ -23,7 +23,31 @@ extern "C" {
 #define HKD_NWT 18     /* terminal weights: Qb(12), QJ(3), Qf(3) */
 #define HKD_NGRF 5      /* GRF inequality rows per leg */
 #define HKD_NMODE 16     /* contact modes: leg j in stance when bit j is set */
+#define HKD_NKEPT 12     /* controls a mode keeps: per leg its GRF in stance, its joint velocities in swing */
 #define HKD_QROW 28      /* rows of q_function's R block: [Qux_a (24); Qu_a; 0 ...] per kept control a */
+
+/* Offsets of the segments of x, u, ref (per node), w and w_terminal (codegen/layout.py). A per-leg segment holds
+ * 3 entries per leg, leg j from offset + 3 j. */
+#define HKD_X_THETA 0
+#define HKD_X_POSITION 3
+#define HKD_X_OMEGA 6
+#define HKD_X_VELOCITY 9
+#define HKD_X_FEET 12  /* per leg */
+#define HKD_U_GRF 0  /* per leg */
+#define HKD_U_JOINT_VELOCITY 12  /* per leg */
+#define HKD_REF_BODY 0
+#define HKD_REF_JOINT 12  /* per leg */
+#define HKD_REF_FOOTHOLD 24  /* per leg */
+#define HKD_REF_GRF 36  /* per leg */
+#define HKD_W_BODY 0
+#define HKD_W_JOINT 12
+#define HKD_W_FOOTHOLD 15
+#define HKD_W_GRF 18
+#define HKD_W_JOINT_VELOCITY 21
+#define HKD_W_INACTIVE 24
+#define HKD_WT_BODY 0
+#define HKD_WT_JOINT 12
+#define HKD_WT_FOOTHOLD 15
 
 /* A CasADi-generated function: arg/res are arrays of pointers to blocks (inputs dense, column-major). */
 typedef int (*hkd_eval_fn)(const double** arg, double** res, int* iw, double* w, int mem);

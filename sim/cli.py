@@ -1,17 +1,22 @@
-"""``hkd``: the code-generation commands of :mod:`codegen.cli` plus the simulator's (``hkd sim``, ``hkd motions``)."""
+"""``hkd``, the toolchain's one command: the code-generation commands of :mod:`codegen.cli` (robot import,
+generate, check, bench) plus the simulator's (``hkd sim``, ``hkd motions``). Each command imports what it needs
+when it runs."""
 
 from __future__ import annotations
 
+import argparse
 import os
+import sys
+from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering without a display; must precede the mujoco import
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # keep numpy's BLAS threads off the solver's core
+from codegen.cli import build_parser
 
-import argparse  # noqa: E402
-import sys  # noqa: E402
-from pathlib import Path  # noqa: E402
 
-from codegen.cli import build_parser  # noqa: E402
+def _simulator_environment() -> None:
+    """Before MuJoCo and numpy are imported: offscreen rendering without a display, and numpy's BLAS threads
+    kept off the solver's core."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
 def _push(text: str):
@@ -25,6 +30,7 @@ def _push(text: str):
 
 
 def cmd_sim(a: argparse.Namespace) -> int:
+    _simulator_environment()
     from tqdm import tqdm
 
     from .closed_loop import SimOptions, run
@@ -117,7 +123,10 @@ def cmd_motions(a: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from hkd.checks import add_commands
+
     p, sub = build_parser()
+    add_commands(sub)
     s = sub.add_parser("sim", help="run a motion in MuJoCo with the HKD-MPC in the loop")
     s.add_argument("--robot", default="a1")
     s.add_argument("--motion", default="trot", help="name in sim/motions/ or a path to a motion TOML")

@@ -41,7 +41,7 @@ class ControllerConfig:
     leg_dt: float
 
     def mpc_settings(self) -> dict:
-        """Keyword settings for :class:`sim.mpc.MPC`."""
+        """Keyword settings for :class:`hkd.solver.MPC`."""
         return dict(N=self.N, dt=self.dt, replan_iterations=self.replan_iterations, barrier_eps=self.barrier_eps,
                     barrier_delta=self.barrier_delta)
 

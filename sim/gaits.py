@@ -50,7 +50,7 @@ class Gait:
         return self.duty * self.period
 
 
-# Timings follow the authors' references (original-implementation.md): flying trot and bound 0.16 s stance + 0.04 s
+# Timings follow the authors' references (the authors' implementation notes): flying trot and bound 0.16 s stance + 0.04 s
 # flight; plain trot 0.25 s per pair.
 GAITS: dict[str, Gait] = {g.name: g for g in (
     Gait("stand", 1.0, 1.0, (0, 0, 0, 0)),

@@ -1,8 +1,8 @@
 """Leg controller (paper Sec. III-B), run at 500 Hz between MPC updates.
 
-- Stance: tau = -J^T R^T (lambda* + K_lambda,B (x_B - x*_B)): the planned GRF corrected by the DDP feedback gain on
-  the body state (eq. 5; K from the backward sweep, du = K dx). The minus sign: the leg pushes on the ground with
-  -lambda. J is the foot Jacobian in body axes (generated ``leg_kinematics``).
+- Stance: tau = -J^T R^T lambda for the controller's stance forces (with HKD-MPC, lambda* + K_lambda,B (x_B - x*_B),
+  eq. 5). The minus sign: the leg pushes on the ground with -lambda. J is the foot Jacobian in body axes (generated
+  ``leg_kinematics``).
 - Swing: a cubic Bezier from the liftoff point to the MPC's foot placement (the foothold the plan reaches at its
   touchdown; the Raibert foothold of the reference when the touchdown lies beyond the horizon), inverse kinematics
   to joint angles, joint PD.
@@ -15,11 +15,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from codegen.compiled import CompiledModel
 from codegen.robot import RobotDescription
+from hkd.model import CompiledModel
 
 from .config import ControllerConfig
-from .mpc import Plan
+from .controller import Measurement
 
 
 def bezier_swing(p0: np.ndarray, p1: np.ndarray, s: float, height: float, duration: float):
@@ -62,7 +62,6 @@ class LegController:
         self.tau_max = robot.tau_max.reshape(12)
         self.swing = [SwingState() for _ in range(4)]
         self.was_stance = np.ones(4, dtype=bool)
-        self.use_ddp_gain = cfg.use_ddp_gain
         self._lk = model.fn["leg_kinematics"]
         self._q, self._p, self._J = np.zeros(12), np.zeros(12), np.zeros(36)
         self._kd_stance = np.tile(cfg.kd_stance_joint, 4)
@@ -80,22 +79,16 @@ class LegController:
         sw.target = foot_world.copy()
         sw.landed = False
 
-    def torques(self, t: float, R: np.ndarray, xb: np.ndarray, q: np.ndarray, dq: np.ndarray, feet: np.ndarray,
-                contact: np.ndarray, plan: Plan, node: int, targets: np.ndarray, swing_times: np.ndarray,
-                touching: np.ndarray | None = None):
-        """Joint torques (12,) for the scheduled ``contact`` (4,) at time t.
+    def torques(self, m: Measurement, lam: np.ndarray, targets: np.ndarray, swing_times: np.ndarray) -> np.ndarray:
+        """Joint torques (12,) for the measurement ``m`` and its scheduled contact.
 
-        R: world-from-body rotation; xb: measured body state (12); q, dq: joint angles/rates (12); feet: foot-sphere
-        centres (4, 3); plan/node: the active plan and its step at t; targets: swing touchdown targets (4, 3);
-        swing_times: (4,) swing duration of a leg that lifts off now; touching: (4,) sensed foot contact. In a flight
-        phase (no leg scheduled in stance), a leg that touches the ground in the second half of its swing -- an early
-        landing -- holds its joint angles with the landing PD until the schedule switches it to stance, so the body
-        does not drop onto limp legs."""
+        lam: the controller's world GRFs (12,); targets: swing touchdown targets (4, 3); swing_times: (4,) swing
+        duration of a leg that lifts off now. In a flight phase (no leg scheduled in stance), a leg that touches the
+        ground in the second half of its swing -- an early landing -- holds its joint angles with the landing PD
+        until the schedule switches it to stance, so the body does not drop onto limp legs."""
+        t, R, xb, q, dq, feet, contact, touching = m.t, m.R, m.body, m.q, m.dq, m.feet, m.contact, m.touching
         _, J = self.leg_kinematics(q)
-        # stance, all legs at once: lambda = lambda* + K_lambda,B (x_B - x*_B) (eq. 5), tau = -J^T R^T lambda
-        lam = plan.U[node, :12].copy()
-        if self.use_ddp_gain:
-            lam += plan.K[node, :12, :12] @ (xb - plan.X[node, :12])
+        # stance, all legs at once: tau = -J^T R^T lambda
         tau = -np.einsum("jab,ja->jb", J, lam.reshape(4, 3) @ R).reshape(12) - self._kd_stance * dq
         swing, p_des, v_des = [], {}, {}
         for j in range(4):

@@ -7,18 +7,9 @@ import numpy as np
 
 from codegen.robot import RobotDescription
 
+from .rotations import euler_to_rotation
+
 FREE_JOINT = "floating_base"
-
-
-def euler_to_rotation(theta: np.ndarray) -> np.ndarray:
-    """(3,) roll, pitch, yaw -> (3x3) world-from-body rotation R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    cr, sr = np.cos(theta[0]), np.sin(theta[0])
-    cp, sp = np.cos(theta[1]), np.sin(theta[1])
-    cy, sy = np.cos(theta[2]), np.sin(theta[2])
-    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return rz @ ry @ rx
 
 
 class MujocoRobot:

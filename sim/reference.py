@@ -21,18 +21,26 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from codegen.model import GRAVITY, NLEG, NREF
-from codegen.reference_ocp import nominal_footholds
 from codegen.robot import RobotDescription
+from hkd.abi import GRAVITY, NLEG, NREF, REF, X
+from hkd.model import CompiledModel
 
 from .gaits import Motion
+from .rotations import rot_z
 
 Array = NDArray[np.float64]
 
 
-def rot_z(yaw: float) -> Array:
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+def nominal_footholds(model: CompiledModel) -> Array:
+    """(4, 3) foot-sphere centres of the standing pose relative to the CoM, world-aligned at zero attitude.
+
+    This is FW_j(0, 0, q_default_j) -- under the hip, displaced outwards by the abad link, at z = r - h_stand (the
+    sphere touches flat ground) -- with the pattern shifted horizontally so that its centre lies under the CoM.
+    With footholds centred on the CoM the equal GRFs of eq. (4) produce no moment; A1's hips sit 1.7 cm ahead of
+    its CoM, and without the shift every stance phase pitches the body forward (-0.3 rad in a standing solve)."""
+    feet = model.fn["foot_positions"](np.zeros(6), model.constants.q_default.ravel())[0].reshape(NLEG, 3)
+    feet[:, 0:2] -= feet[:, 0:2].mean(axis=0)
+    return feet
 
 
 def raibert_foothold(p_hip: Array, v_ref: Array, v_measured: Array, stance_time: float, height: float) -> Array:
@@ -45,6 +53,7 @@ def raibert_foothold(p_hip: Array, v_ref: Array, v_measured: Array, stance_time:
 class ReferenceGenerator:
     robot: RobotDescription
     motion: Motion
+    model: CompiledModel
     N: int = 50
     dt: float = 0.01
     ground: float = 0.0
@@ -53,7 +62,7 @@ class ReferenceGenerator:
     nominal: Array = field(init=False)  # (4, 3) foot-sphere centres relative to the CoM at the standing pose
 
     def __post_init__(self) -> None:
-        self.nominal = nominal_footholds(self.robot)
+        self.nominal = nominal_footholds(self.model)
         self.height0 = self.robot.standing_com_height
         self._p_cmd: Array | None = None
         self._t_cmd = 0.0
@@ -99,18 +108,18 @@ class ReferenceGenerator:
         c = self.motion.schedule(t0, self.N + 1, self.dt)
         refs = np.zeros((self.N + 1, NREF))
         body = self.body(t0, x)
-        refs[:, 0:12] = body
-        refs[:, 12:24] = self.robot.q_default.reshape(-1)
+        refs[:, REF.body.slice] = body
+        refs[:, REF.joint.slice] = self.robot.q_default.reshape(-1)
         r = self.robot.foot_radius
         v_meas = x[9:11]
         for j in range(NLEG):
-            cols = slice(24 + 3 * j, 27 + 3 * j)
+            cols = REF.foothold.leg(j)
             refs[:, cols] = self.nominal[j]  # swing nodes: unused (weighted by s = 0)
             # stance intervals [start, end) of leg j inside the horizon
             edges = np.diff(np.concatenate([[0], c[:, j], [0]]))
             for k, end in zip(np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]):
                 if k == 0:  # the current stance (the state is built with the schedule's status at t0)
-                    foot = x[12 + 3 * j: 15 + 3 * j]
+                    foot = x[X.feet.leg(j)]
                 else:
                     yaw = body[k, 2]
                     hip = body[k, 3:5] + (rot_z(yaw) @ self.nominal[j])[0:2]
@@ -122,5 +131,14 @@ class ReferenceGenerator:
                 refs[k:end, cols] = foot - body[k:end, 3:6]
         n = np.maximum(c.sum(axis=1), 1)
         for j in range(NLEG):
-            refs[:, 36 + 3 * j + 2] = c[:, j] * self.robot.mass * GRAVITY / n  # eq. (4)
+            refs[:, REF.grf.leg(j).start + 2] = c[:, j] * self.robot.mass * GRAVITY / n  # eq. (4)
         return c, refs
+
+    def touchdown_target(self, j: int, t: float, x: Array, lead_time: float) -> Array:
+        """Foothold (3,) of leg j for a touchdown ``lead_time`` after t, beyond the horizon: the Raibert foothold
+        of its hip moved on by the commanded velocity, on the ground."""
+        seg = self.motion.segment(t)
+        v_ref = (rot_z(x[2]) @ np.array([seg.vx, seg.vy, 0.0]))[0:2]
+        hip = x[3:5] + (rot_z(x[2]) @ self.nominal[j])[0:2] + v_ref * lead_time
+        xy = raibert_foothold(hip, v_ref, x[9:11], self.motion.stance_time(t), x[5] - self.ground)
+        return np.array([xy[0], xy[1], self.ground + self.robot.foot_radius])

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .closed_loop import Run
+from .metrics import Run
 
 LEGS = ("FR", "FL", "RR", "RL")
 

@@ -19,7 +19,7 @@ from .closed_loop import Push, SimOptions, run  # noqa: E402
 from .report import write_metrics, write_plots  # noqa: E402
 
 OUT = Path(__file__).resolve().parent.parent / "build" / "sim"
-A1_MASS = 13.741  # the push of issue 4 is 5 N s on A1, scaled by mass for other robots
+A1_MASS = 13.741  # the push test is 5 N s on A1, scaled by mass for other robots
 
 
 def cases(robots: list[str]) -> list[tuple[str, str, dict]]:

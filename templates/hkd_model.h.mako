@@ -23,7 +23,16 @@ extern "C" {
 #define HKD_NWT ${nwt}     /* terminal weights: Qb(12), QJ(3), Qf(3) */
 #define HKD_NGRF ${ngrf}      /* GRF inequality rows per leg */
 #define HKD_NMODE ${nmode}     /* contact modes: leg j in stance when bit j is set */
+#define HKD_NKEPT ${nkept}     /* controls a mode keeps: per leg its GRF in stance, its joint velocities in swing */
 #define HKD_QROW ${qrow}      /* rows of q_function's R block: [Qux_a (24); Qu_a; 0 ...] per kept control a */
+
+/* Offsets of the segments of x, u, ref (per node), w and w_terminal (codegen/layout.py). A per-leg segment holds
+ * 3 entries per leg, leg j from offset + 3 j. */
+% for key, layout in layouts.items():
+%   for seg in layout.segments:
+#define HKD_${layout.name}_${seg.name.upper()} ${seg.offset}${"  /* per leg */" if seg.per_leg else ""}
+%   endfor
+% endfor
 
 /* A CasADi-generated function: arg/res are arrays of pointers to blocks (inputs dense, column-major). */
 typedef int (*hkd_eval_fn)(const double** arg, double** res, int* iw, double* w, int mem);

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from codegen import CompiledModel, load_robot
+from codegen import load_robot
+from hkd.model import CompiledModel
 from codegen.model import build_functions
 
 ROBOTS = ["a1", "mini_cheetah"]

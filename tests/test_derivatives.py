@@ -8,7 +8,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from codegen.checks import CONTACT_MODES, random_inputs, random_state
+from codegen.robot import load_robot
+from hkd.checks import CONTACT_MODES, random_inputs, random_state
 
 H = 1e-6
 TOL = 1e-6
@@ -44,7 +45,7 @@ def _modes(n_per_mode):
 def test_step_jacobians(compiled):
     rng = np.random.default_rng(1)
     for mode, _ in _modes(SAMPLES):
-        x, u, s, dt = random_inputs("step", rng, compiled.robot, mode)
+        x, u, s, dt = random_inputs("step", rng, load_robot(compiled.name), mode)
         A, B = compiled.step_jacobians(x, u, s, dt)
         assert_close(A, fd_jacobian(lambda z: compiled.step(z, u, s, dt), x), f"A mode {mode}")
         assert_close(B, fd_jacobian(lambda z: compiled.step(x, z, s, dt), u), f"B mode {mode}")
@@ -55,7 +56,7 @@ def test_reset_jacobian_all_combinations(compiled):
     for before in CONTACT_MODES:
         for after in CONTACT_MODES:
             for _ in range(4):  # 256 pairs x 4 = 1024 states (the C-vs-symbolic test covers 100 per pair)
-                x = random_state(rng, compiled.robot, before)
+                x = random_state(rng, load_robot(compiled.name), before)
                 P = compiled.reset_jacobian(x, before, after)
                 assert_close(P, fd_jacobian(lambda z: compiled.reset(z, before, after), x), f"P {before}->{after}")
 
@@ -64,7 +65,7 @@ def test_touchdown_constraint_gradient_and_hessian(compiled):
     rng = np.random.default_rng(3)
     f_h, f_hxx = compiled.fn["touchdown_constraint"], compiled.fn["touchdown_hessian"]
     for _ in range(SAMPLES):
-        x, ground = random_inputs("touchdown_constraint", rng, compiled.robot, (0, 0, 0, 0))
+        x, ground = random_inputs("touchdown_constraint", rng, load_robot(compiled.name), (0, 0, 0, 0))
         h, hx = f_h(x, ground)
         assert_close(hx, fd_jacobian(lambda z: f_h(z, ground)[0], x), "h_x")
         w = rng.uniform(-10, 10, 4)
@@ -77,7 +78,7 @@ def test_running_cost_derivatives(compiled):
     rng = np.random.default_rng(4)
     f = compiled.fn["running_cost"]
     for mode, _ in _modes(SAMPLES):
-        x, u, s, ref, w, dt = random_inputs("running_cost", rng, compiled.robot, mode)
+        x, u, s, ref, w, dt = random_inputs("running_cost", rng, load_robot(compiled.name), mode)
         l, lx, lu, lxx, luu, lux = f(x, u, s, ref, w, dt)
         xu = np.concatenate([x, u])
 
@@ -96,7 +97,7 @@ def test_terminal_cost_derivatives(compiled):
     rng = np.random.default_rng(5)
     f = compiled.fn["terminal_cost"]
     for mode, _ in _modes(SAMPLES):
-        x, s, ref, w = random_inputs("terminal_cost", rng, compiled.robot, mode)
+        x, s, ref, w = random_inputs("terminal_cost", rng, load_robot(compiled.name), mode)
         l, lx, lxx = f(x, s, ref, w)
         assert_close(lx, fd_jacobian(lambda z: f(z, s, ref, w)[0], x), "lx")
         assert_close(lxx, fd_jacobian(lambda z: f(z, s, ref, w)[1], x), "lxx")
@@ -107,10 +108,10 @@ def test_grf_constraint_jacobian_and_barrier(compiled):
     fg, fb = compiled.fn["grf_constraints"], compiled.fn["grf_barrier"]
     inner = outer = 0
     for mode, _ in _modes(SAMPLES):
-        u, s = random_inputs("grf_constraints", rng, compiled.robot, mode)
+        u, s = random_inputs("grf_constraints", rng, load_robot(compiled.name), mode)
         g, gu = fg(u, s)
         assert_close(gu, fd_jacobian(lambda z: fg(z, s)[0], u), "g_u")
-        _, _, eps, delta = random_inputs("grf_barrier", rng, compiled.robot, mode)
+        _, _, eps, delta = random_inputs("grf_barrier", rng, load_robot(compiled.name), mode)
         # keep FD steps away from the barrier's switching point g = delta
         if np.min(np.abs(g - delta)[np.repeat(s, 5) > 0], initial=1.0) < 1e-3:
             continue
@@ -132,7 +133,7 @@ def test_grf_constraint_jacobian_and_barrier(compiled):
 def test_relaxed_barrier_values(compiled):
     """B(g) = -ln g above delta and its quadratic extension below, continuous with a continuous slope."""
     fb = compiled.fn["grf_barrier"]
-    mu, delta, eps = compiled.robot.mu, 0.1, 1.0
+    mu, delta, eps = load_robot(compiled.name).mu, 0.1, 1.0
     s = np.array([1.0, 0, 0, 0])
 
     def barrier_fz(fz):  # leg 0 only, fx = fy = 0: rows fz, mu fz (x4)

@@ -7,6 +7,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from codegen.model import GRAVITY
+from codegen.robot import load_robot
 
 DT = 0.01
 
@@ -33,7 +34,7 @@ def standing_state(robot, rng, contact=(1, 1, 1, 1)) -> np.ndarray:
 @pytest.mark.parametrize("leg", range(4))
 def test_single_stance_leg_newton_euler(compiled, leg):
     """One stance leg pushing: compare (x+ - x)/dt with Newton-Euler computed here by hand."""
-    rb = compiled.robot
+    rb = load_robot(compiled.name)
     rng = np.random.default_rng(leg)
     s = np.zeros(4)
     s[leg] = 1
@@ -61,7 +62,7 @@ def test_euler_rates_integrate_body_angular_velocity(compiled):
     """theta_dot = T(theta) omega with omega in the body frame: R(theta + dt theta_dot) ~ R(theta) exp(dt [omega])."""
     rng = np.random.default_rng(11)
     for _ in range(50):
-        x = standing_state(compiled.robot, rng, (0, 0, 0, 0))
+        x = standing_state(load_robot(compiled.name), rng, (0, 0, 0, 0))
         h = 1e-6
         x1 = compiled.step(x, np.zeros(24), [0, 0, 0, 0], h)
         want = R_of(x[0:3]) @ Rotation.from_rotvec(h * x[6:9]).as_matrix()
@@ -70,7 +71,7 @@ def test_euler_rates_integrate_body_angular_velocity(compiled):
 
 def test_rotation_convention_roll_pitch_yaw(compiled):
     """x[0:3] = (roll, pitch, yaw): a pure yaw turns the FR hip about world z, a pure roll about body x."""
-    rb = compiled.robot
+    rb = load_robot(compiled.name)
     q = rb.q_default[0]
     base = np.zeros(24)
     foot0 = compiled.foot_position(base, 0, q)
@@ -84,7 +85,7 @@ def test_rotation_convention_roll_pitch_yaw(compiled):
 
 def test_swing_grf_has_no_effect_and_gravity_in_flight(compiled):
     rng = np.random.default_rng(3)
-    x = standing_state(compiled.robot, rng, (0, 0, 0, 0))
+    x = standing_state(load_robot(compiled.name), rng, (0, 0, 0, 0))
     u = rng.uniform(-50, 50, 24)
     x1 = compiled.step(x, u, [0, 0, 0, 0], DT)
     u2 = u.copy()
@@ -95,7 +96,7 @@ def test_swing_grf_has_no_effect_and_gravity_in_flight(compiled):
 
 def test_standing_grf_reference_balances_gravity(compiled):
     """Eq. (4): lambda_ref = m g / n_stance; with it, a level standing robot has zero linear acceleration."""
-    rb = compiled.robot
+    rb = load_robot(compiled.name)
     for s in ([1, 1, 1, 1], [1, 0, 0, 1], [0, 1, 0, 0]):
         (lam,) = compiled.fn["grf_reference"](np.array(s, dtype=float))
         np.testing.assert_allclose(lam.reshape(4, 3).sum(axis=0), [0, 0, rb.mass * GRAVITY], rtol=1e-14)

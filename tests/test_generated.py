@@ -8,9 +8,9 @@ import zlib
 import numpy as np
 import pytest
 
-from codegen.checks import CONTACT_MODES, modes_for, random_inputs, random_state, rel_error
-from codegen.compiled import CompiledModel
 from codegen.robot import load_robot
+from hkd.checks import CONTACT_MODES, modes_for, random_inputs, random_state, rel_error
+from hkd.model import CompiledModel
 
 SAMPLES = 100
 
@@ -25,7 +25,7 @@ def test_generated_matches_symbolic(compiled, symbolic, fn):
     worst = 0.0
     for mode in modes_for(fn):
         for _ in range(SAMPLES):
-            args = random_inputs(fn, rng, compiled.robot, mode)
+            args = random_inputs(fn, rng, load_robot(compiled.name), mode)
             got, want = compiled.fn[fn](*args), _as_list(symbolic[fn](*args))
             assert len(got) == len(want)
             worst = max(worst, *(rel_error(g, np.array(w)) for g, w in zip(got, want)))
@@ -38,7 +38,7 @@ def test_reset_map_all_combinations(compiled, symbolic):
     for before in CONTACT_MODES:
         for after in CONTACT_MODES:
             for _ in range(SAMPLES):
-                x = random_state(rng, compiled.robot, before)
+                x = random_state(rng, load_robot(compiled.name), before)
                 got, want = compiled.fn["reset_map"](x, before, after), symbolic["reset_map"](x, before, after)
                 worst = max(worst, *(rel_error(g, np.array(w)) for g, w in zip(got, want)))
     assert worst <= 1e-12
@@ -60,7 +60,7 @@ def test_q_function_kernel_without_avx_matches_symbolic(tmp_path, robot_name, sy
     import ctypes
     import subprocess
 
-    from codegen.compiled import CFunction
+    from hkd.model import CFunction
     from codegen.emit import GENERATED_DIR
 
     src = [GENERATED_DIR / robot_name / f"{robot_name}_{f}_{mode_bits}.c" for f in ("q_function", "q_derivatives")]

@@ -12,10 +12,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from codegen.compiled import CompiledModel
+from hkd.model import CompiledModel
 from codegen.model import NLEG, NX, build_functions, y_slice
 from codegen.robot import ROBOTS_DIR, RobotDescription, load_robot
-from sim.mujoco_robot import MujocoRobot, euler_to_rotation
+from sim.mujoco_robot import MujocoRobot
+from sim.rotations import euler_to_rotation
 
 ROBOTS = ("a1", "mini_cheetah")
 N_POSES = 100

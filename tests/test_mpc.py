@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from codegen import load_robot
-from codegen.compiled import BUILD_DIR
+from hkd.paths import BUILD_DIR
 from codegen.reference_ocp import (
     OCPSettings,
     make_reference,
@@ -22,7 +22,8 @@ from codegen.reference_ocp import (
 from conftest import ROBOTS
 from lq_model import LQModel, lq_reference, random_lq
 from sim.config import load_config
-from sim.mpc import MPC, STATUS, STATUS_NAMES
+from hkd.abi import STATUS, STATUS_NAMES
+from hkd.solver import MPC
 
 SET = OCPSettings()
 TIGHT = dict(cost_tolerance=1e-12, constraint_tolerance=1e-8)
@@ -70,7 +71,7 @@ def test_lq_one_sweep_matches_dense_kkt(seed):
 @pytest.mark.parametrize("robot_name", ROBOTS)
 @pytest.mark.parametrize("sched,weights", [("stand", "authors"), ("trot", "authors"), ("trot", "controller")])
 def test_converged_solution_matches_ipopt(robot_name, sched, weights):
-    """authors: the weight table of original-implementation.md; controller: sim/controller.toml (what runs)."""
+    """authors: the weight table of the authors' implementation notes; controller: sim/controller.toml (what runs)."""
     robot, st, c, x0, refs = case(robot_name, sched, vx=0.3 if sched == "trot" else 0.0)
     if weights == "controller":
         cfg = load_config()
@@ -321,7 +322,7 @@ FORBIDDEN_IO = {"printf", "fprintf", "puts", "putchar", "fputs", "fwrite", "perr
 
 def test_runtime_never_allocates_prints_or_exits():
     objs = sorted((BUILD_DIR / "runtime").glob("*.o"))
-    assert {o.name for o in objs} >= {"hkd_mpc.o", "hkd_ddp.o", "hkd_linalg.o", "hkd_alloc.o"}
+    assert {o.name for o in objs} >= {"hkd_mpc.o", "hkd_backward.o", "hkd_rollout.o", "hkd_alloc.o"}
     for o in objs:
         used = _undefined_symbols(o)
         assert not used & FORBIDDEN_IO, f"{o.name} uses {used & FORBIDDEN_IO}"

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import pytest
 
-from codegen.q_study import study
+from bench.q_study import study
 
 
 @pytest.mark.parametrize("robot", ["a1", "mini_cheetah"])

@@ -29,7 +29,7 @@ def test_import_reproduces_committed_a1(tmp_path):
 def test_a1_numbers_match_reference():
     r = load_robot("a1")
     assert r.mass == pytest.approx(13.741, abs=1e-9)
-    # Composite inertia at the standing pose, ~diag(0.141, 0.360, 0.390), Ixz ~ -0.0069 (shared/reference).
+    # Composite inertia at the standing pose, ~diag(0.141, 0.360, 0.390), Ixz ~ -0.0069 (from Cheetah-Software's MiniCheetah.h numbers).
     np.testing.assert_allclose(np.diag(r.inertia), [0.141, 0.360, 0.390], atol=2e-3)
     assert r.inertia[0, 2] == pytest.approx(-0.0069, abs=3e-4)
     np.testing.assert_allclose(r.hip_positions_trunk, [[0.1805, -0.047, 0], [0.1805, 0.047, 0],
@@ -175,7 +175,7 @@ def test_new_robot_import_generate_make_with_no_edits():
     then the new library loads and evaluates. Runs inside the repository and removes what it created."""
     import sys
 
-    from codegen import CompiledModel
+    from hkd.model import CompiledModel
 
     name = "zz_import_test"
     made = [REPO / "robots" / name, REPO / "generated" / name, REPO / "build" / name]

@@ -2,8 +2,8 @@
 <!--
   MIT Mini Cheetah, primitive-geometry URDF (hand-written; no meshes, no visuals).
 
-  SOURCE OF THE NUMBERS: MIT Cheetah-Software, common/include/Dynamics/MiniCheetah.h, as transcribed in
-  /work/shared/reference/robots.md (Mini Cheetah section): body 3.3 kg, CoM at origin, I = diag(0.011253,
+  SOURCE OF THE NUMBERS: MIT Cheetah-Software, common/include/Dynamics/MiniCheetah.h (the Mini Cheetah
+  model of Katz, Di Carlo and Kim, ICRA 2019): body 3.3 kg, CoM at origin, I = diag(0.011253,
   0.036203, 0.042673), size 0.38 x 0.098 x 0.1; abad link 0.54 kg; hip (thigh) link 0.634 kg; knee (shank)
   link 0.064 kg; rotors 0.055 kg each (spin inertia 63e-6); abad joints at (+-0.19, +-0.049, 0); hip joint
   (0, +-0.062, 0) from abad; knee (0, 0, -0.209) from hip; foot (0, 0, -0.195) from knee (newer

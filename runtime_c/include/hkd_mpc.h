@@ -21,6 +21,7 @@
 
 #include <stddef.h>
 
+#include "hkd_constants.h"
 #include "hkd_model.h"
 
 #ifdef __cplusplus
@@ -38,7 +39,8 @@ typedef enum hkd_status {
   HKD_SUCCESS = 0,            /* converged (init) or ran its fixed iterations (replan); plan published */
   HKD_MAX_ITERATIONS,         /* init: iteration cap reached before the tolerances; best plan published */
   HKD_ERR_NULL_ARGUMENT,      /* a required pointer is NULL */
-  HKD_ERR_INVALID_SETTINGS,   /* N < 1, dt <= 0 or not finite, or another setting out of range */
+  HKD_ERR_INVALID_SETTINGS,   /* N < 1 or > HKD_MAX_HORIZON, dt <= 0 or not finite, or another setting out of
+                                 range */
   HKD_ERR_BUFFER_TOO_SMALL,   /* caller buffer smaller than hkd_mpc_memory_size() */
   HKD_ERR_OUT_OF_MEMORY,      /* hkd_mpc_new could not allocate */
   HKD_ERR_MODEL_MISMATCH,     /* the model passed is not the one the solver was created with */
@@ -56,43 +58,58 @@ typedef enum hkd_status {
 /* Never NULL; "unknown status" for values outside the enum. */
 HKD_API const char* hkd_status_message(int status);
 
-typedef struct hkd_settings {
-  int N;                    /* horizon steps (default 50) */
-  double dt;                /* step (default 0.01 s) */
-  double ground;            /* ground height in the touchdown constraint (default 0 m) */
-  double barrier_eps;       /* GRF barrier weight (default 0.01) */
-  double barrier_delta;     /* relaxation threshold of the barrier (default 0.1 N) */
-  int max_iterations;       /* DDP iterations of init (default 100, as in the paper) */
-  int replan_iterations;    /* DDP iterations per replan (default 3) */
-  double cost_tolerance;    /* inner stop: |merit change| <= cost_tolerance * (1 + |merit|) (default 1e-6) */
-  double al_inner_tolerance; /* init: the inner stop's tolerance while some touchdown |h| > constraint_tolerance,
-                               if larger than cost_tolerance (default 1e-4): inexact inner solves move the
-                               multipliers sooner. The inner solve that ends init meets cost_tolerance */
-  double constraint_tolerance; /* outer stop: max touchdown |h| (default 1e-3 m) */
-  double sigma_init;        /* AL penalty at start and after each replan's reset (default 50) */
-  double sigma_growth;      /* penalty factor when |h| stays above penalty_threshold (default 5) */
-  double sigma_max;         /* penalty cap (default 1e5) */
-  double penalty_threshold; /* |h| above which sigma grows at an AL update (default 0.01 m) */
-  double reg_init;          /* Levenberg-Marquardt mu on Quu at the first iteration (default 0); a step whose
-                               Quu + mu I is not positive definite retries with a raised mu of its own */
-  double reg_min;           /* mu below this snaps to 0 (default 1e-6) */
-  double reg_floor;         /* first nonzero mu after a failed factorisation (default 1e-3) */
-  double reg_max;           /* give up above this (default 1e8) */
-  double reg_increase;      /* mu <- max(reg_increase mu, reg_floor) on failure (default 4) */
-  double reg_decrease;      /* mu <- mu / reg_decrease on success (default 20) */
-  double ls_shrink;         /* line-search step factor (default 0.5) */
-  double ls_min_step;       /* smallest step tried (default 1e-4) */
-  double ls_armijo;         /* accept if merit change <= armijo * expected change (default 0.01) */
-  double state_bound;       /* |x_i| above this counts as divergence (default 1e4) */
-  int exact_touchdown_hessian; /* add (lambda + sigma h) h_xx to the AL Hessian (default 0: Gauss-Newton) */
-  int eliminate_inactive;   /* drop controls without effect in the mode from the sweep (default 1); with 0 all 24
-                               stay, regularised only by the w_inactive cost (for the speed comparison) */
-  int sparse_kernels;       /* use the structural nonzeros of A and B (default 1); 0 = dense products */
-  int use_feedback_warm_start; /* replan's first rollout u = u* + K (x - x*), eq. (11) (default 1) */
-  int reuse_multipliers;    /* replan keeps the touchdown multipliers (Sec. V-B.2) (default 1) */
+/* Structure switches of the solver, for benchmarks and ablation studies; the defaults are the product. */
+typedef struct hkd_solver_variant {
+  int eliminate_inactive;   /* drop controls without effect in the mode from the sweep (default
+                               HKD_DEFAULT_ELIMINATE_INACTIVE = 1); with 0 all 24 stay, regularised only by the
+                               w_inactive cost (for the speed comparison) */
+  int sparse_kernels;       /* use the structural nonzeros of A and B (default HKD_DEFAULT_SPARSE_KERNELS = 1);
+                               0 = dense products */
   int generated_q_function; /* assemble each step's Q-function with the model's generated q_function_<mode>
-                               (default 1) instead of the hand-written sparse kernels; used only with
-                               eliminate_inactive and sparse_kernels, and when the model has all 16 */
+                               (default HKD_DEFAULT_GENERATED_Q_FUNCTION = 1) instead of the hand-written sparse
+                               kernels; used only with eliminate_inactive and sparse_kernels, and when the model has
+                               all 16 */
+} hkd_solver_variant;
+
+/* Solver settings; hkd_settings_default fills them with the HKD_DEFAULT_* values of hkd_constants.h. */
+typedef struct hkd_settings {
+  int N;                    /* horizon steps, 1 .. HKD_MAX_HORIZON (default HKD_DEFAULT_N) */
+  double dt;                /* step, s (default HKD_DEFAULT_DT) */
+  double ground;            /* ground height in the touchdown constraint, m (default HKD_DEFAULT_GROUND) */
+  double barrier_eps;       /* GRF barrier weight (default HKD_DEFAULT_BARRIER_EPS) */
+  double barrier_delta;     /* relaxation threshold of the barrier, N (default HKD_DEFAULT_BARRIER_DELTA) */
+  int max_iterations;       /* DDP iterations of init (default HKD_DEFAULT_MAX_ITERATIONS, as in the paper) */
+  int replan_iterations;    /* DDP iterations per replan (default HKD_DEFAULT_REPLAN_ITERATIONS) */
+  double cost_tolerance;    /* inner stop: |merit change| <= cost_tolerance * (1 + |merit|)
+                               (default HKD_DEFAULT_COST_TOLERANCE) */
+  double al_inner_tolerance; /* init: the inner stop's tolerance while some touchdown |h| > constraint_tolerance,
+                               if larger than cost_tolerance (default HKD_DEFAULT_AL_INNER_TOLERANCE): inexact inner
+                               solves move the multipliers sooner. The inner solve that ends init meets
+                               cost_tolerance */
+  double constraint_tolerance; /* outer stop: max touchdown |h|, m (default HKD_DEFAULT_CONSTRAINT_TOLERANCE) */
+  double sigma_init;        /* AL penalty at start and after each replan's reset (default HKD_DEFAULT_SIGMA_INIT) */
+  double sigma_growth;      /* penalty factor when |h| stays above penalty_threshold
+                               (default HKD_DEFAULT_SIGMA_GROWTH) */
+  double sigma_max;         /* penalty cap (default HKD_DEFAULT_SIGMA_MAX) */
+  double penalty_threshold; /* |h| above which sigma grows at an AL update, m (default HKD_DEFAULT_PENALTY_THRESHOLD) */
+  double reg_init;          /* Levenberg-Marquardt mu on Quu at the first iteration (default HKD_DEFAULT_REG_INIT);
+                               a step whose Quu + mu I is not positive definite retries with a raised mu of its own */
+  double reg_min;           /* mu below this snaps to 0 (default HKD_DEFAULT_REG_MIN) */
+  double reg_floor;         /* first nonzero mu after a failed factorisation (default HKD_DEFAULT_REG_FLOOR) */
+  double reg_max;           /* give up above this (default HKD_DEFAULT_REG_MAX) */
+  double reg_increase;      /* mu <- max(reg_increase mu, reg_floor) on failure (default HKD_DEFAULT_REG_INCREASE) */
+  double reg_decrease;      /* mu <- mu / reg_decrease on success (default HKD_DEFAULT_REG_DECREASE) */
+  double ls_shrink;         /* line-search step factor (default HKD_DEFAULT_LS_SHRINK) */
+  double ls_min_step;       /* smallest step tried (default HKD_DEFAULT_LS_MIN_STEP) */
+  double ls_armijo;         /* accept if merit change <= armijo * expected change (default HKD_DEFAULT_LS_ARMIJO) */
+  double state_bound;       /* |x_i| above this counts as divergence (default HKD_DEFAULT_STATE_BOUND) */
+  int exact_touchdown_hessian; /* add (lambda + sigma h) h_xx to the AL Hessian
+                                  (default HKD_DEFAULT_EXACT_TOUCHDOWN_HESSIAN: 0, Gauss-Newton) */
+  int use_feedback_warm_start; /* replan's first rollout u = u* + K (x - x*), eq. (11)
+                                  (default HKD_DEFAULT_USE_FEEDBACK_WARM_START) */
+  int reuse_multipliers;    /* replan keeps the touchdown multipliers (Sec. V-B.2)
+                               (default HKD_DEFAULT_REUSE_MULTIPLIERS) */
+  hkd_solver_variant variant; /* structure switches, for benchmarks (defaults: the product) */
 } hkd_settings;
 
 HKD_API void hkd_settings_default(hkd_settings* settings);
@@ -118,7 +135,7 @@ typedef struct hkd_solve_info {
   double regularization;     /* final mu (largest of the global one and the per-step ones of the last sweep) */
   long regularization_retries; /* Cholesky retries with a raised per-step mu during the call */
   double solve_time;         /* wall time of the call, s */
-  double time_derivatives;   /* of which: the generated functions of the sweep (with generated_q_function, the
+  double time_derivatives;   /* of which: the generated functions of the sweep (with variant.generated_q_function, the
                                 q_function_<mode> calls, i.e. derivatives and Q assembly) and the reset/AL terms, s */
   double time_backward;      /* the rest of the backward sweep (hand Q assembly if used, factorisation, value), s */
   double time_forward;       /* forward rollouts of the line search, s */
@@ -130,7 +147,8 @@ typedef struct hkd_mpc hkd_mpc;
 
 /* Bytes needed for one solver (0 if the settings are invalid). */
 HKD_API size_t hkd_mpc_memory_size(const hkd_model* model, const hkd_settings* settings);
-/* Lay the solver out in a caller buffer of at least hkd_mpc_memory_size() bytes, aligned to 16 bytes. */
+/* Lay the solver out in a caller buffer of at least hkd_mpc_memory_size() bytes, at any address: the solver
+ * aligns its blocks to 64 bytes itself (hkd_mpc_memory_size() includes the padding that takes). */
 HKD_API hkd_status hkd_mpc_create(const hkd_model* model, const hkd_settings* settings, void* buffer, size_t size,
                           hkd_mpc** out);
 /* Same with one malloc (the only allocation of the library); release with hkd_mpc_free. */

@@ -1,5 +1,6 @@
 /* hkd_alloc.c: the library's only allocation (one block per solver). Kept in its own translation unit so that
- * `make check-alloc` can verify that no other runtime object references malloc/free. */
+ * tests/test_mpc.py (test_runtime_never_allocates_prints_or_exits, nm on every object in build/runtime) can verify
+ * that no runtime object other than hkd_alloc.o references malloc, calloc, realloc or free. */
 #include <stdlib.h>
 
 #include "hkd_internal.h"

@@ -56,23 +56,24 @@ static void call(const hkd_model* m, int id, const double** in, double** out) {
   }
 }
 
-/* Default weights of codegen.reference_ocp.default_weights (authors' table, our layout). */
+/* The weights of this test: the authors' table, in the layout of hkd_model.h (HKD_W_*, HKD_WT_*). */
 static void weights(double* w, double* wt) {
   const double qb[12] = {5, 4, 1, 1, 1, 30, 0.2, 0.2, 0.2, 4, 1, 0.5};
   const double qbt[12] = {2, 1, 1, 1, 1, 20, 0.3, 0.3, 0.3, 1, 3, 1};
+  const double qf[3] = {60, 20, 0}, qft[3] = {1200, 400, 0};
   for (int i = 0; i < 12; ++i) {
-    w[i] = qb[i];
-    wt[i] = 20.0 * qbt[i];
+    w[HKD_W_BODY + i] = qb[i];
+    wt[HKD_WT_BODY + i] = 20.0 * qbt[i];
   }
   for (int i = 0; i < 3; ++i) {
-    w[12 + i] = 0.2;
-    w[18 + i] = 0.2;
-    w[21 + i] = 0.1;
-    wt[12 + i] = 0.2;
+    w[HKD_W_JOINT + i] = 0.2;
+    w[HKD_W_FOOTHOLD + i] = qf[i];
+    w[HKD_W_GRF + i] = 0.2;
+    w[HKD_W_JOINT_VELOCITY + i] = 0.1;
+    wt[HKD_WT_JOINT + i] = 0.2;
+    wt[HKD_WT_FOOTHOLD + i] = qft[i];
   }
-  w[15] = 60, w[16] = 20, w[17] = 0;
-  wt[15] = 1200, wt[16] = 400, wt[17] = 0;
-  w[24] = 1e-3;
+  w[HKD_W_INACTIVE] = 1e-3;
 }
 
 /* trot: 0 = stand; else 5 steps four legs, then FR+RL and FL+RR for 25 steps each. */
@@ -88,21 +89,22 @@ static void make_problem(const hkd_model* m, int trot, problem_data* d) {
       d->contacts[HKD_NLEG * k + j] = s;
     }
   memset(d->x0, 0, sizeof d->x0);
-  d->x0[5] = m->standing_height + m->com_in_trunk[2]; /* CoM height */
+  const int z = HKD_X_POSITION + 2;
+  d->x0[z] = m->standing_height + m->com_in_trunk[2]; /* CoM height */
   for (int j = 0; j < HKD_NLEG; ++j)
-    for (int i = 0; i < 3; ++i) d->x0[12 + 3 * j + i] = (i == 2 ? d->x0[5] : 0.0) + feet[3 * j + i];
+    for (int i = 0; i < 3; ++i) d->x0[HKD_X_FEET + 3 * j + i] = (i == 2 ? d->x0[z] : 0.0) + feet[3 * j + i];
   for (int k = 0; k < NODES; ++k) {
     double* r = d->refs + HKD_NREF * k;
     double s[4];
     memset(r, 0, sizeof(double) * HKD_NREF);
-    r[5] = d->x0[5];
+    r[HKD_REF_BODY + z] = d->x0[z]; /* the body reference has the layout of x's first 12 entries */
     for (int i = 0; i < 12; ++i) {
-      r[12 + i] = m->q_default[i];
-      r[24 + i] = feet[i];
+      r[HKD_REF_JOINT + i] = m->q_default[i];
+      r[HKD_REF_FOOTHOLD + i] = feet[i];
     }
     for (int j = 0; j < 4; ++j) s[j] = d->contacts[HKD_NLEG * k + j];
     const double* gin[1] = {s};
-    double* gout[1] = {r + 36};
+    double* gout[1] = {r + HKD_REF_GRF};
     call(m, HKD_FN_GRF_REFERENCE, gin, gout);
   }
   weights(d->w, d->wt);
@@ -130,8 +132,8 @@ static void solve_and_replan(const hkd_model* m, hkd_mpc* mpc, int trot) {
   double x[HKD_NX];
   for (int step = 1; step <= 20; ++step) {
     memcpy(x, plan.X + HKD_NX, sizeof x); /* next planned state, perturbed */
-    x[6] += 0.02 * ((step % 3) - 1);
-    x[9] += 0.01;
+    x[HKD_X_OMEGA] += 0.02 * ((step % 3) - 1);
+    x[HKD_X_VELOCITY] += 0.01;
     st = hkd_mpc_replan(m, mpc, x, 0.01 * step, &d.p, &info);
     CHECK(st == HKD_SUCCESS, "replan %d: %s", step, hkd_status_message(st));
     CHECK(info.iterations == 3, "replan iterations %d", info.iterations);
@@ -151,11 +153,11 @@ static void error_paths(const hkd_model* m, hkd_mpc* mpc) {
   const double t0 = plan.t0;
   double x[HKD_NX];
   memcpy(x, d.x0, sizeof x);
-  x[4] = NAN;
+  x[HKD_X_POSITION + 1] = NAN;
   CHECK(hkd_mpc_replan(m, mpc, x, t0 + 0.01, &d.p, &info) == HKD_ERR_NONFINITE_INPUT, "NaN state");
-  x[4] = INFINITY;
+  x[HKD_X_POSITION + 1] = INFINITY;
   CHECK(hkd_mpc_replan(m, mpc, x, t0 + 0.01, &d.p, &info) == HKD_ERR_NONFINITE_INPUT, "Inf state");
-  x[4] = 0.0;
+  x[HKD_X_POSITION + 1] = 0.0;
   CHECK(hkd_mpc_replan(m, mpc, x, NAN, &d.p, &info) == HKD_ERR_NONFINITE_INPUT, "NaN time");
   d.p.n_nodes = N;
   CHECK(hkd_mpc_replan(m, mpc, x, t0 + 0.01, &d.p, &info) == HKD_ERR_BAD_SCHEDULE, "short schedule");
@@ -171,7 +173,7 @@ static void error_paths(const hkd_model* m, hkd_mpc* mpc) {
   CHECK(hkd_mpc_replan(m, NULL, x, t0 + 0.01, &d.p, &info) == HKD_ERR_NULL_ARGUMENT, "NULL solver");
   hkd_model other = *m;
   CHECK(hkd_mpc_replan(&other, mpc, x, t0 + 0.01, &d.p, &info) == HKD_ERR_MODEL_MISMATCH, "other model");
-  x[9] = 1e5; /* beyond the state bound */
+  x[HKD_X_VELOCITY] = 1e5; /* beyond the state bound */
   CHECK(hkd_mpc_replan(m, mpc, x, t0 + 0.01, &d.p, &info) == HKD_ERR_DIVERGED, "divergence");
   hkd_mpc_get_plan(m, mpc, &plan);
   CHECK(plan_equal(&plan, X, U, t0), "an error changed the published plan");
@@ -194,7 +196,7 @@ static void test_model(const hkd_model* m) {
   CHECK(size > 0, "memory size");
   char* buffer = malloc(size);
   CHECK(hkd_mpc_create(m, &s, buffer, size - 64, &mpc) == HKD_ERR_BUFFER_TOO_SMALL, "small buffer accepted");
-  /* caller buffer at an odd address: the solver aligns itself and still fits */
+  /* caller buffer at an odd address: the solver aligns itself and still fits in hkd_mpc_memory_size() bytes */
   char* big = malloc(size + 16);
   CHECK(hkd_mpc_create(m, &s, big + 1, size + 15, &mpc) == HKD_SUCCESS, "odd buffer");
   solve_and_replan(m, mpc, 0);

@@ -25,16 +25,15 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 from tqdm import tqdm
 
-from codegen.compiled import BUILD_DIR, CompiledModel  # noqa: E402
 from codegen.reference_ocp import OCPSettings, solve_reference, standing_state  # noqa: E402
 from codegen.robot import load_robot  # noqa: E402
+from hkd.model import CompiledModel  # noqa: E402
+from hkd.paths import BUILD_DIR  # noqa: E402
+from hkd.solver import MPC  # noqa: E402
+from sim.config import load_config  # noqa: E402
+from sim.gaits import load_motion  # noqa: E402
+from sim.reference import ReferenceGenerator  # noqa: E402
 
-from .config import load_config  # noqa: E402
-from .gaits import load_motion  # noqa: E402
-from .mpc import MPC  # noqa: E402
-from .reference import ReferenceGenerator  # noqa: E402
-
-PEAK_GFLOPS = 32.0  # one core of this machine: AVX2 + FMA at about 2 GHz (issue 3)
 CASES = (("trot", 1.0), ("run_jump_run", 1.75))  # motion, time of the horizon solved by all three solvers
 
 
@@ -82,7 +81,7 @@ class ReplanPass:
     infos: list
     start: tuple      # (x, contacts, refs) of the first solve
     snapshot: tuple   # (x, contacts, refs, t, shifted previous plan (X, U), replan info) at the compared horizon
-    problems: list    # (x, t, contacts, refs) of every replan, if asked for (sim/replay.py)
+    problems: list    # (x, t, contacts, refs) of every replan, if asked for (bench/replay.py)
 
 
 def replan_pass(robot_name: str, motion_name: str, t_compare: float, steps: int, seed: int, label: str,
@@ -90,7 +89,7 @@ def replan_pass(robot_name: str, motion_name: str, t_compare: float, steps: int,
     robot, motion, model, cfg = load_robot(robot_name), load_motion(motion_name), CompiledModel(robot_name), \
         load_config()
     w, wt = cfg.w, cfg.w_terminal
-    gen = ReferenceGenerator(robot, motion, N=cfg.N, dt=cfg.dt)
+    gen = ReferenceGenerator(robot, motion, model, N=cfg.N, dt=cfg.dt)
     rng = np.random.default_rng(seed)
     mpc = MPC(robot_name, **{**cfg.mpc_settings(), **(settings or {})})
     dt, N = mpc.settings.dt, mpc.N
@@ -181,7 +180,6 @@ def run_case(robot_name: str, motion_name: str, t_compare: float, passes: list[R
         "iteration_split_ms": split,
         "flops_sweep_per_iteration": flops,
         "sweep_gflops": flops / (sweep_ms * 1e-3) / 1e9,
-        "sweep_peak_fraction": flops / (sweep_ms * 1e-3) / (PEAK_GFLOPS * 1e9),
         "replan_p99_ms": float(np.percentile([i.solve_time for i in ok], 99) * 1e3),
         "first_solve_ms": compare["first"]["ddp_ms"],
         "fatrop_ms": compare["first"]["fatrop_ms"],
@@ -247,8 +245,21 @@ def print_table(cases: list[dict]) -> None:
               f"  fatrop cold / mean replan {v['fatrop_ms'] / c['replan_ms']['mean']:5.1f}x")
 
 
+def measure_peak_gflops(n: int = 384, repeats: int = 20) -> float:
+    """Double-precision GFLOP/s of one core in a matrix product (numpy's BLAS, one thread), best of ``repeats``:
+    what this machine's core delivers on dense FMA code, the yardstick of the sweep's rate."""
+    rng = np.random.default_rng(0)
+    a, b = rng.standard_normal((n, n)), rng.standard_normal((n, n))
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        a @ b
+        best = min(best, time.perf_counter() - t0)
+    return 2.0 * n ** 3 / best / 1e9
+
+
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m sim.bench", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m bench.mpc", description=__doc__.splitlines()[0])
     ap.add_argument("--robot", nargs="*", default=["a1", "mini_cheetah"])
     ap.add_argument("--steps", type=int, default=1000, help="replans per case (capped by the motion length)")
     ap.add_argument("--repeats", type=int, default=5,
@@ -257,6 +268,9 @@ def main(argv=None) -> int:
                     help="passes over each case's replans, interleaved across the cases so that a slow spell of the "
                          "machine is spread over all of them; statistics pool every pass")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--peak-gflops", type=float, default=None,
+                    help="one core's peak double GFLOP/s for the sweep's fraction of peak (default: measured with a "
+                         "one-thread matrix product)")
     ap.add_argument("--out", type=Path, default=BUILD_DIR / "bench.json")
     ap.add_argument("--cpu", type=int, default=max(os.sched_getaffinity(0)),
                     help="core to pin the benchmark to (default: the last one; -1 leaves it unpinned)")
@@ -272,11 +286,16 @@ def main(argv=None) -> int:
             passes[case].append(replan_pass(*case, args.steps, args.seed, label))
     cases = [run_case(*case, passes[case], args.repeats) for case in todo]
     variants = variant_study(args.robot[0], "trot", min(args.steps, 300), args.seed, args.passes)
-    result = {"machine": machine(), "pinned_cpu": args.cpu, "peak_gflops_assumed": PEAK_GFLOPS, "cases": cases,
-              "variants": variants}
+    peak = args.peak_gflops or measure_peak_gflops()
+    for c in cases:
+        c["sweep_peak_fraction"] = c["sweep_gflops"] / peak
+    result = {"machine": machine(), "pinned_cpu": args.cpu, "peak_gflops": peak,
+              "peak_gflops_source": "given" if args.peak_gflops else "measured (one-thread matrix product)",
+              "cases": cases, "variants": variants}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(result, indent=2))
-    print(f"machine: {result['machine']} (one core; solver's own timer)")
+    print(f"machine: {result['machine']} (one core; solver's own timer); peak {peak:.1f} GFLOP/s, "
+          f"{result['peak_gflops_source']}")
     print_table(cases)
     print(f"\nsolver variants, {args.robot[0]} trot, {min(args.steps, 300)} replans x {args.passes} passes (pooled):")
     base = variants[0]["replan_median_ms"]

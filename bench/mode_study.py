@@ -1,7 +1,7 @@
 """How contact modes enter the generated code: one function with a runtime status vector s, or one specialisation
 per mode (16). Measures CasADi instruction counts, generated C size, -O2 compile time and evaluation time, for the
 two functions the solver calls at every step (step_derivatives, running_cost). Run with ``python -m
-codegen.mode_study`` (part of ``make bench``)."""
+bench.mode_study`` (part of ``make bench``)."""
 
 from __future__ import annotations
 
@@ -16,9 +16,11 @@ from pathlib import Path
 import casadi as ca
 from mako.template import Template
 
-from .emit import CODEGEN_OPTS, TEMPLATES_DIR, renamed
-from .model import build_functions
-from .robot import load_robot
+from codegen.emit import CODEGEN_OPTS, renamed
+from codegen.model import build_functions
+from codegen.robot import load_robot
+
+TEMPLATES_DIR = Path(__file__).resolve().parent / "templates"
 
 STUDIED = ("step_derivatives", "running_cost")
 MODES = list(itertools.product((0, 1), repeat=4))

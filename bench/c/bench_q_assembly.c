@@ -8,14 +8,12 @@
  * then runs cold. Every call is timed on its own, so each figure includes two clock reads (some 40 ns). Prints
  * "<key> <value>" lines: microseconds per call (best of 7 interleaved batches) and the largest relative difference
  * of each Q from the hand one. Built and run by codegen/q_study.py (it generates Q_RT, Q_MODE). */
-#define _POSIX_C_SOURCE 199309L
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
-#include "../src/hkd_internal.h"
+#include "hkd_internal.h" /* the runtime's internals: built with -Iruntime_c/src */
 
 #if !defined(HKD_MODEL_FN) || !defined(Q_RT) || !defined(Q_MODE)
 #error "define HKD_MODEL_FN, Q_RT and Q_MODE (see codegen/q_study.py)"
@@ -32,12 +30,6 @@ typedef const int* (*sp_fn)(int);
 
 enum { NTRIL = NX * (NX + 1) / 2, NOUT = 5 };
 static const double stance[NL] = {1, 0, 0, 1};
-
-static double now_s(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static double rnd(unsigned* seed) {
   *seed = *seed * 1103515245u + 12345u;
@@ -63,34 +55,35 @@ static double rel(double a, double b) { return fabs(a - b) / fmax(1.0, fabs(b));
 
 /* Largest relative difference of the generated blocks from the hand ones, over what the runtime computes:
  * Qx, Qxx on and below the diagonal, and the kept controls' rows of Qu, Quu, Qux. */
-static double compare(const hkd_mpc* d, double (*dense)[NXX]) {
-  const int* act = d->active;
+static double compare(const hkd_mpc* mpc, double (*dense)[NXX]) {
+  const int* act = mpc->active;
   double worst = 0.0;
-  for (int i = 0; i < NX; ++i) worst = fmax(worst, rel(dense[0][i], d->Qx[i]));
+  for (int i = 0; i < NX; ++i) worst = fmax(worst, rel(dense[0][i], mpc->Qx[i]));
 
   for (int c = 0; c < NX; ++c)
-    for (int i = c; i < NX; ++i) worst = fmax(worst, rel(dense[2][i + NX * c], d->Qxx[i + NX * c]));
-  for (int a = 0; a < d->nua; ++a) {
-    worst = fmax(worst, rel(dense[1][act[a]], d->R[NRS * a + QU_COL]));
-    for (int c = 0; c < NX; ++c) worst = fmax(worst, rel(dense[4][act[a] + NU * c], d->R[NRS * a + c]));
-    for (int a2 = 0; a2 < d->nua; ++a2) { /* generated Quu is the lower triangle: row >= column */
+    for (int i = c; i < NX; ++i) worst = fmax(worst, rel(dense[2][i + NX * c], mpc->Qxx[i + NX * c]));
+  for (int a = 0; a < mpc->n_active; ++a) {
+    worst = fmax(worst, rel(dense[1][act[a]], mpc->R[NRS * a + QU_COL]));
+    for (int c = 0; c < NX; ++c) worst = fmax(worst, rel(dense[4][act[a] + NU * c], mpc->R[NRS * a + c]));
+    for (int a2 = 0; a2 < mpc->n_active; ++a2) { /* generated Quu is the lower triangle: row >= column */
       const int hi = act[a] > act[a2] ? act[a] : act[a2], lo = act[a] + act[a2] - hi;
-      worst = fmax(worst, rel(dense[3][hi + NU * lo], d->Quu[a + d->nua * a2]));
+      worst = fmax(worst, rel(dense[3][hi + NU * lo], mpc->Quu[a + mpc->n_active * a2]));
     }
   }
   return worst;
 }
 
 /* The same comparison for a Q-function in the runtime's layout (the model's q_function_<mode>). */
-static double compare_runtime_layout(const hkd_mpc* d, const double* Qx, const double* Qxx, const double* R,
+static double compare_runtime_layout(const hkd_mpc* mpc, const double* Qx, const double* Qxx, const double* R,
                                      const double* Quu) {
   double worst = 0.0;
-  for (int i = 0; i < NX; ++i) worst = fmax(worst, rel(Qx[i], d->Qx[i]));
+  for (int i = 0; i < NX; ++i) worst = fmax(worst, rel(Qx[i], mpc->Qx[i]));
   for (int c = 0; c < NX; ++c)
-    for (int i = c; i < NX; ++i) worst = fmax(worst, rel(Qxx[i + NX * c], d->Qxx[i + NX * c]));
-  for (int a = 0; a < d->nua; ++a) {
-    for (int c = 0; c <= NX; ++c) worst = fmax(worst, rel(R[c + HKD_QROW * a], d->R[NRS * a + c]));
-    for (int a2 = 0; a2 < d->nua; ++a2) worst = fmax(worst, rel(Quu[a + NUA * a2], d->Quu[a + d->nua * a2]));
+    for (int i = c; i < NX; ++i) worst = fmax(worst, rel(Qxx[i + NX * c], mpc->Qxx[i + NX * c]));
+  for (int a = 0; a < mpc->n_active; ++a) {
+    for (int c = 0; c <= NX; ++c) worst = fmax(worst, rel(R[c + HKD_QROW * a], mpc->R[NRS * a + c]));
+    for (int a2 = 0; a2 < mpc->n_active; ++a2)
+      worst = fmax(worst, rel(Quu[a + NUA * a2], mpc->Quu[a + mpc->n_active * a2]));
   }
   return worst;
 }
@@ -98,45 +91,47 @@ static double compare_runtime_layout(const hkd_mpc* d, const double* Qx, const d
 int main(int argc, char** argv) {
   const long reps = argc > 1 ? atol(argv[1]) : 20000;
   const hkd_model* m = HKD_MODEL_FN();
-  hkd_settings set;
-  hkd_settings_default(&set);
-  hkd_mpc* d = NULL;
-  if (hkd_mpc_new(m, &set, &d) != HKD_SUCCESS) return 2;
+  hkd_settings settings;
+  hkd_settings_default(&settings);
+  hkd_mpc* mpc = NULL;
+  if (hkd_mpc_new(m, &settings, &mpc) != HKD_SUCCESS) return 2;
 
   /* one plausible point: standing height, stance feet under the hips, swing legs at the default pose */
   unsigned seed = 7u;
-  double* x = d->nom.X;
-  double* u = d->nom.U;
+  double* x = mpc->nominal.X;
+  double* u = mpc->nominal.U;
   for (int i = 0; i < NX; ++i) x[i] = 0.1 * rnd(&seed);
-  x[5] = m->standing_height;
+  x[HKD_X_POSITION + 2] = m->standing_height;
   for (int j = 0; j < NL; ++j)
     for (int i = 0; i < 3; ++i) {
-      x[12 + 3 * j + i] = stance[j] ? m->hip_positions[3 * j + i] + 0.02 * rnd(&seed) : m->q_default[3 * j + i];
-      u[3 * j + i] = stance[j] ? (i == 2 ? 0.5 * m->mass * 9.81 : 2.0 * rnd(&seed)) : 0.0;
-      u[12 + 3 * j + i] = stance[j] ? 0.0 : rnd(&seed);
+      x[HKD_X_FEET + 3 * j + i] =
+          stance[j] ? m->hip_positions[3 * j + i] + 0.02 * rnd(&seed) : m->q_default[3 * j + i];
+      u[HKD_U_GRF + 3 * j + i] = stance[j] ? (i == 2 ? 0.5 * m->mass * 9.81 : 2.0 * rnd(&seed)) : 0.0;
+      u[HKD_U_JOINT_VELOCITY + 3 * j + i] = stance[j] ? 0.0 : rnd(&seed);
     }
   for (int j = 0; j < NL; ++j) {
-    d->s[j] = stance[j];
-    if (stance[j]) x[12 + 3 * j + 2] = 0.02;
-    for (int i = 0; i < 3; ++i) d->active[3 * j + i] = (stance[j] ? 3 * j : 12 + 3 * j) + i;
+    mpc->s[j] = stance[j];
+    if (stance[j]) x[HKD_X_FEET + 3 * j + 2] = 0.02;
+    for (int i = 0; i < 3; ++i)
+      mpc->active[3 * j + i] = (stance[j] ? HKD_U_GRF + 3 * j : HKD_U_JOINT_VELOCITY + 3 * j) + i;
   }
-  for (int i = 0; i < HKD_NREF; ++i) d->refs[i] = 0.1 * rnd(&seed);
-  for (int i = 0; i < HKD_NW; ++i) d->w[i] = 1.0 + rnd(&seed);
+  for (int i = 0; i < HKD_NREF; ++i) mpc->refs[i] = 0.1 * rnd(&seed);
+  for (int i = 0; i < HKD_NW; ++i) mpc->weights[i] = 1.0 + rnd(&seed);
   static double vtril[NTRIL];
-  for (int i = 0; i < NX; ++i) d->vx[i] = rnd(&seed);
+  for (int i = 0; i < NX; ++i) mpc->vx[i] = rnd(&seed);
   for (int c = 0, t = 0; c < NX; ++c)
     for (int r = c; r < NX; ++r, ++t) {
       const double v = (r == c ? 10.0 : 0.0) + rnd(&seed);
-      d->vxx[r + NX * c] = d->vxx[c + NX * r] = v;
+      mpc->vxx[r + NX * c] = mpc->vxx[c + NX * r] = v;
       vtril[t] = v;
     }
 
   /* generated paths: same inputs (the specialised one has no s) */
   static double nz[NOUT][NXX], dense[NOUT][NXX], work[1 << 16];
   static int iw[1 << 10];
-  const double dt = set.dt, eps = set.barrier_eps, delta = set.barrier_delta;
-  const double* args_rt[10] = {x, u, d->s, d->refs, d->w, &dt, &eps, &delta, d->vx, vtril};
-  const double* args_mode[9] = {x, u, d->refs, d->w, &dt, &eps, &delta, d->vx, vtril};
+  const double dt = settings.dt, eps = settings.barrier_eps, delta = settings.barrier_delta;
+  const double* args_rt[10] = {x, u, mpc->s, mpc->refs, mpc->weights, &dt, &eps, &delta, mpc->vx, vtril};
+  const double* args_mode[9] = {x, u, mpc->refs, mpc->weights, &dt, &eps, &delta, mpc->vx, vtril};
   double* res[NOUT];
   for (int i = 0; i < NOUT; ++i) res[i] = nz[i];
   const q_fn fns[2] = {Q_RT, Q_MODE};
@@ -148,7 +143,7 @@ int main(int argc, char** argv) {
   const hkd_function* qm = &m->fn[HKD_FN_Q_FUNCTION_0000 + 9]; /* mode 9 = FR (bit 0) + RL (bit 3) */
   static double mQx[NX], mQxx[NXX], mR[HKD_QROW * NUA], mQuu[NUA * NUA];
   double* mres[4] = {mQx, mQxx, mR, mQuu};
-  const double* margs[9] = {x, u, d->refs, d->w, &dt, &eps, &delta, d->vx, d->vxx};
+  const double* margs[9] = {x, u, mpc->refs, mpc->weights, &dt, &eps, &delta, mpc->vx, mpc->vxx};
   /* "another function": one rollout step of the other trot mode */
   const hkd_function* other = &m->fn[HKD_FN_STAGE_0000 + 6];
   static double xo[NX], lo[1];
@@ -163,19 +158,19 @@ int main(int argc, char** argv) {
       double t = 0.0;
       for (long r = 0; r < reps; ++r) {
         if (sweep && other->eval(args_mode, ores, iw, work, 0)) return 4;
-        const double t0 = now_s();
-        if (hkd_step_derivatives(d, 0) != HKD_SUCCESS) return 3;
-        hkd_q_assembly(d, 0);
-        t += now_s() - t0;
+        const double t0 = hkd_now_s();
+        if (hkd_step_derivatives(mpc, 0) != HKD_SUCCESS) return 3;
+        hkd_q_assembly(mpc, 0);
+        t += hkd_now_s() - t0;
       }
       best[2 + 4 * sweep] = fmin(best[2 + 4 * sweep], t / (double)reps);
       for (int f = 0; f < 3; ++f) {
         t = 0.0;
         for (long r = 0; r < reps; ++r) {
           if (sweep && other->eval(args_mode, ores, iw, work, 0)) return 4;
-          const double t0 = now_s();
+          const double t0 = hkd_now_s();
           const int st = f < 2 ? fns[f](args[f], res, iw, work, 0) : qm->eval(margs, mres, iw, work, 0);
-          t += now_s() - t0;
+          t += hkd_now_s() - t0;
           if (st) return 4;
         }
         const int slot = (f < 2 ? f : 3) + 4 * sweep;
@@ -187,31 +182,31 @@ int main(int argc, char** argv) {
     if (fns[f](args[f], res, iw, work, 0)) return 4;
     for (int i = 0; i < NOUT; ++i) densify(sps[f], i, nz[i], dense[i]);
     printf("gen_%s_us %.4f\ngen_%s_sweep_us %.4f\ndiff_%s %.3e\n", names[f], best[f] * 1e6, names[f],
-           best[f + 4] * 1e6, names[f], compare(d, dense));
+           best[f + 4] * 1e6, names[f], compare(mpc, dense));
   }
   printf("hand_us %.4f\nhand_sweep_us %.4f\n", best[2] * 1e6, best[6] * 1e6);
   if (qm->eval(margs, mres, iw, work, 0)) return 4;
   printf("model_us %.4f\nmodel_sweep_us %.4f\ndiff_model %.3e\n", best[3] * 1e6, best[7] * 1e6,
-         compare_runtime_layout(d, mQx, mQxx, mR, mQuu));
+         compare_runtime_layout(mpc, mQx, mQxx, mR, mQuu));
   /* the runtime's pieces on their own (derivatives already in place): assembly, and the whole backward step;
    * the value buffers are restored before every step so each call sees the same input */
   double best_qa = 1e9, best_step = 1e9;
   static double vx0[NX], vxx0[NXX];
-  for (int i = 0; i < NX; ++i) vx0[i] = d->vx[i];
-  for (int i = 0; i < NXX; ++i) vxx0[i] = d->vxx[i];
+  for (int i = 0; i < NX; ++i) vx0[i] = mpc->vx[i];
+  for (int i = 0; i < NXX; ++i) vxx0[i] = mpc->vxx[i];
   for (int b = 0; b < 7; ++b) {
-    double t0 = now_s();
-    for (long r = 0; r < reps; ++r) hkd_q_assembly(d, 0);
-    best_qa = fmin(best_qa, (now_s() - t0) / (double)reps);
-    t0 = now_s();
+    double t0 = hkd_now_s();
+    for (long r = 0; r < reps; ++r) hkd_q_assembly(mpc, 0);
+    best_qa = fmin(best_qa, (hkd_now_s() - t0) / (double)reps);
+    t0 = hkd_now_s();
     for (long r = 0; r < reps; ++r) {
-      memcpy(d->vx, vx0, sizeof vx0);
-      memcpy(d->vxx, vxx0, sizeof vxx0);
-      if (hkd_backward_step(d, 0)) return 5;
+      memcpy(mpc->vx, vx0, sizeof vx0);
+      memcpy(mpc->vxx, vxx0, sizeof vxx0);
+      if (hkd_backward_step(mpc, 0)) return 5;
     }
-    best_step = fmin(best_step, (now_s() - t0) / (double)reps);
+    best_step = fmin(best_step, (hkd_now_s() - t0) / (double)reps);
   }
   printf("assembly_us %.4f\nbackward_step_us %.4f\n", best_qa * 1e6, best_step * 1e6);
-  hkd_mpc_free(d);
+  hkd_mpc_free(mpc);
   return 0;
 }

@@ -1,10 +1,10 @@
 """Solver time without the machine's interference: the same replans, replayed, each replan's best kept.
 
-Records one benchmark run (``sim.bench``'s moving trajectory: the plan rolled out through the HKD model with noise,
+Records one benchmark run (``bench.mpc``'s moving trajectory: the plan rolled out through the HKD model with noise,
 replanned every 10 ms), then replays the recorded problems on fresh solvers ``--repeats`` times and keeps, for every
 replan, its fastest run. A delay of the VM hits one replay of a replan, rarely all of them, so the result is the
 solver's own time. The replays are deterministic: the script checks that every replay returns the recorded cost.
-Run with ``python -m sim.replay --robot a1 --motion trot`` (pinned to one core, like ``make bench``).
+Run with ``python -m bench.replay --robot a1 --motion trot`` (pinned to one core, like ``make bench``).
 """
 
 from __future__ import annotations
@@ -18,9 +18,9 @@ import argparse  # noqa: E402
 import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
-from .bench import replan_pass  # noqa: E402
-from .config import load_config  # noqa: E402
-from .mpc import MPC  # noqa: E402
+from bench.mpc import replan_pass  # noqa: E402
+from hkd.solver import MPC  # noqa: E402
+from sim.config import load_config  # noqa: E402
 
 
 def record(robot_name: str, motion_name: str, steps: int, seed: int) -> tuple[tuple, list[tuple], list[float]]:
@@ -52,7 +52,7 @@ def replay(robot_name: str, first: tuple, problems: list[tuple], costs: list[flo
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m sim.replay", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m bench.replay", description=__doc__.splitlines()[0])
     ap.add_argument("--robot", default="a1")
     ap.add_argument("--motion", default="trot")
     ap.add_argument("--steps", type=int, default=300, help="replans recorded (capped by the motion length)")

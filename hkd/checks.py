@@ -4,14 +4,15 @@ The tests use the same samplers, so what ``hkd check`` prints is what pytest ass
 
 from __future__ import annotations
 
+import argparse
 import itertools
 import subprocess
 import time
 
 import numpy as np
 
-from .model import NLEG, NREF, NU, NW, NWT, NX, build_functions
-from .robot import RobotDescription
+from codegen.model import NLEG, NREF, NU, NW, NWT, NX, build_functions
+from codegen.robot import RobotDescription, list_robots, load_robot
 
 CONTACT_MODES = [tuple(float(b) for b in bits) for bits in itertools.product((0, 1), repeat=NLEG)]
 
@@ -98,17 +99,17 @@ def rel_error(a, b) -> float:
 
 def check_robot(name: str, samples: int = 20, seed: int = 0) -> list[tuple[str, float]]:
     """Max relative error (|a-b| / max(1, |b|)) of compiled C against CasADi, per function."""
-    from .compiled import CompiledModel
+    from .model import CompiledModel
 
-    cm = CompiledModel(name)
-    sym = build_functions(cm.robot)
+    cm, robot = CompiledModel(name), load_robot(name)
+    sym = build_functions(robot)
     rng = np.random.default_rng(seed)
     rows = []
     for key in cm.FUNCTIONS:
         worst = 0.0
         for mode in modes_for(key):
             for _ in range(samples):
-                args = random_inputs(key, rng, cm.robot, mode)
+                args = random_inputs(key, rng, robot, mode)
                 got = cm.fn[key](*args)
                 want = sym[key](*args)
                 want = [want] if not isinstance(want, (list, tuple)) else want
@@ -119,7 +120,8 @@ def check_robot(name: str, samples: int = 20, seed: int = 0) -> list[tuple[str, 
 
 def bench_robot(name: str, reps: int = 2000) -> list[tuple[str, float, float, float]]:
     """(function, pure C us, ctypes us, CasADi VM us) per generated function."""
-    from .compiled import BUILD_DIR, CompiledModel
+    from .model import CompiledModel
+    from .paths import BUILD_DIR
 
     exe = BUILD_DIR / name / "bench_model"
     c_times: dict[str, float] = {}
@@ -128,12 +130,12 @@ def bench_robot(name: str, reps: int = 2000) -> list[tuple[str, float, float, fl
         for line in out.splitlines():
             fn, us = line.split()
             c_times[fn.removeprefix(f"{name}_")] = float(us)
-    cm = CompiledModel(name)
-    sym = build_functions(cm.robot)
+    cm, robot = CompiledModel(name), load_robot(name)
+    sym = build_functions(robot)
     rng = np.random.default_rng(1)
     rows = []
     for key in cm.FUNCTIONS:
-        args = random_inputs(key, rng, cm.robot, (1.0, 0.0, 0.0, 1.0))
+        args = random_inputs(key, rng, robot, (1.0, 0.0, 0.0, 1.0))
         t0 = time.perf_counter()
         for _ in range(reps):
             cm.fn[key](*args)
@@ -145,3 +147,36 @@ def bench_robot(name: str, reps: int = 2000) -> list[tuple[str, float, float, fl
         t_vm = (time.perf_counter() - t0) / vm_reps * 1e6
         rows.append((key, c_times.get(key, float("nan")), t_py, t_vm))
     return rows
+
+
+def cmd_check(a: argparse.Namespace) -> int:
+    rc = 0
+    for r in a.robots or list_robots():
+        rows = check_robot(r, a.samples)
+        print(f"\n{r}: compiled C vs symbolic CasADi, {a.samples} random points x 16 contact modes")
+        print(f"  {'function':<22} {'max rel. error':>14}  ok")
+        for name, err in rows:
+            ok = err <= 1e-12
+            rc |= 0 if ok else 1
+            print(f"  {name:<22} {err:14.2e}  {'yes' if ok else 'NO'}")
+    return rc
+
+
+def cmd_bench(a: argparse.Namespace) -> int:
+    for r in a.robots or list_robots():
+        print(f"\n{r}: evaluation time per call (microseconds)")
+        print(f"  {'function':<22} {'C':>8} {'ctypes':>8} {'CasADi VM':>10} {'VM/C':>7}")
+        for name, t_c, t_py, t_vm in bench_robot(r):
+            print(f"  {name:<22} {t_c:8.2f} {t_py:8.2f} {t_vm:10.2f} {t_vm / t_c:7.0f}")
+    return 0
+
+
+def add_commands(sub) -> None:
+    """``hkd check`` and ``hkd bench`` on the ``hkd`` command's subparsers."""
+    c = sub.add_parser("check", help="compiled C vs symbolic model on random points")
+    c.add_argument("robots", nargs="*")
+    c.add_argument("--samples", type=int, default=20)
+    c.set_defaults(func=cmd_check)
+    b = sub.add_parser("bench", help="evaluation speed of the generated functions")
+    b.add_argument("robots", nargs="*")
+    b.set_defaults(func=cmd_bench)

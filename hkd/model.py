@@ -1,20 +1,21 @@
-"""Python access to the compiled generated C (ctypes, ABI only: no compiler at import time).
+"""Binding of a robot's generated model (ctypes, ABI only: no compiler or CasADi at import time).
 
-``CompiledModel(name)`` loads ``build/<name>/lib<name>_hkd.so`` (built by ``make ROBOT=<name>``) and calls the
-CasADi-generated functions directly through their C calling convention."""
+``CompiledModel(name)`` loads ``build/<name>/lib<name>_hkd.so`` (built by ``make ROBOT=<name>``), calls the
+CasADi-generated functions directly through their C calling convention, and reads the robot constants the
+generated ``<name>_model()`` table holds (mass, inertia, standing pose, limits)."""
 
 from __future__ import annotations
 
 import ctypes as C
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
-from .model import NLEG, NMODE, NU, NX, q_function_name, stage_name
-from .robot import ROBOTS_DIR, load_robot
+from .abi import FUNCTIONS, NLEG, NU, NX, STRUCTS
+from .paths import shared_library
 
-BUILD_DIR = ROBOTS_DIR.parent / "build"
 _dptr = C.POINTER(C.c_double)
 
 
@@ -103,21 +104,46 @@ def _contact(c: Sequence[int], what: str = "contact") -> np.ndarray:
     return v
 
 
+@dataclass(frozen=True)
+class ModelConstants:
+    """The robot constants of the generated model table (``hkd_model`` in generated/hkd_model.h)."""
+
+    name: str
+    mass: float  # kg, the SRB mass
+    inertia: np.ndarray  # (3, 3) about the CoM, body axes
+    com_in_trunk: np.ndarray  # (3,)
+    hip_positions: np.ndarray  # (4, 3) abad joints in the body frame
+    q_default: np.ndarray  # (4, 3) standing pose
+    q_lower: np.ndarray  # (4, 3)
+    q_upper: np.ndarray
+    dq_max: np.ndarray
+    tau_max: np.ndarray
+    foot_radius: float
+    mu: float
+    standing_height: float
+
+    @staticmethod
+    def read(lib: C.CDLL, name: str) -> "ModelConstants":
+        table = getattr(lib, f"{name}_model")
+        table.restype = C.POINTER(STRUCTS["hkd_model_constants"])
+        c = table().contents
+        legs = {f: np.array(getattr(c, f)[:]).reshape(NLEG, 3)
+                for f in ("hip_positions", "q_default", "q_lower", "q_upper", "dq_max", "tau_max")}
+        inertia = np.array(c.inertia[:]).reshape(3, 3, order="F")
+        return ModelConstants(name=c.name.decode(), mass=c.mass, inertia=inertia,
+                              com_in_trunk=np.array(c.com_in_trunk[:]), foot_radius=c.foot_radius, mu=c.mu,
+                              standing_height=c.standing_height, **legs)
+
+
 class CompiledModel:
     """The generated C model of one robot, callable from Python."""
 
-    FUNCTIONS = ("step", "step_derivatives", "reset_map", "touchdown_constraint", "touchdown_hessian", "running_cost",
-                 "terminal_cost", "grf_constraints", "grf_barrier", "grf_barrier_leg",
-                 "grf_reference", "foot_positions", "leg_kinematics",
-                 *(q_function_name(m) for m in range(NMODE)), *(stage_name(m) for m in range(NMODE)))
+    FUNCTIONS = FUNCTIONS
 
     def __init__(self, name: str, library: Path | None = None):
-        self.robot = load_robot(name)
-        self.name = self.robot.name
-        path = Path(library) if library else BUILD_DIR / self.name / f"lib{self.name}_hkd.so"
-        if not path.is_file():
-            raise FileNotFoundError(f"{path} not found: build it with `make ROBOT={self.name}`")
-        self._lib = C.CDLL(str(path))
+        self.name = name
+        self._lib = C.CDLL(str(shared_library(name, library)))
+        self.constants = ModelConstants.read(self._lib, name)
         self.fn = {k: CFunction(self._lib, f"{self.name}_{k}") for k in self.FUNCTIONS}
 
     def step(self, x, u, contact, dt: float = 0.01) -> np.ndarray:
@@ -133,7 +159,7 @@ class CompiledModel:
         """World position of leg ``leg``'s foot-sphere centre for the body pose in x and joint angles q (3,)."""
         if leg not in range(NLEG):
             raise ValueError(f"leg must be 0..3 (FR, FL, RR, RL), got {leg}")
-        qa = self.robot.q_default.reshape(-1).copy()
+        qa = self.constants.q_default.reshape(-1).copy()
         qa[3 * leg: 3 * leg + 3] = _vec(q, 3, "q")
         base = _vec(x, NX, "x")[0:6]
         return self.fn["foot_positions"](base, qa)[0][3 * leg: 3 * leg + 3]

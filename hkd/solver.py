@@ -1,9 +1,9 @@
-"""Python binding (ctypes) of the C HS-DDP runtime in ``runtime_c/`` (public header ``runtime_c/include/hkd_mpc.h``).
+"""Binding (ctypes) of the C HS-DDP runtime in ``runtime_c/`` (public header ``runtime_c/include/hkd_mpc.h``).
 
 ``MPC("a1")`` loads ``build/a1/liba1_hkd.so`` (model + runtime, built by ``make``), creates one solver and exposes
 ``init``/``replan``/``plan``. Solver errors are not raised: every call returns a :class:`SolveInfo` whose ``status``
 is the C enum value and ``status_name`` its name, as the C caller sees it. Python-side shape errors raise
-``ValueError`` before anything reaches C.
+``ValueError`` before anything reaches C. The structs are the ctypes mirrors of :mod:`hkd.abi`.
 """
 
 from __future__ import annotations
@@ -15,60 +15,23 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from codegen.compiled import BUILD_DIR
-from codegen.model import NLEG, NREF, NU, NW, NWT, NX
-from codegen.robot import load_robot
+from .abi import NLEG, NREF, NU, NW, NWT, NX, STRUCTS, USABLE, status_name
+from .paths import shared_library
 
 Array = NDArray[np.float64]
 
-STATUS_NAMES = (
-    "SUCCESS", "MAX_ITERATIONS", "ERR_NULL_ARGUMENT", "ERR_INVALID_SETTINGS", "ERR_BUFFER_TOO_SMALL",
-    "ERR_OUT_OF_MEMORY", "ERR_MODEL_MISMATCH", "ERR_BAD_SCHEDULE", "ERR_NONFINITE_INPUT", "ERR_NOT_INITIALIZED",
-    "ERR_BAD_TIME", "ERR_MODEL_EVAL", "ERR_REGULARIZATION", "ERR_DIVERGED", "ERR_INVALID_MODEL",
-)
-STATUS = {name: i for i, name in enumerate(STATUS_NAMES)}
-USABLE = (STATUS["SUCCESS"], STATUS["MAX_ITERATIONS"])  # statuses that publish a plan
+Settings = STRUCTS["hkd_settings"]
+Variant = STRUCTS["hkd_solver_variant"]
+_Problem, _Info, _Plan = STRUCTS["hkd_problem"], STRUCTS["hkd_solve_info"], STRUCTS["hkd_plan"]
+SETTING_NAMES = tuple(f for f, _ in Settings._fields_ if f != "variant")
+VARIANT_NAMES = tuple(f for f, _ in Variant._fields_)
 
 
-class Settings(C.Structure):
-    """Mirror of ``hkd_settings`` (documented defaults in hkd_mpc.h)."""
-
-    _fields_ = [
-        ("N", C.c_int), ("dt", C.c_double), ("ground", C.c_double), ("barrier_eps", C.c_double),
-        ("barrier_delta", C.c_double), ("max_iterations", C.c_int), ("replan_iterations", C.c_int),
-        ("cost_tolerance", C.c_double), ("al_inner_tolerance", C.c_double), ("constraint_tolerance", C.c_double),
-        ("sigma_init", C.c_double), ("sigma_growth", C.c_double), ("sigma_max", C.c_double),
-        ("penalty_threshold", C.c_double),
-        ("reg_init", C.c_double), ("reg_min", C.c_double), ("reg_floor", C.c_double), ("reg_max", C.c_double),
-        ("reg_increase", C.c_double), ("reg_decrease", C.c_double), ("ls_shrink", C.c_double),
-        ("ls_min_step", C.c_double), ("ls_armijo", C.c_double), ("state_bound", C.c_double),
-        ("exact_touchdown_hessian", C.c_int), ("eliminate_inactive", C.c_int), ("sparse_kernels", C.c_int),
-        ("use_feedback_warm_start", C.c_int), ("reuse_multipliers", C.c_int), ("generated_q_function", C.c_int),
-    ]
-
-    def as_dict(self) -> dict:
-        return {name: getattr(self, name) for name, _ in self._fields_}
-
-
-class _Problem(C.Structure):
-    _fields_ = [("n_nodes", C.c_int), ("contacts", C.POINTER(C.c_int)), ("refs", C.POINTER(C.c_double)),
-                ("w", C.POINTER(C.c_double)), ("w_terminal", C.POINTER(C.c_double))]
-
-
-class _Info(C.Structure):
-    _fields_ = [("status", C.c_int), ("iterations", C.c_int), ("al_updates", C.c_int),
-                ("line_search_failures", C.c_int), ("cost", C.c_double), ("merit", C.c_double),
-                ("max_violation", C.c_double), ("regularization", C.c_double),
-                ("regularization_retries", C.c_long), ("solve_time", C.c_double),
-                ("time_derivatives", C.c_double), ("time_backward", C.c_double), ("time_forward", C.c_double),
-                ("flops_backward", C.c_long)]
-
-
-class _Plan(C.Structure):
-    _fields_ = [("N", C.c_int), ("dt", C.c_double), ("t0", C.c_double), ("contacts", C.POINTER(C.c_int)),
-                ("X", C.POINTER(C.c_double)), ("U", C.POINTER(C.c_double)), ("K", C.POINTER(C.c_double)),
-                ("k_ff", C.POINTER(C.c_double)), ("lambda_td", C.POINTER(C.c_double)),
-                ("Vx0", C.POINTER(C.c_double))]
+def settings_dict(s) -> dict:
+    """The settings as a flat dict (the variant's switches under their own names)."""
+    out = {name: getattr(s, name) for name in SETTING_NAMES}
+    out.update({name: getattr(s.variant, name) for name in VARIANT_NAMES})
+    return out
 
 
 @dataclass(frozen=True)
@@ -91,7 +54,7 @@ class SolveInfo:
 
     @property
     def status_name(self) -> str:
-        return STATUS_NAMES[self.status] if 0 <= self.status < len(STATUS_NAMES) else f"UNKNOWN({self.status})"
+        return status_name(self.status)
 
     @property
     def ok(self) -> bool:
@@ -118,18 +81,15 @@ def _dptr(a: np.ndarray):
 
 
 class MPC:
-    """One HS-DDP solver for one robot. ``settings`` keys override the C defaults (see ``Settings``).
+    """One HS-DDP solver for one robot. ``settings`` keys override the C defaults (``hkd_settings`` fields, and
+    the benchmark switches of ``hkd_solver_variant`` by their names).
 
     ``model``: address of another ``hkd_model`` to solve with this library's runtime (tests use a hand-made
     linear-quadratic model); by default the robot's generated ``<robot>_model()``."""
 
     def __init__(self, robot: str, library: Path | None = None, model: int | None = None, **settings):
-        self.robot = load_robot(robot)
-        name = self.robot.name
-        path = Path(library) if library else BUILD_DIR / name / f"lib{name}_hkd.so"
-        if not path.is_file():
-            raise FileNotFoundError(f"{path} not found: build it with `make ROBOT={name}`")
-        lib = self._lib = C.CDLL(str(path))
+        name = self.robot_name = robot
+        lib = self._lib = C.CDLL(str(shared_library(name, library)))
         getattr(lib, f"{name}_model").restype = C.c_void_p
         self._model = C.c_void_p(model if model is not None else getattr(lib, f"{name}_model")())
         lib.hkd_settings_default.argtypes = [C.POINTER(Settings)]
@@ -148,14 +108,17 @@ class MPC:
         self.settings = Settings()
         lib.hkd_settings_default(C.byref(self.settings))
         for key, value in settings.items():
-            if key not in dict(Settings._fields_):
-                raise TypeError(f"MPC: unknown setting {key!r}; known: {[f for f, _ in Settings._fields_]}")
-            setattr(self.settings, key, value)
+            if key in VARIANT_NAMES:
+                setattr(self.settings.variant, key, value)
+            elif key in SETTING_NAMES:
+                setattr(self.settings, key, value)
+            else:
+                raise TypeError(f"MPC: unknown setting {key!r}; known: {[*SETTING_NAMES, *VARIANT_NAMES]}")
         self._mpc = C.c_void_p()
         status = lib.hkd_mpc_new(self._model, C.byref(self.settings), C.byref(self._mpc))
         if status != 0:
-            raise ValueError(f"hkd_mpc_new: {STATUS_NAMES[status]}: {self.message(status)} "
-                             f"(settings {self.settings.as_dict()})")
+            raise ValueError(f"hkd_mpc_new: {status_name(status)}: {self.message(status)} "
+                             f"(settings {settings_dict(self.settings)})")
         self.N = int(self.settings.N)
         self.memory_bytes = int(lib.hkd_mpc_memory_size(self._model, C.byref(self.settings)))
 

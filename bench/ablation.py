@@ -1,6 +1,6 @@
 """Paper Fig. 7: the DDP feedback gain in replanning. The leap with and without the eq. (11) K warm start, and
 without multiplier reuse (Sec. V-B.2). Plots body omega_x over time and prints what diverges
-(``python -m sim.ablation``; writes build/sim/ablation/)."""
+(``python -m bench.ablation``; writes build/sim/ablation/)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from .closed_loop import SimOptions, run  # noqa: E402
+from sim.closed_loop import SimOptions, run  # noqa: E402
 
 OUT = Path(__file__).resolve().parent.parent / "build" / "sim" / "ablation"
 VARIANTS = (("default (K warm start, multipliers kept)", {}),
@@ -23,7 +23,7 @@ VARIANTS = (("default (K warm start, multipliers kept)", {}),
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m sim.ablation", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m bench.ablation", description=__doc__.splitlines()[0])
     ap.add_argument("--robot", default="a1")
     ap.add_argument("--motion", default="leap")
     args = ap.parse_args(argv)

@@ -8,7 +8,7 @@ mode FR + RL, compiles both with the Makefile's flags for generated code, and ti
 - the committed model's ``q_function_1001`` (codegen/q_kernel.py: CasADi derivatives + a Mako kernel over the
   mode's fixed patterns), the runtime's default,
 checking that all four give the same numbers. Each is timed back to back and with another function called before
-each call, as in a backward sweep. Run with ``python -m codegen.q_study [robot]`` (part of ``make bench``); its own
+each call, as in a backward sweep. Run with ``python -m bench.q_study [robot]`` (part of ``make bench``); its own
 functions are generated in a temporary folder and not committed."""
 
 from __future__ import annotations
@@ -23,12 +23,12 @@ from pathlib import Path
 
 import casadi as ca
 
-from .emit import CODEGEN_OPTS, ROOT
-from .model import NLEG, NREF, NU, NW, NX, HKDModel
-from .robot import load_robot
+from codegen.emit import CODEGEN_OPTS, ROOT
+from codegen.model import NLEG, NREF, NU, NW, NX, HKDModel
+from codegen.robot import load_robot
 
 TROT = (1.0, 0.0, 0.0, 1.0)
-HARNESS = ROOT / "runtime_c" / "tools" / "bench_q_assembly.c"
+HARNESS = ROOT / "bench" / "c" / "bench_q_assembly.c"
 
 
 def q_assembly(robot_name: str, mode: tuple[float, ...] | None = None, name: str = "q_assembly") -> ca.Function:
@@ -74,7 +74,7 @@ def study(robot: str = "a1", reps: int = 20000, opt: tuple[str, ...] = OPT) -> d
                              compile_s=time.perf_counter() - t0)
             srcs.append(src.with_suffix(".o"))
         exe = d / "bench_q"
-        subprocess.run(["cc", "-std=c99", *opt, "-Iruntime_c/include", "-Igenerated", f"-DHKD_MODEL_FN={robot}_model",
+        subprocess.run(["cc", "-std=c99", *opt, "-Iruntime_c/include", "-Iruntime_c/src", "-Igenerated", f"-DHKD_MODEL_FN={robot}_model",
                         f"-DQ_RT={robot}_q_rt", f"-DQ_MODE={robot}_q_mode", str(HARNESS), *map(str, srcs),
                         *map(str, libs), "-lm", "-o", str(exe)], check=True, cwd=ROOT)
         out = subprocess.run([str(exe), str(reps)], check=True, capture_output=True, text=True).stdout
