@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from codegen.model import NW, NWT
+from hkd.abi import W, WT
 
 CONFIG_FILE = Path(__file__).resolve().parent / "controller.toml"
 
@@ -68,10 +68,12 @@ def load_config(path: str | Path = CONFIG_FILE) -> ControllerConfig:
         return arr if n is not None and n > 1 else float(arr[0])
 
     m = "mpc"
-    w = np.concatenate([get(m, "Q_body", 12), get(m, "Q_joint", 3), get(m, "Q_foothold", 3), get(m, "R_grf", 3),
-                        get(m, "R_joint", 3), [get(m, "w_inactive")]])
-    wt = np.concatenate([get(m, "QT_body", 12), get(m, "QT_joint", 3), get(m, "QT_foothold", 3)])
-    assert w.size == NW and wt.size == NWT
+    w, wt = np.zeros(W.size), np.zeros(WT.size)  # placed by the generated layout (codegen/layout.py)
+    for seg, key in ((W.body, "Q_body"), (W.joint, "Q_joint"), (W.foothold, "Q_foothold"), (W.grf, "R_grf"),
+                     (W.joint_velocity, "R_joint"), (W.inactive, "w_inactive")):
+        w[seg.slice] = get(m, key, seg.size)
+    for seg, key in ((WT.body, "QT_body"), (WT.joint, "QT_joint"), (WT.foothold, "QT_foothold")):
+        wt[seg.slice] = get(m, key, seg.size)
     N = get(m, "N", positive=True)
     iters = get(m, "replan_iterations", positive=True)
     if N != math.floor(N) or iters != math.floor(iters):
