@@ -438,8 +438,10 @@ hkd_status hkd_mpc_replan(const hkd_model* model, hkd_mpc* mpc, const double* x,
   mpc->regularization_retries = 0;
 
   /* Shift the published plan by the elapsed steps; the tail repeats the last step. */
+  /* Bounded whatever t and dt are: a time just behind the plan (allowed up to 1e-9 s) with a tiny dt gives a
+   * negative count, and a huge count does not fit an int. */
   double steps = floor((t - mpc->plan_time) / mpc->settings.dt + 0.5);
-  const int sh = steps > N ? N : (int)steps;
+  const int sh = !(steps > 0.0) ? 0 : steps > N ? N : (int)steps;
   for (int k = 0; k < N; ++k) {
     const int src = k + sh < N ? k + sh : N - 1;
     memcpy(mpc->nominal.U + NU * k, mpc->plan_U + NU * src, sizeof(double) * NU);

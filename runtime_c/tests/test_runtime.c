@@ -213,6 +213,22 @@ static void test_model(const hkd_model* m) {
   hkd_mpc_free(mpc);
   hkd_mpc_free(NULL);
 
+  /* A replan time just behind the plan with a tiny dt: the shift is bounded (it was -500 steps, read before
+   * the plan arrays). The state is the plan's own first node, so the replan itself is well posed. */
+  hkd_settings tiny = s;
+  tiny.dt = 1e-12;
+  CHECK(hkd_mpc_new(m, &tiny, &mpc) == HKD_SUCCESS, "new, dt = 1e-12");
+  {
+    static problem_data d;
+    hkd_solve_info info;
+    make_problem(m, 0, &d);
+    hkd_status st = hkd_mpc_init(m, mpc, d.x0, 0.0, &d.p, NULL, &info);
+    CHECK(st == HKD_SUCCESS || st == HKD_MAX_ITERATIONS, "init, dt = 1e-12: %s", hkd_status_message(st));
+    st = hkd_mpc_replan(m, mpc, d.x0, -5e-10, &d.p, &info);
+    CHECK(st == HKD_SUCCESS, "replan 5e-10 s behind, dt = 1e-12: %s", hkd_status_message(st));
+  }
+  hkd_mpc_free(mpc);
+
   printf("%s: %s (%d failures so far)\n", m->name, failures ? "FAILED" : "ok", failures);
 }
 
