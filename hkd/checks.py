@@ -101,7 +101,7 @@ def check_robot(name: str, samples: int = 20, seed: int = 0) -> list[tuple[str, 
     """Max relative error (|a-b| / max(1, |b|)) of compiled C against CasADi, per function."""
     from .model import CompiledModel
 
-    cm, robot = CompiledModel(name), load_robot(name)
+    robot, cm = load_robot(name), CompiledModel(name)
     sym = build_functions(robot)
     rng = np.random.default_rng(seed)
     rows = []
@@ -130,7 +130,7 @@ def bench_robot(name: str, reps: int = 2000) -> list[tuple[str, float, float, fl
         for line in out.splitlines():
             fn, us = line.split()
             c_times[fn.removeprefix(f"{name}_")] = float(us)
-    cm, robot = CompiledModel(name), load_robot(name)
+    robot, cm = load_robot(name), CompiledModel(name)
     sym = build_functions(robot)
     rng = np.random.default_rng(1)
     rows = []
@@ -171,11 +171,21 @@ def cmd_bench(a: argparse.Namespace) -> int:
     return 0
 
 
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {text!r}")
+    return v
+
+
 def add_commands(sub) -> None:
     """``hkd check`` and ``hkd bench`` on the ``hkd`` command's subparsers."""
     c = sub.add_parser("check", help="compiled C vs symbolic model on random points")
     c.add_argument("robots", nargs="*")
-    c.add_argument("--samples", type=int, default=20)
+    c.add_argument("--samples", type=_positive_int, default=20, help="random points per function and mode")
     c.set_defaults(func=cmd_check)
     b = sub.add_parser("bench", help="evaluation speed of the generated functions")
     b.add_argument("robots", nargs="*")

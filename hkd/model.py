@@ -15,6 +15,7 @@ import numpy as np
 
 from .abi import FUNCTIONS, NLEG, NU, NX, STRUCTS
 from .paths import shared_library
+from .validate import real_array
 
 _dptr = C.POINTER(C.c_double)
 
@@ -81,25 +82,22 @@ class CFunction:
             raise TypeError(f"{self.symbol} takes {len(self.shape_in)} inputs, got {len(args)}")
         ins = []
         for i, (a, shp) in enumerate(zip(args, self.shape_in)):
-            v = np.asarray(a, dtype=float)
+            v = real_array(np.ravel(a, order="F"), (int(np.size(a)),), f"{self.symbol} input {i}", finite=False)
             if v.size != shp[0] * shp[1]:
-                raise ValueError(f"{self.symbol} input {i}: expected {shp[0]}x{shp[1]} values, got shape {v.shape}")
-            ins.append(np.ascontiguousarray(v.reshape(shp, order="F").flatten(order="F")))
+                raise ValueError(f"{self.symbol} input {i}: expected {shp[0]}x{shp[1]} values, got {v.size}")
+            ins.append(v)
         outs = [np.zeros(r * c) for r, c in self.shape_out]
         self.fast(ins, outs)
         return [o.reshape(shp, order="F") if shp[1] > 1 else o for o, shp in zip(outs, self.shape_out)]
 
 
 def _vec(a, n: int, what: str) -> np.ndarray:
-    v = np.asarray(a, dtype=float).reshape(-1)
-    if v.size != n:
-        raise ValueError(f"{what} must have {n} entries, got {v.size}")
-    return v
+    return real_array(np.ravel(a) if np.size(a) == n else a, (n,), what, finite=False)
 
 
 def _contact(c: Sequence[int], what: str = "contact") -> np.ndarray:
-    v = np.asarray(c, dtype=float).reshape(-1)
-    if v.size != NLEG or not np.all((v == 0) | (v == 1)):
+    v = real_array(c, (NLEG,), what)
+    if not np.all((v == 0) | (v == 1)):
         raise ValueError(f"{what} must be a length-4 sequence of 0/1 (FR, FL, RR, RL), got {list(c)}")
     return v
 

@@ -2,8 +2,9 @@
 
 ``MPC("a1")`` loads ``build/a1/liba1_hkd.so`` (model + runtime, built by ``make``), creates one solver and exposes
 ``init``/``replan``/``plan``. Solver errors are not raised: every call returns a :class:`SolveInfo` whose ``status``
-is the C enum value and ``status_name`` its name, as the C caller sees it. Python-side shape errors raise
-``ValueError`` before anything reaches C. The structs are the ctypes mirrors of :mod:`hkd.abi`.
+is the C enum value and ``status_name`` its name, as the C caller sees it (NaN, negative weights, ... are the
+library's to refuse). What C cannot see is checked here first (:mod:`hkd.validate`): shapes, real dtypes, contact
+flags exactly 0 or 1, integer settings that would wrap; those raise ValueError or TypeError. The structs are the ctypes mirrors of :mod:`hkd.abi`.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .abi import NLEG, NREF, NU, NW, NWT, NX, STRUCTS, USABLE, status_name
 from .paths import shared_library
+from .validate import c_double, c_int, flags, real_array
 
 Array = NDArray[np.float64]
 
@@ -108,12 +110,7 @@ class MPC:
         self.settings = Settings()
         lib.hkd_settings_default(C.byref(self.settings))
         for key, value in settings.items():
-            if key in VARIANT_NAMES:
-                setattr(self.settings.variant, key, value)
-            elif key in SETTING_NAMES:
-                setattr(self.settings, key, value)
-            else:
-                raise TypeError(f"MPC: unknown setting {key!r}; known: {[*SETTING_NAMES, *VARIANT_NAMES]}")
+            self._set(key, value)
         self._mpc = C.c_void_p()
         status = lib.hkd_mpc_new(self._model, C.byref(self.settings), C.byref(self._mpc))
         if status != 0:
@@ -121,6 +118,19 @@ class MPC:
                              f"(settings {settings_dict(self.settings)})")
         self.N = int(self.settings.N)
         self.memory_bytes = int(lib.hkd_mpc_memory_size(self._model, C.byref(self.settings)))
+
+    def _set(self, key: str, value) -> None:
+        """One setting, type-checked so that ctypes never truncates or casts it (N = 2**32 + 50 is not 50)."""
+        fields = {**dict(Settings._fields_), **dict(Variant._fields_)}
+        if key not in SETTING_NAMES and key not in VARIANT_NAMES:
+            raise TypeError(f"MPC: unknown setting {key!r}; known: {[*SETTING_NAMES, *VARIANT_NAMES]}")
+        target = self.settings.variant if key in VARIANT_NAMES else self.settings
+        if fields[key] is C.c_int:
+            if isinstance(value, bool):
+                value = int(value)
+            setattr(target, key, c_int(value, f"MPC setting {key}", low=-2 ** 31))
+        else:
+            setattr(target, key, c_double(value, f"MPC setting {key}"))
 
     def __del__(self):
         mpc = getattr(self, "_mpc", None)
@@ -133,16 +143,11 @@ class MPC:
 
     # ---- problem marshalling -----------------------------------------------------------------------------------
     def _problem(self, contacts: ArrayLike, refs: ArrayLike, w: ArrayLike, w_terminal: ArrayLike):
-        c = np.ascontiguousarray(np.asarray(contacts), dtype=np.intc)
-        if c.ndim != 2 or c.shape[1] != NLEG:
-            raise ValueError(f"contacts: need shape (n_nodes, 4), got {c.shape}")
-        r = np.ascontiguousarray(refs, dtype=float)
-        if r.shape != (c.shape[0], NREF):
-            raise ValueError(f"refs: need shape ({c.shape[0]}, {NREF}) to match contacts, got {r.shape}")
-        wv = np.ascontiguousarray(w, dtype=float).ravel()
-        wt = np.ascontiguousarray(w_terminal, dtype=float).ravel()
-        if wv.size != NW or wt.size != NWT:
-            raise ValueError(f"w needs {NW} and w_terminal {NWT} entries, got {wv.size} and {wt.size}")
+        c = flags(contacts, NLEG, "contacts")
+        # values (NaN, negative weights, a wrong node count, ...) are the library's to refuse, with a status
+        r = real_array(refs, (c.shape[0], NREF), "refs", finite=False)
+        wv = real_array(w, (NW,), "w", finite=False)
+        wt = real_array(w_terminal, (NWT,), "w_terminal", finite=False)
         keep = (c, r, wv, wt)  # the buffers the pointers below point into: the caller holds them across the C call
         prob = _Problem(c.shape[0], c.ctypes.data_as(C.POINTER(C.c_int)), _dptr(r), _dptr(wv), _dptr(wt))
         return prob, keep
@@ -153,23 +158,17 @@ class MPC:
 
     @staticmethod
     def _state(x: ArrayLike) -> np.ndarray:
-        v = np.ascontiguousarray(x, dtype=float).ravel()
-        if v.size != NX:
-            raise ValueError(f"state must have {NX} entries, got {v.size}")
-        return v
+        return real_array(x, (NX,), "state x", finite=False)
 
     # ---- API ---------------------------------------------------------------------------------------------------
     def init(self, x0: ArrayLike, t: float, contacts: ArrayLike, refs: ArrayLike, w: ArrayLike,
              w_terminal: ArrayLike, u_guess: ArrayLike | None = None) -> SolveInfo:
         x = self._state(x0)
+        t = c_double(t, "t")
         prob, keep = self._problem(contacts, refs, w, w_terminal)
-        ug = None
-        if u_guess is not None:
-            ug = np.ascontiguousarray(u_guess, dtype=float)
-            if ug.shape != (self.N, NU):
-                raise ValueError(f"u_guess: need shape ({self.N}, {NU}), got {ug.shape}")
+        ug = None if u_guess is None else real_array(u_guess, (self.N, NU), "u_guess")
         info = _Info()
-        status = self._lib.hkd_mpc_init(self._model, self._mpc, _dptr(x), float(t), C.byref(prob),
+        status = self._lib.hkd_mpc_init(self._model, self._mpc, _dptr(x), t, C.byref(prob),
                                         _dptr(ug) if ug is not None else None, C.byref(info))
         del keep
         if info.status != status:  # early input errors return before filling info
@@ -179,15 +178,19 @@ class MPC:
     def replan(self, x: ArrayLike, t: float, contacts: ArrayLike, refs: ArrayLike, w: ArrayLike,
                w_terminal: ArrayLike) -> SolveInfo:
         xv = self._state(x)
+        t = c_double(t, "t")
         prob, keep = self._problem(contacts, refs, w, w_terminal)
         info = _Info()
-        status = self._lib.hkd_mpc_replan(self._model, self._mpc, _dptr(xv), float(t), C.byref(prob), C.byref(info))
+        status = self._lib.hkd_mpc_replan(self._model, self._mpc, _dptr(xv), t, C.byref(prob), C.byref(info))
         del keep
         if info.status != status:
             info = _Info(status=status)
         return self._info(info)
 
     def set_switches(self, use_feedback_warm_start: bool, reuse_multipliers: bool) -> None:
+        for name, v in (("use_feedback_warm_start", use_feedback_warm_start), ("reuse_multipliers", reuse_multipliers)):
+            if not isinstance(v, (bool, np.bool_)) and v not in (0, 1):
+                raise ValueError(f"set_switches: {name} must be true/false or 0/1, got {v!r}")
         status = self._lib.hkd_mpc_set_switches(self._model, self._mpc, int(use_feedback_warm_start),
                                                 int(reuse_multipliers))
         if status != 0:

@@ -5,8 +5,11 @@ when it runs."""
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
+import tempfile
+import traceback
 from pathlib import Path
 
 from codegen.cli import build_parser
@@ -19,39 +22,67 @@ def _simulator_environment() -> None:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
-def _push(text: str):
-    from .closed_loop import Push
+class UserError(Exception):
+    """A problem with what the user asked for: printed as one line, exit status 1."""
 
+
+def _push(text: str) -> tuple[float, tuple[float, float, float], float]:
     try:
         t, fx, fy, fz, dur = (float(v) for v in text.split(","))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--push: expected T,FX,FY,FZ,DURATION, got {text!r}") from None
-    return Push(t=t, force=(fx, fy, fz), duration=dur)
+        raise argparse.ArgumentTypeError(f"expected T,FX,FY,FZ,DURATION, got {text!r}") from None
+    if not all(math.isfinite(v) for v in (t, fx, fy, fz, dur)) or t < 0 or dur <= 0:
+        raise argparse.ArgumentTypeError(f"need finite numbers, T >= 0 and DURATION > 0, got {text!r}")
+    return t, (fx, fy, fz), dur
+
+
+def _duration(text: str) -> float:
+    from .gaits import MAX_MOTION_DURATION
+
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not (0 < v <= MAX_MOTION_DURATION):
+        raise argparse.ArgumentTypeError(f"must be in (0, {MAX_MOTION_DURATION:g}] s, got {text!r}")
+    return v
+
+
+def _writable_folder(path: Path, what: str) -> None:
+    """Create ``path`` and check a file can be written there, before any simulation runs."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".hkd-write-test-"):
+            pass
+    except OSError as e:
+        raise UserError(f"{what} {path} is not writable: {e.strerror or e}") from None
 
 
 def cmd_sim(a: argparse.Namespace) -> int:
     _simulator_environment()
     from tqdm import tqdm
 
-    from .closed_loop import SimOptions, run
-    from .gaits import MotionFileError, load_motion
+    from codegen.robot import load_robot
+
+    from .closed_loop import Push, SimOptions, run
+    from .gaits import load_motion
     from .report import VideoRecorder, write_metrics, write_plots
 
-    try:
-        motion = load_motion(a.motion)
-    except MotionFileError as e:
-        print(f"hkd sim: {e}", file=sys.stderr)
-        return 2
+    robot = load_robot(a.robot)  # every input is checked before the simulation starts
+    motion = load_motion(a.motion)
     duration = a.duration if a.duration is not None else motion.duration
     out = Path(a.out) if a.out else Path("build") / "sim" / f"{a.robot}_{motion.name}"
+    _writable_folder(out, "--out")
+    if a.video:
+        if Path(a.video).suffix.lower() != ".mp4":
+            raise UserError(f"--video {a.video}: the file name must end in .mp4")
+        _writable_folder(Path(a.video).resolve().parent, "--video folder")
     recorder = None
     frame_callbacks = []
     if a.video:
         import mujoco
 
-        from codegen.robot import load_robot
-
-        recorder = VideoRecorder(mujoco.MjModel.from_xml_path(str(load_robot(a.robot).mjcf)))
+        recorder = VideoRecorder(mujoco.MjModel.from_xml_path(str(robot.mjcf)))
         if not recorder.ok:
             print(f"hkd sim: no offscreen GL ({recorder.error}); running without video. Try MUJOCO_GL=egl or "
                   "MUJOCO_GL=osmesa (apt-get install libosmesa6).", file=sys.stderr)
@@ -63,7 +94,8 @@ def cmd_sim(a: argparse.Namespace) -> int:
     opts = SimOptions(robot=a.robot, motion=motion, duration=duration, simulate_latency=a.latency,
                       estimator=a.estimator, use_ddp_gain=False if a.no_ddp_gain else None,
                       use_feedback_warm_start=not a.no_warm_start_gain, reuse_multipliers=not a.no_multiplier_reuse,
-                      push=a.push, seed=a.seed, progress=bar.update)
+                      push=Push(a.push[0], a.push[1], a.push[2]) if a.push else None, seed=a.seed,
+                      progress=bar.update)
     if a.viewer:
         try:
             import mujoco.viewer  # noqa: F401
@@ -73,8 +105,10 @@ def cmd_sim(a: argparse.Namespace) -> int:
             print(f"hkd sim: viewer unavailable ({e}); running headless", file=sys.stderr)
     if frame_callbacks:
         opts.frame_callback = lambda t, model, data: [f(t, model, data) for f in frame_callbacks]
-    result = run(opts)
-    bar.close()
+    try:
+        result = run(opts)
+    finally:
+        bar.close()
     write_metrics(result, out)
     plots = write_plots(result, out)
     video = recorder.save(Path(a.video)) if recorder else None
@@ -122,15 +156,55 @@ def cmd_motions(a: argparse.Namespace) -> int:
     return 0
 
 
+def user_errors() -> tuple[type[BaseException], ...]:
+    """The exception types that mean the user's input is wrong: one line, no traceback."""
+    from codegen.robot import RobotFileError
+
+    from .config import ConfigError
+    from .gaits import MotionFileError
+
+    out: list[type[BaseException]] = [UserError, RobotFileError, MotionFileError, ConfigError, FileNotFoundError]
+    try:
+        from codegen.urdf_import import URDFImportError
+
+        out.append(URDFImportError)
+    except ImportError:  # pragma: no cover - Pinocchio missing
+        pass
+    from .closed_loop import StartError
+
+    return (*out, StartError)
+
+
+def run_command(a: argparse.Namespace) -> int:
+    """Run the parsed command: a user error is one line on stderr and exit status 1; any other error too, with a
+    pointer to --debug, which shows the traceback."""
+    try:
+        return a.func(a)
+    except KeyboardInterrupt:
+        print(f"hkd {a.cmd}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:  # noqa: BLE001 - the command line's last line of defence
+        if a.debug:
+            traceback.print_exc()
+        elif isinstance(e, user_errors()):
+            print(f"hkd {a.cmd}: error: {e}", file=sys.stderr)
+        else:
+            print(f"hkd {a.cmd}: internal error: {type(e).__name__}: {e} (rerun with --debug for the traceback)",
+                  file=sys.stderr)
+        return 1
+
+
 def main(argv: list[str] | None = None) -> int:
     from hkd.checks import add_commands
 
     p, sub = build_parser()
+    p.add_argument("--debug", action="store_true", help="show the traceback of an error")
     add_commands(sub)
     s = sub.add_parser("sim", help="run a motion in MuJoCo with the HKD-MPC in the loop")
     s.add_argument("--robot", default="a1")
     s.add_argument("--motion", default="trot", help="name in sim/motions/ or a path to a motion TOML")
-    s.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the motion's length)")
+    s.add_argument("--duration", type=_duration, default=None,
+                   help="simulated seconds (default: the motion's length)")
     s.add_argument("--out", default=None, help="output folder (default build/sim/ROBOT_MOTION)")
     s.add_argument("--video", default=None, metavar="OUT.mp4", help="render an MP4 offscreen")
     s.add_argument("--viewer", action="store_true", help="open the MuJoCo viewer (needs a display)")
@@ -147,7 +221,7 @@ def main(argv: list[str] | None = None) -> int:
     mo = sub.add_parser("motions", help="list the gaits and motion files")
     mo.set_defaults(func=cmd_motions)
     a = p.parse_args(argv)
-    return a.func(a)
+    return run_command(a)
 
 
 if __name__ == "__main__":

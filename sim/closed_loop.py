@@ -8,6 +8,7 @@ The controller is anything with the :class:`sim.controller.Controller` interface
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -29,6 +30,10 @@ from .mujoco_robot import MujocoRobot
 from .reference import ReferenceGenerator
 
 
+class StartError(RuntimeError):
+    """The first MPC solve failed: the run cannot start from this state and motion."""
+
+
 @dataclass
 class Push:
     """An external force on the trunk CoM, world frame: ``force`` (3,) N for ``duration`` s from ``t``."""
@@ -36,6 +41,12 @@ class Push:
     t: float
     force: tuple[float, float, float]
     duration: float = 0.1
+
+    def __post_init__(self) -> None:
+        values = (self.t, *self.force, self.duration)
+        if len(self.force) != 3 or not all(math.isfinite(float(v)) for v in values) or self.t < 0 \
+                or self.duration <= 0:
+            raise ValueError(f"push: need a finite 3-vector force, t >= 0 and duration > 0, got {self}")
 
 
 @dataclass
@@ -56,18 +67,38 @@ class SimOptions:
     progress: object = None  # called as f(dt_sim) after every MPC period
 
 
+# Per-tick log columns: (width, dtype). Preallocated for the whole run, so memory grows only by what is recorded.
+TICK_COLUMNS = {"t": (1, np.float64), "x": (12, np.float64), "ref": (12, np.float64), "cp": (4, np.int8),
+                "ca": (4, np.int8), "grf": (4, np.float64), "tau": (12, np.float64)}
+
+
 @dataclass
 class RunLog:
-    """What the loop records: one row per leg tick, one per replan."""
+    """What the loop records: one row per leg tick (preallocated), one per replan."""
 
-    ticks: dict[str, list] = field(default_factory=lambda: {k: [] for k in ("t", "x", "ref", "cp", "ca", "grf",
-                                                                              "tau")})
+    n_ticks: int
+    ticks: dict[str, np.ndarray] = field(init=False)
+    rows: int = 0
     solves: dict[str, list] = field(default_factory=lambda: {k: [] for k in ("t", "ms", "status", "iterations",
                                                                                "cost", "violation")})
     fell_at: float | None = None
     body_contact: bool = False
     slip: float = 0.0
     leg_scuff_ticks: int = 0
+
+    def __post_init__(self) -> None:
+        self.ticks = {k: np.zeros((self.n_ticks, w), dtype=dt) for k, (w, dt) in TICK_COLUMNS.items()}
+
+    def record(self, **values) -> None:
+        for key, value in values.items():
+            self.ticks[key][self.rows] = value
+        self.rows += 1
+
+    def recorded(self) -> dict[str, np.ndarray]:
+        """Views of the rows written so far (t as a vector; contacts stay int8)."""
+        out = {k: v[:self.rows] for k, v in self.ticks.items()}
+        out["t"] = out["t"][:, 0]
+        return out
 
 
 def hkd_controller(robot: str, cfg: ControllerConfig, reference: ReferenceGenerator, opts: SimOptions) -> HKDMPC:
@@ -118,7 +149,8 @@ class ClosedLoop:
         self.ref_body = np.zeros(12)
         self.pending_at: float | None = None  # simulated latency: when the last plan takes over
         self.last_frame = -1.0
-        self.log_data = RunLog()
+        self.n_ticks = int(round(self.duration / cfg.leg_dt))
+        self.log_data = RunLog(self.n_ticks)
 
     def measure(self, t: float) -> Measurement:
         contact = self.motion.contact(t + 1e-9)
@@ -146,7 +178,9 @@ class ClosedLoop:
             else:
                 self.pending_at = t + report.solve_time
         if not self.controller.has_plan:
-            raise RuntimeError(f"first MPC solve failed: {report.status} ({report.message})")
+            raise StartError(f"the first MPC solve of {self.robot.name} / {self.motion.name} failed with "
+                             f"{report.status} ({report.message}); the run starts standing at the nominal pose, so "
+                             "the motion's first segment is the likely cause (its commands or its contact schedule)")
         if self.opts.progress:
             self.opts.progress(self.cfg.dt)
 
@@ -189,9 +223,7 @@ class ClosedLoop:
             if m.contact[j] and reading.feet[j]:
                 log.slip += self.sensor.slip_speed(j) * dt
         x = self.truth_now[0]
-        for key, value in (("t", m.t), ("x", x), ("ref", self.ref_body), ("cp", m.contact), ("ca", reading.feet),
-                           ("grf", reading.normal_force), ("tau", tau)):
-            log.ticks[key].append(value)
+        log.record(t=m.t, x=x, ref=self.ref_body, cp=m.contact, ca=reading.feet, grf=reading.normal_force, tau=tau)
         if log.fell_at is None and (x[5] < 0.4 * self.robot.standing_com_height or abs(x[0]) > 1.2
                                     or abs(x[1]) > 1.2 or reading.trunk):
             log.fell_at = m.t
@@ -199,7 +231,7 @@ class ClosedLoop:
 
     def run(self) -> Run:
         wall0 = time.perf_counter()
-        for tick in range(int(round(self.duration / self.cfg.leg_dt))):
+        for tick in range(self.n_ticks):
             m = self.measure(tick * self.cfg.leg_dt)
             x = self.controller.model_state(m)
             if tick % self.n_leg == 0:
@@ -211,7 +243,7 @@ class ClosedLoop:
 
     def result(self, wall: float) -> Run:
         lg, s = self.log_data, self.log_data.solves
-        ticks = {k: np.array(v) for k, v in lg.ticks.items()}
+        ticks = lg.recorded()
         out = Run(robot=self.robot.name, motion=self.motion.name, t=ticks["t"], x=ticks["x"], ref=ticks["ref"],
                   contact_plan=ticks["cp"], contact_actual=ticks["ca"], grf=ticks["grf"], tau=ticks["tau"],
                   solve_t=np.array(s["t"]), solve_ms=np.array(s["ms"]), status=s["status"],

@@ -83,6 +83,11 @@ class Segment:
 
 SEGMENT_FIELDS = {"gait": str, "duration": float, "height_offset": float, "vx": float, "vy": float,
                   "yaw_rate": float}
+# Ranges of the numeric fields: far beyond any legged robot, tight enough that a typo (1e300 s, 50 m/s) is caught.
+SEGMENT_RANGES = {"duration": (0.0, 3600.0), "height_offset": (-1.0, 1.0), "vx": (-10.0, 10.0),
+                  "vy": (-10.0, 10.0), "yaw_rate": (-10.0, 10.0)}
+MAX_MOTION_DURATION = 3600.0  # s, the whole motion
+MAX_SEGMENTS = 10000
 
 
 @dataclass(frozen=True)
@@ -145,8 +150,10 @@ class Motion:
 def gait_composer(segments, name: str = "motion", source: str = "<segments>") -> Motion:
     """Validate ``segments`` (Segment objects or dicts with the SEGMENT_FIELDS keys) and compose a Motion."""
     out = []
-    if not segments:
-        raise MotionFileError(f"{source}: no segments")
+    if not isinstance(segments, (list, tuple)) or not segments:
+        raise MotionFileError(f"{source}: segments must be a non-empty list of tables, got {segments!r:.80}")
+    if len(segments) > MAX_SEGMENTS:
+        raise MotionFileError(f"{source}: {len(segments)} segments; at most {MAX_SEGMENTS}")
     for i, s in enumerate(segments):
         if isinstance(s, Segment):
             d = s.__dict__.copy()
@@ -161,7 +168,7 @@ def gait_composer(segments, name: str = "motion", source: str = "<segments>") ->
         for key in ("gait", "duration"):
             if key not in d:
                 raise MotionFileError(f"{source}: segment {i}: missing field {key!r}")
-        if d["gait"] not in GAITS:
+        if not isinstance(d["gait"], str) or d["gait"] not in GAITS:
             raise MotionFileError(f"{source}: segment {i}: gait {d['gait']!r} unknown; known: {sorted(GAITS)}")
         for key, typ in SEGMENT_FIELDS.items():
             if key in d and typ is float:
@@ -171,7 +178,13 @@ def gait_composer(segments, name: str = "motion", source: str = "<segments>") ->
                 d[key] = float(v)
         if d["duration"] <= 0:
             raise MotionFileError(f"{source}: segment {i}: field 'duration' must be > 0, got {d['duration']}")
+        for key, (low, high) in SEGMENT_RANGES.items():
+            if key in d and not low <= d[key] <= high:
+                raise MotionFileError(f"{source}: segment {i}: field {key!r} must be in [{low}, {high}], got {d[key]}")
         out.append(Segment(**d))
+    total = sum(seg.duration for seg in out)
+    if total > MAX_MOTION_DURATION:
+        raise MotionFileError(f"{source}: the segments last {total:g} s; at most {MAX_MOTION_DURATION:g} s")
     return Motion(name=name, segments=tuple(out))
 
 
@@ -187,9 +200,16 @@ def load_motion(name_or_path: str | Path) -> Motion:
     if not p.is_file():
         raise MotionFileError(f"{p}: no such motion file; available: {', '.join(list_motions())}")
     try:
-        data = tomllib.loads(p.read_text())
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise MotionFileError(f"{p}: not a text file (not UTF-8)") from None
+    except OSError as e:
+        raise MotionFileError(f"{p}: cannot read: {e.strerror}") from None
     except tomllib.TOMLDecodeError as e:
         raise MotionFileError(f"{p}: not valid TOML: {e}") from None
     if "segments" not in data:
         raise MotionFileError(f"{p}: missing [[segments]]")
+    unknown = set(data) - {"segments"}
+    if unknown:
+        raise MotionFileError(f"{p}: unknown top-level field(s) {sorted(unknown)}; a motion file has [[segments]]")
     return gait_composer(data["segments"], name=p.stem, source=str(p))

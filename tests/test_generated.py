@@ -45,7 +45,7 @@ def test_reset_map_all_combinations(compiled, symbolic):
 
 
 def test_bad_shapes_are_rejected(compiled):
-    with pytest.raises(ValueError, match="x must have 24 entries"):
+    with pytest.raises(ValueError, match=r"x: need shape \(24,\), got \(23,\)"):
         compiled.step(np.zeros(23), np.zeros(24), [1, 1, 1, 1])
     with pytest.raises(ValueError, match="contact must be a length-4 sequence of 0/1"):
         compiled.step(np.zeros(24), np.zeros(24), [1, 1, 0.5, 1])
@@ -78,3 +78,13 @@ def test_q_function_kernel_without_avx_matches_symbolic(tmp_path, robot_name, sy
         got, want = fn(*args), _as_list(symbolic[name](*args))
         worst = max(worst, *(rel_error(g, np.array(w)) for g, w in zip(got, want)))
     assert worst <= 1e-12
+
+
+def test_inputs_that_would_be_cast_are_refused(compiled):
+    """Complex arrays, non-numbers and lossy flags raise instead of being cast (the imaginary part dropped, 0.5 -> 0)."""
+    with pytest.raises(TypeError, match="complex"):
+        compiled.step(np.zeros(24, dtype=complex), np.zeros(24), [1, 1, 1, 1])
+    with pytest.raises(TypeError, match="expected numbers"):
+        compiled.step(["a"] * 24, np.zeros(24), [1, 1, 1, 1])
+    with pytest.raises(ValueError, match="contact must be a length-4 sequence of 0/1"):
+        compiled.step(np.zeros(24), np.zeros(24), [1, 1, 1.7, 1])
