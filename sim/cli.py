@@ -64,7 +64,7 @@ def cmd_sim(a: argparse.Namespace) -> int:
 
     from codegen.robot import load_robot
 
-    from .closed_loop import Push, SimOptions, run
+    from .closed_loop import ClosedLoop, Push, SimOptions
     from .gaits import load_motion
     from .report import VideoRecorder, write_metrics, write_plots
 
@@ -89,13 +89,10 @@ def cmd_sim(a: argparse.Namespace) -> int:
             recorder = None
         else:
             frame_callbacks.append(recorder)
-    bar = tqdm(total=round(duration, 3), unit="sim s", desc=f"{a.robot} {motion.name}", bar_format=
-               "{l_bar}{bar}| {n:.2f}/{total:.2f} sim s [{elapsed}<{remaining}]")
     opts = SimOptions(robot=a.robot, motion=motion, duration=duration, simulate_latency=a.latency,
                       estimator=a.estimator, use_ddp_gain=False if a.no_ddp_gain else None,
                       use_feedback_warm_start=not a.no_warm_start_gain, reuse_multipliers=not a.no_multiplier_reuse,
-                      push=Push(a.push[0], a.push[1], a.push[2]) if a.push else None, seed=a.seed,
-                      progress=bar.update)
+                      push=Push(a.push[0], a.push[1], a.push[2]) if a.push else None, seed=a.seed)
     if a.viewer:
         try:
             import mujoco.viewer  # noqa: F401
@@ -105,8 +102,12 @@ def cmd_sim(a: argparse.Namespace) -> int:
             print(f"hkd sim: viewer unavailable ({e}); running headless", file=sys.stderr)
     if frame_callbacks:
         opts.frame_callback = lambda t, model, data: [f(t, model, data) for f in frame_callbacks]
+    loop = ClosedLoop(opts, robot)  # refuses a motion it cannot start before the progress bar appears
+    bar = tqdm(total=round(duration, 3), unit="sim s", desc=f"{a.robot} {motion.name}", bar_format=
+               "{l_bar}{bar}| {n:.2f}/{total:.2f} sim s [{elapsed}<{remaining}]")
+    opts.progress = bar.update
     try:
-        result = run(opts)
+        result = loop.run()
     finally:
         bar.close()
     write_metrics(result, out)

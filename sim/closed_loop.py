@@ -118,6 +118,12 @@ class ClosedLoop:
         self.robot = robot or load_robot(opts.robot)
         self.motion = opts.motion if isinstance(opts.motion, Motion) else load_motion(opts.motion)
         self.duration = opts.duration if opts.duration is not None else self.motion.duration
+        if not self.motion.contact(1e-9).all():
+            # The robot starts at rest on four feet; lifting legs in the very first step of a cold start is what
+            # makes A1 fall in a trot from rest (at 1.85 s), while 0.01 s of stand first is enough.
+            raise StartError(f"motion {self.motion.name} begins with legs in the air (gait "
+                             f"{self.motion.segments[0].gait!r} at t = 0), but the run starts standing on four feet: "
+                             "begin it with a four-leg segment, e.g. a 'stand' of 0.1 s")
         self.model = CompiledModel(self.robot.name)
         self.mj = mj = MujocoRobot(self.robot)
         mj.model.opt.timestep = cfg.physics_dt

@@ -60,6 +60,7 @@ def test_unwritable_outputs_are_found_before_the_simulation(tmp_path):
     (b'[[segments]]\ngait = "trot"\nduration = 1.0\nvx = 80\n', "field 'vx' must be in"),
     (b'segments = 3\n', "segments must be a non-empty list"),
     (b'title = "x"\n[[segments]]\ngait = "trot"\nduration = 1.0\n', "unknown top-level field(s) ['title']"),
+    (b'[[segments]]\ngait = "trot"\nduration = 3.0\n', "begins with legs in the air (gait 'trot' at t = 0)"),
 ])
 def test_bad_motion_files_are_one_line(tmp_path, content, pattern):
     f = tmp_path / "bad.toml"
