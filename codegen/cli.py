@@ -40,10 +40,11 @@ def cmd_import(a: argparse.Namespace) -> int:
 
     try:
         dest = import_urdf(Path(a.urdf), a.name, out_dir=Path(a.out) if a.out else None, q_default=a.q_default,
-                           mu=a.mu, foot_radius=a.foot_radius, armature=a.armature, source=a.source)
-    except URDFImportError as e:
-        print(f"hkd robot import: error: {e}", file=sys.stderr)
-        return 2
+                           mu=a.mu, foot_radius=a.foot_radius, armature=a.armature, source=a.source, force=a.force)
+    except (URDFImportError, RobotFileError) as e:  # a problem with the URDF, the options or the destination
+        one_line = "; ".join(s.strip() for s in str(e).splitlines() if s.strip())
+        print(f"hkd robot import: error: {one_line}", file=sys.stderr)
+        return 1
     print(f"wrote {dest}/robot.toml and {dest}/{a.name}.xml; next: make generate ROBOT={a.name} && make ROBOT={a.name}")
     return 0
 
@@ -116,6 +117,7 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse._SubParsersAction]
                      help="reflected rotor inertia per joint for the simulator (kg m^2)")
     imp.add_argument("--source", default=None, help="text for the file's source field")
     imp.add_argument("--out", default=None, help="output folder (default robots/NAME)")
+    imp.add_argument("--force", action="store_true", help="replace an existing robot folder (its other files are kept)")
     imp.set_defaults(func=cmd_import)
     gen = sub.add_parser("generate", help="regenerate generated/ROBOT/")
     gen.add_argument("robots", nargs="*", help="robot names (default: all in robots/)")

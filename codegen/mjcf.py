@@ -6,6 +6,7 @@ spheres with the robot's friction coefficient, a floor, a light, and a ``home`` 
 
 from __future__ import annotations
 
+import contextlib
 from pathlib import Path
 
 import numpy as np
@@ -15,10 +16,65 @@ from .robot import RobotDescription
 TIMESTEP = 0.001  # s: physics at 1 kHz (the controller runs at 500 Hz / 100 Hz on top)
 
 
-def mjcf_from_urdf(urdf: Path, desc: RobotDescription, root_link: str) -> str:
+@contextlib.contextmanager
+def mujoco_warnings_raise():
+    """MuJoCo's default warning handler prints the warning and appends it to MUJOCO_LOG.TXT in the working directory
+    (e.g. "XML contains a 'NaN'" while parsing). Inside this block a Python handler collects the warnings instead,
+    the log file is switched off, and a warning becomes a ValueError when the block ends. (Errors already arrive as
+    Python exceptions from the bindings.)"""
     import mujoco
 
-    spec = mujoco.MjSpec.from_file(str(urdf))
+    warnings: list[str] = []
+    previous = mujoco.get_mju_user_warning()
+    log = mujoco.MjLogConfig.get()
+    log_to_file = log.logto_file
+    mujoco.set_mju_user_warning(warnings.append)
+    log.logto_file = False
+    log.set()
+    try:
+        yield
+    finally:
+        mujoco.set_mju_user_warning(previous)
+        log.logto_file = log_to_file
+        log.set()
+    if warnings:
+        raise ValueError("MuJoCo warning: " + "; ".join(w.strip() for w in warnings))
+
+
+def mjcf_from_urdf(urdf: Path, desc: RobotDescription, root_link: str) -> str:
+    """The MJCF text; a MuJoCo error or warning on the way is a ValueError (and leaves no MUJOCO_LOG.TXT)."""
+    with mujoco_warnings_raise():
+        return _mjcf_from_urdf(urdf, desc, root_link)
+
+
+def _spec_from_urdf(urdf: Path):
+    import mujoco
+
+    if "\\" not in str(urdf):
+        return mujoco.MjSpec.from_file(str(urdf))
+    # MuJoCo reads a backslash in a file path as a separator and cannot open the file: parse the text instead, from
+    # the URDF's folder so that relative mesh paths still resolve (the output is the same as from_file's).
+    try:
+        text = urdf.read_text(encoding="utf-8")
+    except (OSError, UnicodeError) as e:
+        raise ValueError(f"cannot read {urdf}: {e}") from None
+    with contextlib.chdir(urdf.parent):
+        return mujoco.MjSpec.from_string(text)
+
+
+def _mjcf_from_urdf(urdf: Path, desc: RobotDescription, root_link: str) -> str:
+    import mujoco
+
+    spec = _spec_from_urdf(urdf)
+    for b in spec.bodies:
+        # A massless dummy link (e.g. a "base" frame on a fixed joint) may carry a degenerate placeholder inertia,
+        # which MuJoCo's compiler rejects; without mass it contributes nothing, so drop it (bodies with mass keep it).
+        full = np.asarray(b.fullinertia, dtype=float)
+        if b.mass == 0 and not np.isnan(full[0]):
+            tensor = np.array([[full[0], full[3], full[4]], [full[3], full[1], full[5]], [full[4], full[5], full[2]]])
+            if np.linalg.eigvalsh(tensor)[0] <= 0:
+                b.fullinertia = [np.nan, 0.0, 0.0, 0.0, 0.0, 0.0]
+                b.inertia = [0.0, 0.0, 0.0]
     spec.compiler.degree = False
     spec.compiler.fusestatic = False  # keep foot bodies, so their frames can be looked up by name
     spec.compiler.discardvisual = True
