@@ -69,7 +69,7 @@ def cmd_generate(a: argparse.Namespace) -> int:
         _generate_all(robots, Path(a.out) if a.out else GENERATED_DIR)
     except RobotFileError as e:
         print(f"hkd generate: error: {e}\nhkd generate: generated/ was left unchanged", file=sys.stderr)
-        return 2
+        return 1
     print(f"generated {', '.join(robots)}")
     return 0
 

@@ -36,7 +36,7 @@ def _one_line(r: subprocess.CompletedProcess, status: int, pattern: str) -> None
     (("sim", "--push", "1,0,50,0,-0.1"), 2, "argument --push: need finite numbers"),
     (("check", "nosuch"), 1, "robots/nosuch/robot.toml: (file): not found"),
     (("check", "--samples", "-1"), 2, "argument --samples: must be >= 1"),
-    (("generate", "nosuch"), 2, "robots/nosuch/robot.toml"),
+    (("generate", "nosuch"), 1, "robots/nosuch/robot.toml"),
 ])
 def test_bad_arguments_are_one_line(tmp_path, args, status, pattern):
     _one_line(hkd(*args, cwd=tmp_path), status, pattern)
