@@ -86,8 +86,8 @@ class ReplanPass:
 
 def replan_pass(robot_name: str, motion_name: str, t_compare: float, steps: int, seed: int, label: str,
                 keep_problems: bool = False, settings: dict | None = None) -> ReplanPass:
-    robot, motion, model, cfg = load_robot(robot_name), load_motion(motion_name), CompiledModel(robot_name), \
-        load_config()
+    robot, motion, model = load_robot(robot_name), load_motion(motion_name), CompiledModel(robot_name)
+    cfg = load_config().scaled_for(robot)
     w, wt = cfg.w, cfg.w_terminal
     gen = ReferenceGenerator(robot, motion, model, N=cfg.N, dt=cfg.dt)
     rng = np.random.default_rng(seed)
@@ -124,7 +124,8 @@ def replan_pass(robot_name: str, motion_name: str, t_compare: float, steps: int,
 
 def run_case(robot_name: str, motion_name: str, t_compare: float, passes: list[ReplanPass], repeats: int) -> dict:
     """Replan statistics pooled over the passes (the same replans, repeated), then the three-solver comparison."""
-    robot, cfg = load_robot(robot_name), load_config()
+    robot = load_robot(robot_name)
+    cfg = load_config().scaled_for(robot)
     w, wt = cfg.w, cfg.w_terminal
     N, dt = cfg.N, cfg.dt
     infos = [i for p in passes for i in p.infos]

@@ -19,6 +19,7 @@ import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 from bench.mpc import replan_pass  # noqa: E402
+from codegen.robot import load_robot  # noqa: E402
 from hkd.solver import MPC  # noqa: E402
 from sim.config import load_config  # noqa: E402
 
@@ -32,7 +33,7 @@ def record(robot_name: str, motion_name: str, steps: int, seed: int) -> tuple[tu
 
 def replay(robot_name: str, first: tuple, problems: list[tuple], costs: list[float], repeats: int) -> dict:
     """Best time of every replan over ``repeats`` replays, and the time split of each replan's best replay."""
-    cfg = load_config()
+    cfg = load_config().scaled_for(load_robot(robot_name))
     best = np.full(len(problems), np.inf)
     split = np.zeros((len(problems), 3))
     for _ in tqdm(range(repeats), desc=f"replays {robot_name}", leave=False):

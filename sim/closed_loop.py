@@ -114,8 +114,8 @@ class ClosedLoop:
         if opts.estimator not in ESTIMATORS:
             raise ValueError(f"estimator must be one of {ESTIMATORS}, got {opts.estimator!r}")
         self.opts = opts
-        self.cfg = cfg = opts.config or load_config()
         self.robot = robot or load_robot(opts.robot)
+        self.cfg = cfg = (opts.config or load_config()).scaled_for(self.robot)  # one file, any robot size
         self.motion = opts.motion if isinstance(opts.motion, Motion) else load_motion(opts.motion)
         self.duration = opts.duration if opts.duration is not None else self.motion.duration
         if not self.motion.contact(1e-9).all():

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +39,34 @@ class ControllerConfig:
     use_ddp_gain: bool
     physics_dt: float
     leg_dt: float
+    reference_mass: float  # kg: the robot size the numbers above are stated for (see scaled_for)
+    reference_leg_length: float  # m
+
+    def scaled_for(self, robot) -> "ControllerConfig":
+        """The configuration for ``robot`` (a codegen.robot.RobotDescription) by the rule of controller.toml:
+        every weight and gain keeps its meaning in the robot's own units of mass m, leg length l (thigh + calf)
+        and gravity g, so that the same file serves a 2.5 kg and a 50 kg robot. For the reference robot the
+        factors are exactly 1."""
+        mu = robot.mass / self.reference_mass
+        lam = float(np.mean([leg.thigh_length + leg.calf_length for leg in robot.legs])) / self.reference_leg_length
+        if abs(mu - 1.0) < 1e-9 and abs(lam - 1.0) < 1e-9:  # the reference robot itself: no rounding
+            return self
+        # weight ~ 1 / unit^2: angles rad; positions l; body rates sqrt(g/l); velocities sqrt(g l); forces m g;
+        # joint rates sqrt(g/l)
+        body = np.concatenate([np.ones(3), np.full(3, lam ** -2), np.full(3, lam), np.full(3, 1 / lam)])
+        w, wt = self.w.copy(), self.w_terminal.copy()
+        w[W.body.slice] *= body
+        w[W.foothold.slice] *= lam ** -2
+        w[W.grf.slice] *= mu ** -2
+        w[W.joint_velocity.slice] *= lam
+        wt[WT.body.slice] *= body
+        wt[WT.foothold.slice] *= lam ** -2
+        stiffness, damping = mu * lam, mu * lam ** 1.5  # torque per rad ~ m g l; per rad/s ~ m g l sqrt(l/g)
+        return replace(self, w=w, w_terminal=wt, barrier_delta=self.barrier_delta * mu,
+                       swing_height=self.swing_height * lam, kp_joint=self.kp_joint * stiffness,
+                       kd_joint=self.kd_joint * damping, kp_stance_joint=self.kp_stance_joint * stiffness,
+                       kd_stance_joint=self.kd_stance_joint * damping, kp_landing=self.kp_landing * stiffness,
+                       kd_landing=self.kd_landing * damping)
 
     def mpc_settings(self) -> dict:
         """Keyword settings for :class:`hkd.solver.MPC`."""
@@ -88,4 +116,6 @@ def load_config(path: str | Path = CONFIG_FILE) -> ControllerConfig:
         kd_joint=get("legs", "kd_joint", 3), kp_stance_joint=get("legs", "kp_stance_joint", 3),
         kd_stance_joint=get("legs", "kd_stance_joint", 3), kp_landing=get("legs", "kp_landing", 3),
         kd_landing=get("legs", "kd_landing", 3), use_ddp_gain=use_gain,
-        physics_dt=get("rates", "physics_dt", positive=True), leg_dt=get("rates", "leg_dt", positive=True))
+        physics_dt=get("rates", "physics_dt", positive=True), leg_dt=get("rates", "leg_dt", positive=True),
+        reference_mass=get("scaling", "reference_mass", positive=True),
+        reference_leg_length=get("scaling", "reference_leg_length", positive=True))
