@@ -8,11 +8,11 @@ from pathlib import Path
 
 import pytest
 
-from codegen import load_robot
+from codegen import list_robots, load_robot
 from hkd.model import CompiledModel
 from codegen.model import build_functions
 
-ROBOTS = ["a1", "mini_cheetah"]
+ROBOTS = list_robots()  # every robot in robots/: a robot added there is tested without editing a test
 REPO = Path(__file__).resolve().parent.parent
 
 
