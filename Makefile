@@ -9,6 +9,8 @@
 #   make bench                 speed of the generated functions, hand vs generated Q assembly, then MPC replans
 #                              vs CasADi + fatrop / ipopt
 #   make test-c / test-asan    C tests of the runtime, plain / with AddressSanitizer + UBSan (part of make test)
+#   make fuzz [FUZZ_SEED=1 FUZZ_INPUTS=20000]   random inputs and call sequences through the C API under ASan +
+#                              UBSan (A1 model); make test runs a short one
 #   make example               install into build/install, build examples/stand_replan.c against it, run it
 #   make install PREFIX=/usr/local   headers into PREFIX/include/hkd, libraries into PREFIX/lib
 #   make sim-suite             every motion on both robots in MuJoCo, summary in build/sim/suite.json
@@ -49,8 +51,8 @@ RT_SRCS := $(wildcard runtime_c/src/*.c)
 RT_HDRS := $(wildcard runtime_c/src/*.h runtime_c/include/*.h) generated/hkd_model.h
 RT_OBJS := $(patsubst runtime_c/src/%.c,build/runtime/%.o,$(RT_SRCS))
 
-.PHONY: all venv generate check-generated test test-c test-asan example install demo bench sim-suite clean distclean \
-  FORCE
+.PHONY: all venv generate check-generated test test-c test-asan fuzz example install demo bench sim-suite clean \
+  distclean FORCE
 FORCE:
 all: build/libhkd_runtime.a $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.so build/$(r)/lib$(r)_hkd.a)
 
@@ -132,11 +134,23 @@ test-c: $(foreach r,$(ROBOT),build/$(r)/test_runtime) build/test_runtime_all
 test-asan: $(foreach r,$(ROBOT),build/asan/$(r)/test_runtime)
 	@for r in $(ROBOT); do ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 build/asan/$$r/test_runtime || exit 1; done
 
+# Seeded random-input driver (runtime_c/tests/fuzz_runtime.c): the runtime under ASan + UBSan (plus float-to-int
+# overflow checks) with the A1 model; `build/asan/fuzz_runtime SEED 1 I` replays input I alone.
+FUZZ_SEED ?= 1
+FUZZ_INPUTS ?= 20000
+FUZZ_CI_INPUTS ?= 10000
+build/asan/fuzz_runtime: runtime_c/tests/fuzz_runtime.c $(RT_SRCS) $(RT_HDRS) $(a1_ASAN_OBJS)
+	@mkdir -p $(dir $@)
+	$(CC) $(ASAN_CFLAGS) -fsanitize=float-cast-overflow -O1 $(RT_INCLUDES) -DHKD_MODEL_FN=a1_model $< $(RT_SRCS) \
+	  $(a1_ASAN_OBJS) -lm -o $@
+fuzz: build/asan/fuzz_runtime
+	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 build/asan/fuzz_runtime $(FUZZ_SEED) $(FUZZ_INPUTS)
+
 # Builds on both cores first (the generated per-mode functions take about a minute), then tests one at a time.
 TEST_BINS := $(foreach r,$(ROBOT),build/$(r)/test_runtime build/asan/$(r)/test_runtime) build/test_runtime_all
 test: $(STAMP)
 	$(MAKE) --no-print-directory -j2 all $(TEST_BINS)
-	$(MAKE) --no-print-directory test-c test-asan example
+	$(MAKE) --no-print-directory test-c test-asan fuzz example FUZZ_INPUTS=$(FUZZ_CI_INPUTS)
 	$(VPY) -m pytest
 
 # --- install and the example that links the installed libraries ------------------------------------------------

@@ -332,3 +332,15 @@ def test_runtime_never_allocates_prints_or_exits():
         for o in (BUILD_DIR / robot).glob("*.o"):
             used = _undefined_symbols(o)
             assert not used & (FORBIDDEN_ALLOC | FORBIDDEN_IO), f"{o.name} uses {used & (FORBIDDEN_ALLOC | FORBIDDEN_IO)}"
+
+
+# ---- input checks of the C library (runtime_c/src/hkd_mpc.c, docs/c-api.md) ----------------------------------------
+def test_negative_weights_are_rejected_and_plan_kept(solved):
+    """A negative weight makes the cost unbounded below (every w = -1 used to return SUCCESS, cost -336)."""
+    m, st, c, x0, refs = solved
+    before = m.plan()
+    _assert_rejected(m, m.replan(x0, 0.01, c, refs, -np.ones_like(st.w), st.w_terminal), "ERR_BAD_WEIGHTS", before)
+    wt = st.w_terminal.copy()
+    wt[0] = -1e-9
+    _assert_rejected(m, m.replan(x0, 0.01, c, refs, st.w, wt), "ERR_BAD_WEIGHTS", before)
+    assert "ERR_BAD_WEIGHTS" in STATUS_NAMES and m.message(STATUS["ERR_BAD_WEIGHTS"]) != "unknown status"

@@ -39,6 +39,18 @@
 #define HKD_DEFAULT_GENERATED_Q_FUNCTION 1      /* Q-functions from the model's generated q_function_<mode> */
 
 /* --- settings validation ------------------------------------------------------------------------------------------ */
+/* hkd_settings are checked against these by hkd_mpc_memory_size, hkd_mpc_create and hkd_mpc_new (the full rules are
+ * in docs/c-api.md). They keep every loop of a solve finite and every intermediate finite; the defaults are far
+ * inside them. */
 #define HKD_MAX_HORIZON 100000                  /* largest N accepted */
+#define HKD_MAX_DT 1.0                          /* largest dt, s (N dt <= 1e5 s: t0 + N dt never overflows) */
+#define HKD_MAX_ITERATIONS_LIMIT 100000         /* largest max_iterations and replan_iterations */
+#define HKD_MAX_STATE_BOUND 1e8                 /* largest state_bound (squares of states stay far from overflow) */
+#define HKD_MAX_PENALTY 1e12                    /* largest sigma_init and sigma_max (the multiplier updates stay
+                                                   finite) */
+#define HKD_MAX_LINE_SEARCH_STEPS 1000          /* most step lengths one line search may try:
+                                                   1 + log(ls_min_step) / log(ls_shrink) */
+#define HKD_MAX_REGULARIZATION_STEPS 1000       /* most raises of mu from reg_floor to reg_max:
+                                                   log(reg_max / reg_floor) / log(reg_increase) */
 
 #endif /* HKD_CONSTANTS_H */

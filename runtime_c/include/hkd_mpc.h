@@ -39,19 +39,21 @@ typedef enum hkd_status {
   HKD_SUCCESS = 0,            /* converged (init) or ran its fixed iterations (replan); plan published */
   HKD_MAX_ITERATIONS,         /* init: iteration cap reached before the tolerances; best plan published */
   HKD_ERR_NULL_ARGUMENT,      /* a required pointer is NULL */
-  HKD_ERR_INVALID_SETTINGS,   /* N < 1 or > HKD_MAX_HORIZON, dt <= 0 or not finite, or another setting out of
-                                 range */
+  HKD_ERR_INVALID_SETTINGS,   /* N < 1 or > HKD_MAX_HORIZON, dt <= 0, > HKD_MAX_DT or not finite, or another
+                                 setting out of its range (docs/c-api.md); hkd_mpc_set_switches: a flag not 0/1 */
   HKD_ERR_BUFFER_TOO_SMALL,   /* caller buffer smaller than hkd_mpc_memory_size() */
   HKD_ERR_OUT_OF_MEMORY,      /* hkd_mpc_new could not allocate */
   HKD_ERR_MODEL_MISMATCH,     /* the model passed is not the one the solver was created with */
   HKD_ERR_BAD_SCHEDULE,       /* contact schedule has the wrong number of rows or a flag other than 0/1 */
-  HKD_ERR_NONFINITE_INPUT,    /* NaN or Inf in the state, reference, weights or time */
+  HKD_ERR_NONFINITE_INPUT,    /* NaN or Inf in the state, reference, weights, initial controls or time */
   HKD_ERR_NOT_INITIALIZED,    /* replan before a successful init */
   HKD_ERR_BAD_TIME,           /* replan time earlier than the previous plan's */
   HKD_ERR_MODEL_EVAL,         /* a generated function returned an error */
   HKD_ERR_REGULARIZATION,     /* Quu not positive definite even at the largest regularisation */
-  HKD_ERR_DIVERGED,           /* the rollout or its cost became non-finite or left the state bound */
+  HKD_ERR_DIVERGED,           /* the rollout or its cost became non-finite or left the state bound (also: the
+                                 given state is beyond settings.state_bound) */
   HKD_ERR_INVALID_MODEL,      /* the model table is inconsistent (an output pattern larger than 24x24, ...) */
+  HKD_ERR_BAD_WEIGHTS,        /* a running or terminal weight is negative (NaN or Inf: HKD_ERR_NONFINITE_INPUT) */
   HKD_STATUS_COUNT
 } hkd_status;
 
@@ -115,7 +117,7 @@ typedef struct hkd_settings {
 HKD_API void hkd_settings_default(hkd_settings* settings);
 
 /* The per-call problem data. contacts: n_nodes x 4 flags (0/1); refs: n_nodes x HKD_NREF; n_nodes must be N+1.
- * w: HKD_NW running weights, w_terminal: HKD_NWT (layouts in hkd_model.h). */
+ * w: HKD_NW running weights, w_terminal: HKD_NWT (layouts in hkd_model.h), each finite and >= 0. */
 typedef struct hkd_problem {
   int n_nodes;
   const int* contacts;
@@ -155,17 +157,20 @@ HKD_API hkd_status hkd_mpc_create(const hkd_model* model, const hkd_settings* se
 HKD_API hkd_status hkd_mpc_new(const hkd_model* model, const hkd_settings* settings, hkd_mpc** out);
 HKD_API void hkd_mpc_free(hkd_mpc* mpc);
 
-/* First solve from x0 (24) at time t, to convergence (up to settings.max_iterations). u_guess: N x 24 initial
- * controls, or NULL for zero joint velocities and, per step, the stance GRFs nearest the eq. (4) reference that
- * balance gravity with zero moment about the CoM (contact points from the foothold reference). */
+/* First solve from x0 (24, finite, |x0_i| <= settings.state_bound) at a finite time t, to convergence (up to
+ * settings.max_iterations). u_guess: N x 24 finite initial controls, or NULL for zero joint velocities and, per
+ * step, the stance GRFs nearest the eq. (4) reference that balance gravity with zero moment about the CoM (contact
+ * points from the foothold reference). */
 HKD_API hkd_status hkd_mpc_init(const hkd_model* model, hkd_mpc* mpc, const double* x0, double t,
                         const hkd_problem* problem, const double* u_guess, hkd_solve_info* info);
-/* One MPC update (Sec. V-B) from the measured state at time t >= the previous plan's time: shift the plan by
+/* One MPC update (Sec. V-B) from the measured state (checked as x0 of init) at a finite time t >= the previous
+ * plan's time (1e-9 s of slack): shift the plan by
  * round((t - t_prev) / dt) steps, warm-start with eq. (11), reuse the multipliers, reset sigma, and run
  * settings.replan_iterations DDP iterations (an AL update after each). The problem describes the new horizon. */
 HKD_API hkd_status hkd_mpc_replan(const hkd_model* model, hkd_mpc* mpc, const double* x, double t,
                           const hkd_problem* problem, hkd_solve_info* info);
-/* Change the MPC switches (eq. 11 warm start, multiplier reuse) between calls. */
+/* Change the MPC switches (eq. 11 warm start, multiplier reuse) between calls; each flag 0 or 1, else
+ * HKD_ERR_INVALID_SETTINGS and nothing changes. */
 HKD_API hkd_status hkd_mpc_set_switches(const hkd_model* model, hkd_mpc* mpc, int use_feedback_warm_start,
                                 int reuse_multipliers);
 

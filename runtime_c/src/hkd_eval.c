@@ -1,5 +1,6 @@
 /* hkd_eval.c: the generated model seen from the solver: checks of the model table, calls of its functions (sparse
  * outputs scattered into dense blocks) and the sparsity of A and B per contact mode. */
+#include <limits.h>
 #include <string.h>
 
 #include "hkd_internal.h"
@@ -15,6 +16,10 @@ int hkd_model_has_all_modes(const hkd_model* m, int first) {
 
 int hkd_model_patterns(const hkd_model* m, hkd_mpc* mpc) {
   int most = 0;
+  /* the layout takes max_sz_* + 1 entries of each work array */
+  if (m->max_sz_arg < 0 || m->max_sz_res < 0 || m->max_sz_iw < 0 || m->max_sz_w < 0 || m->max_sz_arg == INT_MAX ||
+      m->max_sz_res == INT_MAX || m->max_sz_iw == INT_MAX || m->max_sz_w == INT_MAX)
+    return -1;
   for (int f = 0; f < HKD_FN_COUNT; ++f) {
     const hkd_function* fn = &m->fn[f];
     if (!fn->eval && (in_mode_range(f, HKD_FN_Q_FUNCTION_0000) || in_mode_range(f, HKD_FN_STAGE_0000))) continue;
@@ -27,9 +32,10 @@ int hkd_model_patterns(const hkd_model* m, hkd_mpc* mpc) {
       if (sp && sp[2] == 1) sp = NULL; /* CasADi's marker of a dense pattern */
       if (sp) {
         const int nrow = sp[0], ncol = sp[1];
-        if (nrow < 1 || ncol < 1 || nrow * ncol > NXX) return -1;
+        if (nrow < 1 || ncol < 1 || (long long)nrow * ncol > NXX) return -1;
         const int* colind = sp + 2;
         const int* row = sp + 3 + ncol;
+        if (colind[0] != 0 || colind[ncol] > nrow * ncol) return -1;
         for (int c = 0; c < ncol; ++c)
           if (colind[c + 1] < colind[c]) return -1;
         for (int k = 0; k < colind[ncol]; ++k)

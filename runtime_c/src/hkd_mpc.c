@@ -1,5 +1,6 @@
 /* hkd_mpc.c: settings, memory layout, input checks and the MPC loop (init, replan; paper Sec. V-B); the clock. */
 #define _POSIX_C_SOURCE 199309L
+#include <limits.h>
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
@@ -11,7 +12,7 @@ static const char* const status_text[HKD_STATUS_COUNT] = {
     [HKD_SUCCESS] = "success",
     [HKD_MAX_ITERATIONS] = "iteration cap reached before the tolerances",
     [HKD_ERR_NULL_ARGUMENT] = "a required pointer is NULL",
-    [HKD_ERR_INVALID_SETTINGS] = "invalid settings (N >= 1, dt > 0, positive tolerances and factors)",
+    [HKD_ERR_INVALID_SETTINGS] = "invalid settings or switch (a field outside its range, docs/c-api.md)",
     [HKD_ERR_BUFFER_TOO_SMALL] = "buffer smaller than hkd_mpc_memory_size()",
     [HKD_ERR_OUT_OF_MEMORY] = "out of memory",
     [HKD_ERR_MODEL_MISMATCH] = "model differs from the one the solver was created with",
@@ -23,6 +24,7 @@ static const char* const status_text[HKD_STATUS_COUNT] = {
     [HKD_ERR_REGULARIZATION] = "Quu not positive definite at the largest regularisation",
     [HKD_ERR_DIVERGED] = "rollout diverged (non-finite or beyond the state bound)",
     [HKD_ERR_INVALID_MODEL] = "inconsistent model table (function count, output count or output pattern)",
+    [HKD_ERR_BAD_WEIGHTS] = "a running or terminal weight is negative",
 };
 
 const char* hkd_status_message(int status) {
@@ -70,16 +72,39 @@ double hkd_now_s(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+static int is_flag(int v) { return v == 0 || v == 1; }
+
+/* Every field in its range (docs/c-api.md). The bounds of hkd_constants.h keep each loop of a solve finite: the
+ * iteration counts, the step lengths of one line search and the raises of mu of one factorisation. */
 static int settings_valid(const hkd_settings* s) {
   const double pos[] = {s->dt, s->barrier_delta, s->cost_tolerance, s->al_inner_tolerance, s->constraint_tolerance,
                         s->sigma_init, s->sigma_max, s->penalty_threshold, s->reg_floor, s->reg_max, s->ls_min_step,
                         s->state_bound};
   for (size_t i = 0; i < sizeof pos / sizeof pos[0]; ++i)
     if (!(pos[i] > 0.0) || !isfinite(pos[i])) return 0;
-  if (s->N < 1 || s->N > HKD_MAX_HORIZON || s->max_iterations < 1 || s->replan_iterations < 1) return 0;
-  if (!(s->barrier_eps >= 0.0) || !isfinite(s->ground) || !(s->reg_init >= 0.0) || !(s->reg_min >= 0.0)) return 0;
-  if (!(s->sigma_growth >= 1.0) || !(s->reg_increase > 1.0) || !(s->reg_decrease >= 1.0)) return 0;
+  const double nonneg[] = {s->barrier_eps, s->reg_init, s->reg_min};
+  for (size_t i = 0; i < sizeof nonneg / sizeof nonneg[0]; ++i)
+    if (!(nonneg[i] >= 0.0) || !isfinite(nonneg[i])) return 0;
+  if (s->N < 1 || s->N > HKD_MAX_HORIZON || !(s->dt <= HKD_MAX_DT)) return 0;
+  if (s->max_iterations < 1 || s->max_iterations > HKD_MAX_ITERATIONS_LIMIT || s->replan_iterations < 1 ||
+      s->replan_iterations > HKD_MAX_ITERATIONS_LIMIT)
+    return 0;
+  if (!(s->state_bound <= HKD_MAX_STATE_BOUND) || !(fabs(s->ground) <= s->state_bound)) return 0;
+  if (!(s->sigma_init <= HKD_MAX_PENALTY) || !(s->sigma_max <= HKD_MAX_PENALTY)) return 0;
+  if (!(s->sigma_growth >= 1.0) || !isfinite(s->sigma_growth)) return 0;
+  if (!(s->reg_increase > 1.0) || !isfinite(s->reg_increase) || !(s->reg_decrease >= 1.0) ||
+      !isfinite(s->reg_decrease))
+    return 0;
   if (!(s->ls_shrink > 0.0 && s->ls_shrink < 1.0) || !(s->ls_armijo >= 0.0 && s->ls_armijo < 1.0)) return 0;
+  if (!(s->ls_min_step <= 1.0)) return 0;
+  /* alpha = 1, ls_shrink, ls_shrink^2, ... >= ls_min_step; mu = reg_floor, reg_floor reg_increase, ... <= reg_max
+   * (logs of positive finite values: no overflow) */
+  if (!(log(s->ls_min_step) / log(s->ls_shrink) < HKD_MAX_LINE_SEARCH_STEPS)) return 0;
+  if (!((log(s->reg_max) - log(s->reg_floor)) / log(s->reg_increase) <= HKD_MAX_REGULARIZATION_STEPS)) return 0;
+  if (!is_flag(s->exact_touchdown_hessian) || !is_flag(s->use_feedback_warm_start) ||
+      !is_flag(s->reuse_multipliers) || !is_flag(s->variant.eliminate_inactive) ||
+      !is_flag(s->variant.sparse_kernels) || !is_flag(s->variant.generated_q_function))
+    return 0;
   return 1;
 }
 
@@ -91,23 +116,34 @@ enum { ALIGN = 64 };
 typedef struct arena {
   char* base;
   size_t off;
+  int overflow; /* the total would not fit a size_t (only a 32-bit size_t with N near HKD_MAX_HORIZON, or a
+                   malformed model's work sizes); the sizing pass then reports 0 */
 } arena;
 
-static void* take(arena* a, size_t bytes) {
+/* n elements of elem bytes; the checks keep off + padding + ALIGN within a size_t */
+static void* take_n(arena* a, size_t n, size_t elem) {
+  const size_t room = SIZE_MAX - 2u * ALIGN;
+  if (a->overflow || a->off > room || n > (room - a->off) / elem) {
+    a->overflow = 1;
+    return NULL;
+  }
   size_t o = (a->off + (ALIGN - 1u)) & ~(size_t)(ALIGN - 1u);
-  a->off = o + bytes;
+  a->off = o + n * elem;
   return a->base ? (void*)(a->base + o) : NULL;
 }
-#define TAKE_D(a, n) ((double*)take((a), sizeof(double) * (size_t)(n)))
+static void* take(arena* a, size_t bytes) { return take_n(a, bytes, 1); }
+/* The element counts below are ints: N <= HKD_MAX_HORIZON keeps the largest, (N + 1) NU NX, far from INT_MAX. */
+typedef char hkd_check_horizon[((long long)(HKD_MAX_HORIZON + 1) * NUX <= INT_MAX) ? 1 : -1];
+#define TAKE_D(a, n) ((double*)take_n((a), (size_t)(n), sizeof(double)))
 
 static void layout(arena* a, const hkd_model* m, int N, hkd_mpc* mpc) {
   hkd_mpc tmp;
   if (!mpc) mpc = &tmp; /* sizing pass: pointers are discarded */
   take(a, sizeof(hkd_mpc));
-  mpc->contacts = (int*)take(a, sizeof(int) * (size_t)(N + 1) * NL);
+  mpc->contacts = (int*)take_n(a, (size_t)(N + 1) * NL, sizeof(int));
   mpc->touchdown = (unsigned char*)take(a, (size_t)N * NL);
   mpc->switches = (unsigned char*)take(a, (size_t)N);
-  mpc->active = (int*)take(a, sizeof(int) * (size_t)N * NUMAX);
+  mpc->active = (int*)take_n(a, (size_t)N * NUMAX, sizeof(int));
   mpc->s = TAKE_D(a, (N + 1) * NL);
   mpc->refs = TAKE_D(a, (N + 1) * HKD_NREF);
   hkd_traj* tr[2] = {&mpc->nominal, &mpc->candidate};
@@ -121,7 +157,7 @@ static void layout(arena* a, const hkd_model* m, int N, hkd_mpc* mpc) {
   mpc->K = TAKE_D(a, (size_t)N * NUX);
   mpc->multiplier = TAKE_D(a, N * NL);
   mpc->penalty = TAKE_D(a, N * NL);
-  mpc->plan_contacts = (int*)take(a, sizeof(int) * (size_t)(N + 1) * NL);
+  mpc->plan_contacts = (int*)take_n(a, (size_t)(N + 1) * NL, sizeof(int));
   mpc->plan_X = TAKE_D(a, (N + 1) * NX);
   mpc->plan_U = TAKE_D(a, N * NU);
   mpc->plan_K = TAKE_D(a, (size_t)N * NUX);
@@ -136,18 +172,18 @@ static void layout(arena* a, const hkd_model* m, int N, hkd_mpc* mpc) {
   mpc->L = TAKE_D(a, NUMAX * NUMAX);
   mpc->R = TAKE_D(a, NUMAX * NRS);
   mpc->hx = TAKE_D(a, NL * NX);
-  mpc->casadi_arg = (const double**)take(a, sizeof(double*) * (size_t)(m->max_sz_arg + 1));
-  mpc->casadi_res = (double**)take(a, sizeof(double*) * (size_t)(m->max_sz_res + 1));
-  mpc->casadi_iwork = (int*)take(a, sizeof(int) * (size_t)(m->max_sz_iw + 1));
-  mpc->casadi_work = TAKE_D(a, m->max_sz_w + 1);
+  mpc->casadi_arg = (const double**)take_n(a, (size_t)m->max_sz_arg + 1, sizeof(double*));
+  mpc->casadi_res = (double**)take_n(a, (size_t)m->max_sz_res + 1, sizeof(double*));
+  mpc->casadi_iwork = (int*)take_n(a, (size_t)m->max_sz_iw + 1, sizeof(int));
+  mpc->casadi_work = TAKE_D(a, (size_t)m->max_sz_w + 1);
   mpc->nonzeros = TAKE_D(a, hkd_model_patterns(m, NULL) + 1);
 }
 
 size_t hkd_mpc_memory_size(const hkd_model* model, const hkd_settings* settings) {
   if (!model || !settings || !settings_valid(settings) || hkd_model_patterns(model, NULL) < 0) return 0;
-  arena a = {NULL, 0};
+  arena a = {NULL, 0, 0};
   layout(&a, model, settings->N, NULL);
-  return a.off + ALIGN;
+  return a.overflow ? 0 : a.off + ALIGN; /* take leaves room for the ALIGN */
 }
 
 hkd_status hkd_mpc_create(const hkd_model* model, const hkd_settings* settings, void* buffer, size_t size,
@@ -157,13 +193,14 @@ hkd_status hkd_mpc_create(const hkd_model* model, const hkd_settings* settings, 
   if (!settings_valid(settings)) return HKD_ERR_INVALID_SETTINGS;
   if (hkd_model_patterns(model, NULL) < 0) return HKD_ERR_INVALID_MODEL;
   const size_t need = hkd_mpc_memory_size(model, settings);
+  if (need == 0) return HKD_ERR_INVALID_SETTINGS; /* does not fit a size_t */
   char* base = (char*)buffer;
   const size_t pad = (ALIGN - ((uintptr_t)base & (ALIGN - 1u))) & (ALIGN - 1u);
   if (size < need || size - pad < need - ALIGN) return HKD_ERR_BUFFER_TOO_SMALL;
   base += pad;
   memset(base, 0, need - ALIGN);
   hkd_mpc* mpc = (hkd_mpc*)(void*)base;
-  arena a = {base, 0};
+  arena a = {base, 0, 0};
   layout(&a, model, settings->N, mpc);
   mpc->model = model;
   mpc->settings = *settings;
@@ -189,8 +226,9 @@ hkd_status hkd_mpc_set_switches(const hkd_model* model, hkd_mpc* mpc, int use_fe
                                 int reuse_multipliers) {
   if (!model || !mpc) return HKD_ERR_NULL_ARGUMENT;
   if (model != mpc->model) return HKD_ERR_MODEL_MISMATCH;
-  mpc->settings.use_feedback_warm_start = use_feedback_warm_start != 0;
-  mpc->settings.reuse_multipliers = reuse_multipliers != 0;
+  if (!is_flag(use_feedback_warm_start) || !is_flag(reuse_multipliers)) return HKD_ERR_INVALID_SETTINGS;
+  mpc->settings.use_feedback_warm_start = use_feedback_warm_start;
+  mpc->settings.reuse_multipliers = reuse_multipliers;
   return HKD_SUCCESS;
 }
 
@@ -199,6 +237,12 @@ const hkd_settings* hkd_mpc_settings(const hkd_mpc* mpc) { return mpc ? &mpc->se
 static int all_finite(const double* v, int n) {
   for (int i = 0; i < n; ++i)
     if (!isfinite(v[i])) return 0;
+  return 1;
+}
+
+static int all_nonnegative(const double* v, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!(v[i] >= 0.0)) return 0;
   return 1;
 }
 
@@ -212,6 +256,8 @@ static hkd_status load_problem(hkd_mpc* mpc, const double* x, double t, const hk
   if (!isfinite(t) || !all_finite(x, NX) || !all_finite(p->refs, (N + 1) * HKD_NREF) ||
       !all_finite(p->w, HKD_NW) || !all_finite(p->w_terminal, HKD_NWT))
     return HKD_ERR_NONFINITE_INPUT;
+  if (!all_nonnegative(p->w, HKD_NW) || !all_nonnegative(p->w_terminal, HKD_NWT)) return HKD_ERR_BAD_WEIGHTS;
+  if (!hkd_finite_bounded(x, NX, mpc->settings.state_bound)) return HKD_ERR_DIVERGED; /* already beyond the bound */
   memcpy(mpc->contacts, p->contacts, sizeof(int) * (size_t)(N + 1) * NL);
   memcpy(mpc->refs, p->refs, sizeof(double) * (size_t)(N + 1) * HKD_NREF);
   memcpy(mpc->weights, p->w, sizeof mpc->weights);

@@ -4,6 +4,8 @@
  * One robot: -DHKD_MODEL_FN=a1_model. Several in one program: -D'HKD_MODEL_LIST=X(a1_model) X(mini_cheetah_model)',
  * linked against libhkd_runtime.a once plus every robot's model library; then two solvers of different robots also
  * run side by side. Exit status 0 when every check passes; each failed check prints one line. */
+#include <float.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -179,6 +181,162 @@ static void error_paths(const hkd_model* m, hkd_mpc* mpc) {
   CHECK(plan_equal(&plan, X, U, t0), "an error changed the published plan");
 }
 
+static int plan_unchanged(const hkd_model* m, hkd_mpc* mpc, const double* X, const double* U, double t0) {
+  hkd_plan plan;
+  return hkd_mpc_get_plan(m, mpc, &plan) == HKD_SUCCESS && plan_equal(&plan, X, U, t0);
+}
+
+/* Problem inputs refused before anything is solved (each was accepted or misread before its check existed). */
+static void input_checks(const hkd_model* m) {
+  static problem_data d;
+  static double X[NODES * HKD_NX], U[N * HKD_NU];
+  hkd_settings s;
+  hkd_settings_default(&s);
+  hkd_mpc* mpc = NULL;
+  hkd_solve_info info;
+  hkd_plan plan;
+  CHECK(hkd_mpc_new(m, &s, &mpc) == HKD_SUCCESS, "new");
+  make_problem(m, 1, &d);
+  CHECK(hkd_mpc_init(m, mpc, d.x0, 0.0, &d.p, NULL, &info) == HKD_SUCCESS, "init");
+  hkd_mpc_get_plan(m, mpc, &plan);
+  memcpy(X, plan.X, sizeof X);
+  memcpy(U, plan.U, sizeof U);
+  const double t0 = plan.t0;
+
+  /* Negative weights: a cost unbounded below (a replan with every w = -1 returned SUCCESS, cost -336). */
+  for (int i = 0; i < HKD_NW; ++i) d.w[i] = -1.0;
+  hkd_status st = hkd_mpc_replan(m, mpc, d.x0, t0 + 0.01, &d.p, &info);
+  CHECK(st == HKD_ERR_BAD_WEIGHTS, "replan with every w = -1: %s", hkd_status_message(st));
+  weights(d.w, d.wt);
+  d.w[HKD_W_GRF + 1] = -1e-9;
+  st = hkd_mpc_replan(m, mpc, d.x0, t0 + 0.01, &d.p, &info);
+  CHECK(st == HKD_ERR_BAD_WEIGHTS, "replan with one running weight -1e-9: %s", hkd_status_message(st));
+  weights(d.w, d.wt);
+  d.wt[HKD_WT_FOOTHOLD] = -5.0;
+  st = hkd_mpc_init(m, mpc, d.x0, t0, &d.p, NULL, &info);
+  CHECK(st == HKD_ERR_BAD_WEIGHTS, "init with a negative terminal weight: %s", hkd_status_message(st));
+  weights(d.w, d.wt);
+  d.w[3] = NAN; /* NaN and Inf stay ERR_NONFINITE_INPUT, checked first */
+  st = hkd_mpc_replan(m, mpc, d.x0, t0 + 0.01, &d.p, &info);
+  CHECK(st == HKD_ERR_NONFINITE_INPUT, "NaN weight: %s", hkd_status_message(st));
+  d.w[3] = -INFINITY;
+  st = hkd_mpc_replan(m, mpc, d.x0, t0 + 0.01, &d.p, &info);
+  CHECK(st == HKD_ERR_NONFINITE_INPUT, "-Inf weight: %s", hkd_status_message(st));
+  CHECK(plan_unchanged(m, mpc, X, U, t0), "a refused weight changed the published plan");
+  weights(d.w, d.wt);
+
+  /* A state already beyond settings.state_bound: a swing joint angle of 2e4 rad on a leg that touches down at the
+   * end of step 0, so the reset map (foot position from the joint angles) brings x_1 back inside the bound and the
+   * rollout's check of x_1..x_N never sees it. */
+  {
+    static problem_data e;
+    make_problem(m, 0, &e);
+    e.contacts[0] = 0; /* leg 0 in swing at node 0 only */
+    for (int i = 0; i < 3; ++i) e.x0[HKD_X_FEET + i] = m->q_default[i];
+    e.x0[HKD_X_FEET + 1] += 2.0 * s.state_bound;
+    st = hkd_mpc_init(m, mpc, e.x0, t0, &e.p, NULL, &info);
+    CHECK(st == HKD_ERR_DIVERGED, "init from a state beyond the bound: %s", hkd_status_message(st));
+    st = hkd_mpc_replan(m, mpc, e.x0, t0 + 0.01, &e.p, &info);
+    CHECK(st == HKD_ERR_DIVERGED, "replan from a state beyond the bound: %s", hkd_status_message(st));
+    CHECK(plan_unchanged(m, mpc, X, U, t0), "a refused state changed the published plan");
+  }
+
+  /* set_switches: flags 0 or 1 only; a refusal changes nothing */
+  const hkd_settings before = *hkd_mpc_settings(mpc);
+  st = hkd_mpc_set_switches(m, mpc, 2, 1);
+  CHECK(st == HKD_ERR_INVALID_SETTINGS, "set_switches(2, 1): %s", hkd_status_message(st));
+  st = hkd_mpc_set_switches(m, mpc, 0, -1);
+  CHECK(st == HKD_ERR_INVALID_SETTINGS, "set_switches(0, -1): %s", hkd_status_message(st));
+  CHECK(memcmp(&before, hkd_mpc_settings(mpc), sizeof before) == 0, "a refused set_switches changed the settings");
+  CHECK(hkd_mpc_set_switches(m, mpc, 0, 0) == HKD_SUCCESS, "set_switches(0, 0)");
+  CHECK(hkd_mpc_settings(mpc)->use_feedback_warm_start == 0 && hkd_mpc_settings(mpc)->reuse_multipliers == 0,
+        "switches not set");
+  CHECK(hkd_mpc_set_switches(m, mpc, 1, 1) == HKD_SUCCESS, "set_switches(1, 1)");
+  CHECK(plan_unchanged(m, mpc, X, U, t0), "set_switches changed the published plan");
+
+  /* Huge times: the shift saturates at N and the published time is the call's */
+  st = hkd_mpc_replan(m, mpc, d.x0, 1e300, &d.p, &info);
+  CHECK(st == HKD_SUCCESS, "replan at t = 1e300: %s", hkd_status_message(st));
+  st = hkd_mpc_replan(m, mpc, d.x0, DBL_MAX, &d.p, &info);
+  CHECK(st == HKD_SUCCESS, "replan at t = DBL_MAX: %s", hkd_status_message(st));
+  CHECK(hkd_mpc_get_plan(m, mpc, &plan) == HKD_SUCCESS && plan.t0 == DBL_MAX && isfinite(plan.t0 + N * plan.dt),
+        "plan time at DBL_MAX");
+  CHECK(hkd_mpc_replan(m, mpc, d.x0, 1e300, &d.p, &info) == HKD_ERR_BAD_TIME, "back from DBL_MAX to 1e300");
+  hkd_mpc_free(mpc);
+}
+
+/* Settings outside their ranges (hkd_constants.h), each refused by hkd_mpc_memory_size and hkd_mpc_new. */
+static void settings_checks(const hkd_model* m) {
+  hkd_settings s;
+  hkd_settings_default(&s);
+#define BAD_SETTING(field, value)                                                                             \
+  do {                                                                                                        \
+    hkd_settings b = s;                                                                                       \
+    hkd_mpc* p = NULL;                                                                                        \
+    b.field = (value);                                                                                        \
+    const hkd_status st_ = hkd_mpc_new(m, &b, &p);                                                            \
+    CHECK(hkd_mpc_memory_size(m, &b) == 0 && st_ == HKD_ERR_INVALID_SETTINGS && p == NULL,                    \
+          "%s = %s accepted (%s)", #field, #value, hkd_status_message(st_));                                  \
+    hkd_mpc_free(p);                                                                                          \
+  } while (0)
+  BAD_SETTING(N, HKD_MAX_HORIZON + 1);
+  BAD_SETTING(dt, 2.0 * HKD_MAX_DT);
+  BAD_SETTING(dt, INFINITY);
+  BAD_SETTING(max_iterations, HKD_MAX_ITERATIONS_LIMIT + 1);
+  BAD_SETTING(replan_iterations, HKD_MAX_ITERATIONS_LIMIT + 1);
+  BAD_SETTING(replan_iterations, 0);
+  BAD_SETTING(state_bound, 10.0 * HKD_MAX_STATE_BOUND);
+  BAD_SETTING(state_bound, INFINITY);
+  BAD_SETTING(ground, 2.0 * HKD_DEFAULT_STATE_BOUND); /* beyond the state bound */
+  BAD_SETTING(ground, NAN);
+  BAD_SETTING(barrier_eps, INFINITY);
+  BAD_SETTING(barrier_eps, -1.0);
+  BAD_SETTING(sigma_init, 10.0 * HKD_MAX_PENALTY);
+  BAD_SETTING(sigma_max, 10.0 * HKD_MAX_PENALTY);
+  BAD_SETTING(sigma_growth, INFINITY);
+  BAD_SETTING(sigma_growth, 0.5);
+  BAD_SETTING(reg_init, INFINITY);
+  BAD_SETTING(reg_min, INFINITY);
+  BAD_SETTING(reg_increase, INFINITY);
+  BAD_SETTING(reg_increase, 1.0 + 1e-12); /* 3e13 raises of mu from reg_floor to reg_max */
+  BAD_SETTING(reg_decrease, INFINITY);
+  BAD_SETTING(ls_min_step, 2.0);         /* no step length would be tried */
+  BAD_SETTING(ls_min_step, 1e-302);      /* 1004 step lengths at ls_shrink 0.5 */
+  BAD_SETTING(ls_shrink, 1.0 - 1e-15);   /* 1e16 step lengths */
+  BAD_SETTING(ls_armijo, NAN);
+  BAD_SETTING(cost_tolerance, 0.0);
+  BAD_SETTING(exact_touchdown_hessian, 2);
+  BAD_SETTING(use_feedback_warm_start, -1);
+  BAD_SETTING(reuse_multipliers, 7);
+  BAD_SETTING(variant.eliminate_inactive, 2);
+  BAD_SETTING(variant.sparse_kernels, -1);
+  BAD_SETTING(variant.generated_q_function, 3);
+#undef BAD_SETTING
+  /* the bounds themselves are valid (sized only: no allocation) */
+  hkd_settings edge = s;
+  edge.N = HKD_MAX_HORIZON;
+  edge.dt = HKD_MAX_DT;
+  edge.max_iterations = edge.replan_iterations = HKD_MAX_ITERATIONS_LIMIT;
+  edge.state_bound = HKD_MAX_STATE_BOUND;
+  edge.sigma_init = edge.sigma_max = HKD_MAX_PENALTY;
+  edge.ls_min_step = 1.0;
+  const size_t big = hkd_mpc_memory_size(m, &edge);
+  edge.N = HKD_MAX_HORIZON / 2;
+  const size_t half = hkd_mpc_memory_size(m, &edge);
+  CHECK(big > half && half > 0 && big - half > (size_t)(HKD_MAX_HORIZON / 2) * HKD_NU * HKD_NX * sizeof(double),
+        "memory size at the horizon bound: %zu (half: %zu)", big, half);
+
+  /* A model table whose work sizes do not fit the layout (max_sz + 1 overflowed an int) */
+  hkd_model broken = *m;
+  broken.max_sz_w = INT_MAX;
+  hkd_mpc* p = NULL;
+  CHECK(hkd_mpc_memory_size(&broken, &s) == 0, "memory size with max_sz_w = INT_MAX");
+  CHECK(hkd_mpc_new(&broken, &s, &p) == HKD_ERR_INVALID_MODEL && p == NULL, "new with max_sz_w = INT_MAX");
+  broken = *m;
+  broken.max_sz_iw = -1;
+  CHECK(hkd_mpc_new(&broken, &s, &p) == HKD_ERR_INVALID_MODEL && p == NULL, "new with max_sz_iw = -1");
+}
+
 static void test_model(const hkd_model* m) {
   hkd_settings s;
   hkd_settings_default(&s);
@@ -229,6 +387,8 @@ static void test_model(const hkd_model* m) {
   }
   hkd_mpc_free(mpc);
 
+  input_checks(m);
+  settings_checks(m);
   printf("%s: %s (%d failures so far)\n", m->name, failures ? "FAILED" : "ok", failures);
 }
 
