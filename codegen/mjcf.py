@@ -41,15 +41,21 @@ def mujoco_warnings_raise():
         raise ValueError("MuJoCo warning: " + "; ".join(w.strip() for w in warnings))
 
 
-def mjcf_from_urdf(urdf: Path, desc: RobotDescription, root_link: str) -> str:
-    """The MJCF text; a MuJoCo error or warning on the way is a ValueError (and leaves no MUJOCO_LOG.TXT)."""
+def mjcf_from_urdf(urdf: Path, desc: RobotDescription, root_link: str, text: str | None = None) -> str:
+    """The MJCF text; a MuJoCo error or warning on the way is a ValueError (and leaves no MUJOCO_LOG.TXT).
+
+    ``text``: the URDF as the importer prepared it for MuJoCo (dummy links merged, collision meshes replaced by
+    primitives, foot spheres of the robot's radius; see codegen/urdf_import.py), read as if it were ``urdf``."""
     with mujoco_warnings_raise():
-        return _mjcf_from_urdf(urdf, desc, root_link)
+        return _mjcf_from_urdf(urdf, desc, root_link, text)
 
 
-def _spec_from_urdf(urdf: Path):
+def _spec_from_urdf(urdf: Path, text: str | None = None):
     import mujoco
 
+    if text is not None:
+        with contextlib.chdir(urdf.parent):
+            return mujoco.MjSpec.from_string(text)
     if "\\" not in str(urdf):
         return mujoco.MjSpec.from_file(str(urdf))
     # MuJoCo reads a backslash in a file path as a separator and cannot open the file: parse the text instead, from
@@ -62,10 +68,10 @@ def _spec_from_urdf(urdf: Path):
         return mujoco.MjSpec.from_string(text)
 
 
-def _mjcf_from_urdf(urdf: Path, desc: RobotDescription, root_link: str) -> str:
+def _mjcf_from_urdf(urdf: Path, desc: RobotDescription, root_link: str, text: str | None) -> str:
     import mujoco
 
-    spec = _spec_from_urdf(urdf)
+    spec = _spec_from_urdf(urdf, text)
     for b in spec.bodies:
         # A massless dummy link (e.g. a "base" frame on a fixed joint) may carry a degenerate placeholder inertia,
         # which MuJoCo's compiler rejects; without mass it contributes nothing, so drop it (bodies with mass keep it).
