@@ -45,7 +45,7 @@ def mjcf_from_urdf(urdf: Path, desc: RobotDescription, root_link: str, text: str
     """The MJCF text; a MuJoCo error or warning on the way is a ValueError (and leaves no MUJOCO_LOG.TXT).
 
     ``text``: the URDF as the importer prepared it for MuJoCo (dummy links merged, collision meshes replaced by
-    primitives, foot spheres of the robot's radius; see codegen/urdf_import.py), read as if it were ``urdf``."""
+    primitives, foot spheres of the robot's radius; see codegen/urdf_mujoco.py), read as if it were ``urdf``."""
     with mujoco_warnings_raise():
         return _mjcf_from_urdf(urdf, desc, root_link, text)
 
