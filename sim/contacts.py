@@ -15,7 +15,7 @@ from .rotations import cross
 class ContactReading:
     feet: np.ndarray  # (4,) 1 where the foot touches the floor
     normal_force: np.ndarray  # (4,) N, per foot
-    trunk: bool  # the free joint's body touches the floor
+    trunk: bool  # the trunk (the free joint's body or a body welded to it) touches the floor
     other_link: bool  # another leg link touches the floor
 
 
@@ -26,7 +26,11 @@ class ContactSensor:
         self.mj, self.foot_radius = mj, foot_radius
         self.floor = mujoco.mj_name2id(mj.model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
         free = mujoco.mj_name2id(mj.model, mujoco.mjtObj.mjOBJ_JOINT, FREE_JOINT)
-        self.trunk = int(mj.model.jnt_bodyid[free])
+        self.trunk = int(mj.model.jnt_bodyid[free])  # where a push is applied
+        # A1's trunk box sits on `trunk`, welded by a fixed joint to the massless free-joint body `base`: every body
+        # welded to the free body is the trunk.
+        weld = mj.model.body_weldid
+        self.trunk_bodies = frozenset(int(b) for b in range(mj.model.nbody) if weld[b] == weld[self.trunk])
         self._vel6 = np.zeros(6)
 
     def read(self) -> ContactReading:
@@ -44,7 +48,7 @@ class ContactSensor:
                 flags[hit[0]] = 1
                 # normal force: the first constraint row of the contact (elliptic cone); mj_contactForce costs 30 us
                 fn[hit[0]] += d.efc_force[con.efc_address] if con.efc_address >= 0 else 0.0
-            elif b == self.trunk:
+            elif b in self.trunk_bodies:
                 trunk = True
             else:
                 other = True
