@@ -92,7 +92,7 @@ class CFunction:
 
 
 def _vec(a, n: int, what: str) -> np.ndarray:
-    return real_array(np.ravel(a) if np.size(a) == n else a, (n,), what, finite=False)
+    return real_array(a, (n,), what, finite=False)
 
 
 def _contact(c: Sequence[int], what: str = "contact") -> np.ndarray:

@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from codegen.robot import RobotDescription, load_robot
+from hkd.abi import REF
 from hkd.model import CompiledModel
 
 from .config import ControllerConfig, load_config
@@ -177,7 +178,7 @@ class ClosedLoop:
                            ("iterations", report.iterations), ("cost", report.cost),
                            ("violation", report.max_violation)):
             s[key].append(value)
-        self.ref_body = refs[0, :12].copy()  # a copy: a view would keep every horizon's refs alive
+        self.ref_body = refs[0, REF.body.slice]
         if report.ok:
             if not self.controller.has_plan or not self.opts.simulate_latency:
                 self.controller.publish()

@@ -37,3 +37,19 @@ def compiled(robot_name) -> CompiledModel:
 @pytest.fixture(scope="session")
 def symbolic(robot_name):
     return build_functions(load_robot(robot_name))
+
+
+def _repo_state() -> dict:
+    """What a test must not change: the entries of robots/ and generated/, and the committed robots' files."""
+    state: dict = {d: sorted(p.name for p in (REPO / d).iterdir()) for d in ("robots", "generated")}
+    for r in ROBOTS:
+        state.update({p: p.read_bytes() for p in (REPO / "robots" / r).iterdir()})
+    return state
+
+
+@pytest.fixture
+def repo_untouched():
+    """For tests that import or write robots: robots/ and generated/ are as they were afterwards."""
+    before = _repo_state()
+    yield
+    assert _repo_state() == before, "a test changed robots/ or generated/"

@@ -32,19 +32,7 @@ MC_URDF = REPO / "robots/mini_cheetah/mini_cheetah.urdf"
 MC_Q = (0.0, -0.8, 1.6)
 
 
-def _repo_state() -> dict:
-    """What a test must not change: the entries of robots/ and generated/, and the committed robots' files."""
-    state: dict = {d: sorted(p.name for p in (REPO / d).iterdir()) for d in ("robots", "generated")}
-    for r in ("a1", "mini_cheetah"):
-        state.update({p: p.read_bytes() for p in (REPO / "robots" / r).iterdir()})
-    return state
-
-
-@pytest.fixture(autouse=True)
-def repo_untouched():
-    before = _repo_state()
-    yield
-    assert _repo_state() == before, "a test changed robots/ or generated/"
+pytestmark = pytest.mark.usefixtures("repo_untouched")
 
 
 # --------------------------------------------------------------------------------------------------------------------

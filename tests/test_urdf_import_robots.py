@@ -37,18 +37,7 @@ A1_Q = (0.0, 0.8, -1.81)
 A1_SOURCE = "example-robot-data 6.0.0: robots/a1_description/urdf/a1.urdf"
 
 
-def _repo_state() -> dict:
-    state: dict = {d: sorted(p.name for p in (REPO / d).iterdir()) for d in ("robots", "generated")}
-    for r in ("a1", "mini_cheetah"):
-        state.update({p: p.read_bytes() for p in (REPO / "robots" / r).iterdir()})
-    return state
-
-
-@pytest.fixture(autouse=True)
-def repo_untouched():
-    before = _repo_state()
-    yield
-    assert _repo_state() == before, "a test changed robots/ or generated/"
+pytestmark = pytest.mark.usefixtures("repo_untouched")
 
 
 @pytest.fixture(scope="module")
