@@ -63,7 +63,7 @@ def cmd_import(a: argparse.Namespace) -> int:
         dest = import_urdf(Path(a.urdf), a.name, out_dir=Path(a.out) if a.out else None, q_default=a.q_default,
                            mu=a.mu, foot_radius=a.foot_radius, armature=a.armature, source=a.source, force=a.force,
                            q_limits=a.q_limits, package_dirs=a.package_dir or (), use_meshes=not a.no_meshes,
-                           report=report)
+                           report=report, tau_max=a.tau_max, dq_max=a.dq_max)
     except (URDFImportError, RobotFileError) as e:  # a problem with the URDF, the options or the destination
         one_line = "; ".join(s.strip() for s in str(e).splitlines() if s.strip())
         print(f"hkd robot import: error: {one_line}", file=sys.stderr)
@@ -253,6 +253,11 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse._SubParsersAction]
                      help="read no mesh: the trunk's collision box comes from its inertia")
     imp.add_argument("--armature", type=_triple, default=(0.0, 0.0, 0.0), metavar="ABAD,HIP,KNEE",
                      help="reflected rotor inertia per joint for the simulator (kg m^2)")
+    imp.add_argument("--tau-max", type=_triple, default=None, metavar="ABAD,HIP,KNEE",
+                     help="joint torque limits (N m) for every leg, replacing the URDF's (use where those are "
+                          "placeholders)")
+    imp.add_argument("--dq-max", type=_triple, default=None, metavar="ABAD,HIP,KNEE",
+                     help="joint velocity limits (rad/s) for every leg, replacing the URDF's")
     imp.add_argument("--source", default=None, help="text for the file's source field")
     imp.add_argument("--out", default=None, help="output folder (default robots/NAME)")
     imp.add_argument("--force", action="store_true", help="replace an existing robot folder (its other files are kept)")

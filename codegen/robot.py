@@ -99,6 +99,15 @@ class Leg:
     def calf_length(self) -> float:
         return float(np.linalg.norm(self.foot_offset))
 
+    @property
+    def knee_straight(self) -> float:
+        """Knee angle (rad) of the straight leg: foot_offset rotated about knee_axis into line with knee_offset
+        (the singular pose between the two knee branches); 0 when both offsets point the same way at zero."""
+        n = np.array(self.knee_axis) / np.linalg.norm(self.knee_axis)
+        a, b = np.array(self.knee_offset), np.array(self.foot_offset)
+        a, b = a - n * (n @ a), b - n * (n @ b)  # components across the axis
+        return float(math.atan2(n @ np.cross(b, a), b @ a))
+
 
 @dataclass(frozen=True)
 class RobotDescription:

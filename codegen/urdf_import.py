@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .robot import ARMATURE_MAX, FOOT_RADIUS_MAX, JOINT_LIMIT_MAX, MU_MAX, ROBOTS_DIR, name_problem
+from .robot import ARMATURE_MAX, DQ_MAX, FOOT_RADIUS_MAX, JOINT_LIMIT_MAX, MU_MAX, ROBOTS_DIR, TAU_MAX, name_problem
 from .urdf_checks import prepare_urdf
 from .urdf_defaults import DEFAULT_MU
 from .urdf_errors import URDFImportError
@@ -59,7 +59,7 @@ from .urdf_stance import knee_branch  # noqa: F401
 
 
 def _check_options(urdf: Path, q_default, mu: float, foot_radius: float | None, armature, q_limits,
-                   package_dirs) -> None:
+                   package_dirs, tau_max=None, dq_max=None) -> None:
     def bad(option: str, value, rule: str):
         raise URDFImportError(urdf, f"{option} {value}: must be {rule}")
 
@@ -69,6 +69,9 @@ def _check_options(urdf: Path, q_default, mu: float, foot_radius: float | None, 
         bad("--foot-radius", foot_radius, f"in (0, {FOOT_RADIUS_MAX:g}) m")
     if not (len(armature) == 3 and all(math.isfinite(a) and 0 <= a <= ARMATURE_MAX for a in armature)):
         bad("--armature", ",".join(map(str, armature)), f"3 numbers in [0, {ARMATURE_MAX:g}] kg m^2")
+    for option, value, high, unit in (("--tau-max", tau_max, TAU_MAX, "N m"), ("--dq-max", dq_max, DQ_MAX, "rad/s")):
+        if value is not None and not (len(value) == 3 and all(math.isfinite(v) and 0 < v <= high for v in value)):
+            bad(option, ",".join(map(str, value)), f"3 numbers in (0, {high:g}] {unit} (abad, hip, knee)")
     if q_default is not None and not (len(q_default) in (3, 12) and
                                       all(math.isfinite(q) and abs(q) <= JOINT_LIMIT_MAX for q in q_default)):
         bad("--q-default", ",".join(map(str, q_default)),
@@ -82,6 +85,17 @@ def _check_options(urdf: Path, q_default, mu: float, foot_radius: float | None, 
     for d in package_dirs:
         if not Path(d).is_dir():
             raise URDFImportError(None, f"--package-dir {d}: not a folder")
+
+
+def override_limits(legs, model, tau_max, dq_max, rep: _Report) -> None:
+    """Replace every leg's torque / velocity limits by the ``--tau-max`` / ``--dq-max`` triples, and say so."""
+    for option, value, attr in (("--tau-max", tau_max, "tau"), ("--dq-max", dq_max, "dq")):
+        if value is None:
+            continue
+        for L in legs.values():
+            setattr(L, attr, np.array(value, dtype=float))
+            rep.limits += [(model.names[j], f"{option} {','.join(f'{v:g}' for v in value)} (the URDF's replaced)")
+                           for j in L.chain.joints]
 
 
 def _destination(urdf: Path, name: str, out_dir: Path | None, force: bool) -> Path:
@@ -121,6 +135,8 @@ def import_urdf(
     package_dirs=(),
     use_meshes: bool = True,
     report: list[str] | None = None,
+    tau_max: tuple[float, float, float] | None = None,
+    dq_max: tuple[float, float, float] | None = None,
 ) -> Path:
     """Write ``<out_dir or robots/name>/robot.toml`` and ``<name>.xml``. Returns the robot folder.
 
@@ -129,26 +145,29 @@ def import_urdf(
     ``q_limits``: 6 angles, LO,HI of abad, hip, knee, for the joint sides the URDF leaves unlimited (default
     +-UNLIMITED_RANGE). ``package_dirs``: folders to look for ``package://`` meshes in (after the URDF's own folder
     tree, before ``ROS_PACKAGE_PATH``). ``use_meshes=False``: no mesh is read (the trunk box comes from its inertia).
-    ``report``: if given, the import report's lines are appended to it.
+    ``report``: if given, the import report's lines are appended to it. ``tau_max``, ``dq_max``: joint torque (N m)
+    and velocity (rad/s) limits of abad, hip, knee for every leg, replacing the URDF's (where those are placeholders).
 
     An existing folder is replaced only with ``force`` (other files in it, e.g. a hand-written URDF, are kept). Nothing
     is written unless the whole import succeeds: the folder is built next to the destination and renamed into place."""
     urdf = Path(urdf)
     dest = _destination(urdf, name, out_dir, force)
     package_dirs = [Path(d) for d in package_dirs]
-    _check_options(urdf, q_default, mu, foot_radius, armature, q_limits, package_dirs)
+    _check_options(urdf, q_default, mu, foot_radius, armature, q_limits, package_dirs, tau_max, dq_max)
     rep = _Report()
     checked, continuous = prepare_urdf(urdf, rep)
     model = build_model(urdf, ET.tostring(checked.root, encoding="unicode"))
     links = {lk.get("name"): lk for lk in checked.root.findall("link")}
     legs, rotated = find_legs(model, checked, links, urdf, q_limits, rep, package_dirs, use_meshes)
+    override_limits(legs, model, tau_max, dq_max, rep)
     q_full = choose_stance(model, legs, q_default, urdf, rep)
     radius, radius_how = foot_radius_of(legs, foot_radius, urdf)
     name_feet(legs, links)
     body = composite_body(model, legs, q_full, radius, urdf)
     root_link = model.frames[2].name  # first BODY frame of the free-flyer joint: the URDF root link
     toml_text = render_toml(urdf, name, source if source is not None else _pinocchio_source(urdf),
-                            _command_options(legs, mu, armature, foot_radius, q_limits), rotated, root_link, body,
+                            _command_options(legs, mu, armature, foot_radius, q_limits, tau_max, dq_max), rotated,
+                            root_link, body,
                             radius, mu, legs, model, armature)
     desc = read_back(dest, toml_text, urdf)
     box = _trunk_box(model, links, urdf, package_dirs, use_meshes, rep)

@@ -67,11 +67,13 @@ def _changes_lines(model, legs: dict[str, _Leg], rep: _Report) -> list[str]:
     out.append(f"ignored: visual geometry ({rep.visual_meshes} visual meshes, not read; the MJCF has no visuals)")
     for i in rep.ignored:
         out.append(f"ignored: {i}")
-    big = sorted({f"{model.names[j]}" for L in legs.values() for k, j in enumerate(L.chain.joints)
-                  if L.tau[k] >= PLACEHOLDER_LIMIT or L.dq[k] >= PLACEHOLDER_LIMIT})
-    if big:
-        out.append(f"note: effort or velocity limits >= {PLACEHOLDER_LIMIT:g} (N m, rad/s) look like placeholders, on "
-                   f"{_shorten(big, 4)}: set tau_max / dq_max in robot.toml")
+    for what, attr, option in (("effort", "tau", "--tau-max"), ("velocity", "dq", "--dq-max")):
+        big = sorted({model.names[j] for L in legs.values() for k, j in enumerate(L.chain.joints)
+                      if getattr(L, attr)[k] >= PLACEHOLDER_LIMIT})
+        if big:
+            unit = "N m" if attr == "tau" else "rad/s"
+            out.append(f"note: {what} limits >= {PLACEHOLDER_LIMIT:g} {unit} look like placeholders, on "
+                       f"{_shorten(big, 4)}: pass the real ones with {option} ABAD,HIP,KNEE")
     return out
 
 

@@ -14,7 +14,8 @@ from .urdf_pinocchio import _Composite
 from .urdf_text import _comment_text, _fmt, _toml_str
 
 
-def _command_options(legs: dict[str, _Leg], mu: float, armature, foot_radius: float | None, q_limits) -> str:
+def _command_options(legs: dict[str, _Leg], mu: float, armature, foot_radius: float | None, q_limits,
+                     tau_max=None, dq_max=None) -> str:
     """The ``hkd robot import`` options that reproduce this import (the pose always written, even if inferred)."""
     all_q = [L.q for L in legs.values()]
     q_used = all_q[0] if all(np.array_equal(q, all_q[0]) for q in all_q) else np.concatenate(all_q)
@@ -23,6 +24,9 @@ def _command_options(legs: dict[str, _Leg], mu: float, armature, foot_radius: fl
         options += f" --armature {','.join(_fmt(v) for v in armature)}"
     if foot_radius is not None:
         options += f" --foot-radius {_fmt(foot_radius)}"
+    for option, value in (("--tau-max", tau_max), ("--dq-max", dq_max)):
+        if value is not None:
+            options += f" {option} {','.join(_fmt(v) for v in value)}"
     if q_limits is not None:
         options += f" --q-limits={','.join(_fmt(v) for v in np.ravel(q_limits))}"
     return options

@@ -105,7 +105,7 @@ def cmd_sim(a: argparse.Namespace) -> int:
     loop = ClosedLoop(opts, robot)  # refuses a motion it cannot start before the progress bar appears
     bar = tqdm(total=round(duration, 3), unit="sim s", desc=f"{a.robot} {motion.name}", bar_format=
                "{l_bar}{bar}| {n:.2f}/{total:.2f} sim s [{elapsed}<{remaining}]")
-    opts.progress = bar.update
+    opts.progress = lambda dt: bar.update(min(dt, bar.total - bar.n))  # float steps may overshoot the total
     try:
         result = loop.run()
     finally:

@@ -92,18 +92,26 @@ MAX_SEGMENTS = 10000
 
 @dataclass(frozen=True)
 class Motion:
-    """Segments laid end to end from t = 0; after the last one its gait and commands continue."""
+    """Segments laid end to end from t = 0; after the last one its gait and commands continue.
+
+    A periodic gait's phase runs from ``phase_starts[i]``: the segment's start, or, where the previous segment has
+    the same periodic gait (a speed change within a bound), the previous one's phase origin, so the legs keep their
+    rhythm across the change instead of restarting it (restarting cut a bound's swing to 0.04 s)."""
 
     name: str
     segments: tuple[Segment, ...]
     starts: tuple[float, ...] = field(init=False)
+    phase_starts: tuple[float, ...] = field(init=False)
 
     def __post_init__(self) -> None:
-        t, starts = 0.0, []
-        for s in self.segments:
+        t, starts, phase_starts = 0.0, [], []
+        for i, s in enumerate(self.segments):
             starts.append(t)
+            continues = i > 0 and s.gait == self.segments[i - 1].gait and GAITS[s.gait].fixed is None
+            phase_starts.append(phase_starts[-1] if continues else t)
             t += s.duration
         object.__setattr__(self, "starts", tuple(starts))
+        object.__setattr__(self, "phase_starts", tuple(phase_starts))
 
     @property
     def duration(self) -> float:
@@ -117,7 +125,7 @@ class Motion:
 
     def contact(self, t: float) -> NDArray[np.int_]:
         i = self.index(t)
-        return GAITS[self.segments[i].gait].contact(t - self.starts[i])
+        return GAITS[self.segments[i].gait].contact(t - self.phase_starts[i])
 
     def indices(self, t0: float, n_nodes: int, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """(sample times t0 + (k + 1/2) dt, index of the segment active at each), the vectorised :meth:`index`."""
@@ -135,7 +143,7 @@ class Motion:
         out = np.zeros((n_nodes, 4), dtype=int)
         for i in np.unique(seg):
             rows = seg == i
-            out[rows] = GAITS[self.segments[i].gait].contacts(t[rows] - self.starts[i])
+            out[rows] = GAITS[self.segments[i].gait].contacts(t[rows] - self.phase_starts[i])
         return out
 
     def stance_time(self, t: float) -> float:

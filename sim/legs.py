@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -44,6 +45,25 @@ def bezier_swing(p0: np.ndarray, p1: np.ndarray, s: float, height: float, durati
     return pos, vel
 
 
+RATE_DAMPING = 0.01  # m/rad: damping of the foot-velocity-to-joint-rate solve (1 cm of foot motion per rad)
+KNEE_BRANCH_MARGIN = 0.1  # rad: the swing IK keeps the knee this far from straight, on its standing branch
+
+
+def knee_branch_limits(robot: RobotDescription) -> tuple[np.ndarray, np.ndarray]:
+    """(4, 3) joint limits of the swing IK: the robot's, with the knee kept on the side of the straight leg its
+    standing angle is on. A stance leg pushed to full extension (the HKD model has no leg-length limit) can cross
+    straight into the mirrored branch; where the robot's limits allow both (Solo12: +-pi) the IK would then follow
+    the mirrored branch and swing the leg backwards, so it is clipped back onto the standing branch instead."""
+    lower, upper = robot.q_lower.copy(), robot.q_upper.copy()
+    for j, leg in enumerate(robot.legs):
+        straight = leg.knee_straight
+        if math.remainder(leg.q_default[2] - straight, 2 * math.pi) < 0:
+            upper[j, 2] = min(upper[j, 2], straight - KNEE_BRANCH_MARGIN)
+        else:
+            lower[j, 2] = max(lower[j, 2], straight + KNEE_BRANCH_MARGIN)
+    return lower, upper
+
+
 @dataclass
 class SwingState:
     t_lift: float = 0.0
@@ -65,6 +85,7 @@ class LegController:
         self._lk = model.fn["leg_kinematics"]
         self._q, self._p, self._J = np.zeros(12), np.zeros(12), np.zeros(36)
         self._kd_stance = np.tile(cfg.kd_stance_joint, 4)
+        self.q_lower, self.q_upper = knee_branch_limits(robot)
 
     def leg_kinematics(self, q12: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(foot relative to the abad joint, body axes (4, 3); J (4, 3, 3)), through the generated C."""
@@ -127,11 +148,15 @@ class LegController:
             for i, j in enumerate(swing):
                 q_des[3 * j:3 * j + 3] += step[i]
         v_rel = np.stack([R.T @ (v_des[j] - xb[9:12]) for j in swing])[:, :, None]
-        dq_all = np.linalg.solve(J[idx] + 1e-9 * np.eye(3), v_rel)[:, :, 0]
+        # damped least squares: near the straight leg J is singular and an undamped solve asks for huge joint rates
+        # (the kd term then kicked Solo12's knee across straight in one tick)
+        Jw = J[idx]
+        JwT = Jw.transpose(0, 2, 1)
+        dq_all = np.linalg.solve(JwT @ Jw + RATE_DAMPING ** 2 * np.eye(3), JwT @ v_rel)[:, :, 0]
         for i, j in enumerate(swing):
             sl = slice(3 * j, 3 * j + 3)
             sw = self.swing[j]
-            sw.q_des = np.clip(q_des[sl], self.robot.q_lower[j], self.robot.q_upper[j])
+            sw.q_des = np.clip(q_des[sl], self.q_lower[j], self.q_upper[j])
             # desired joint rates from the foot velocity relative to the body (angular motion neglected)
             tau[sl] = self.cfg.kp_joint * (sw.q_des - q[sl]) + self.cfg.kd_joint * (dq_all[i] - dq[sl])
         return np.clip(tau, -self.tau_max, self.tau_max)

@@ -16,12 +16,25 @@ ROBOTS = list_robots()  # every robot in robots/: a robot added there is tested 
 REPO = Path(__file__).resolve().parent.parent
 
 
-def a1_urdf() -> Path:
-    hits = glob.glob(f"{sysconfig.get_paths()['purelib']}/cmeel.prefix/share/example-robot-data/robots/"
-                     "a1_description/urdf/a1.urdf")
+def example_robot_data() -> Path:
+    """The robots/ folder of the example-robot-data pip package (a dependency)."""
+    hits = glob.glob(f"{sysconfig.get_paths()['purelib']}/cmeel.prefix/share/example-robot-data/robots")
     if not hits:
-        raise FileNotFoundError("a1.urdf not found: is example-robot-data installed?")
+        raise FileNotFoundError("example-robot-data not found: is it installed?")
     return Path(hits[0])
+
+
+def a1_urdf() -> Path:
+    return example_robot_data() / "a1_description/urdf/a1.urdf"
+
+
+def source_urdf(name: str) -> Path:
+    """The URDF a committed robot was imported from: the example-robot-data file its ``source`` names
+    ("example-robot-data 6.0.0: robots/<path>"), else the URDF kept in its robot folder."""
+    source = load_robot(name).source
+    if source.startswith("example-robot-data ") and ": robots/" in source:
+        return example_robot_data() / source.split(": robots/", 1)[1]
+    return REPO / "robots" / name / f"{name}.urdf"
 
 
 @pytest.fixture(scope="session", params=ROBOTS)

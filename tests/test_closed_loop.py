@@ -30,6 +30,11 @@ def trot_run(request):
     return run(SimOptions(robot=request.param, motion="trot", duration=3.0, seed=0))
 
 
+@pytest.fixture(scope="module", params=ROBOTS)
+def bound_run(request):
+    return run(SimOptions(robot=request.param, motion="bound", duration=4.0, seed=0))
+
+
 def test_stand_balances(stand_run):
     m = stand_run.metrics
     assert not m["fell"], m
@@ -49,6 +54,20 @@ def test_trot_tracks_velocity_and_height(trot_run):
     # the feet actually alternate: every leg spends time both in the air and on the ground
     share = trot_run.contact_actual[len(trot_run.t) // 2:].mean(axis=0)
     assert np.all((share > 0.3) & (share < 0.8)), share
+
+
+def test_bound_runs_with_the_pairs_alternating(bound_run):
+    """The shipped bound (0.5 m/s for 1 s, then 1.0 m/s) for 4 s on every robot: no fall, forward progress, and the
+    front and rear pairs on the ground in turn. Before the gait composer kept the phase across the speed change, the
+    new segment restarted the bound and cut the front swing to 0.04 s; Go2 then pitched onto its nose at 1.5 s."""
+    m = bound_run.metrics
+    assert not m["fell"], m
+    commanded = 0.5 * 1.0 + 1.0 * (4.0 - 1.3)
+    assert m["distance"] > 0.6 * commanded, m
+    late = bound_run.contact_actual[len(bound_run.t) // 2:].astype(bool)
+    front, rear = late[:, 0] & late[:, 1], late[:, 2] & late[:, 3]
+    assert front.mean() > 0.2 and rear.mean() > 0.2, (front.mean(), rear.mean())
+    assert (front & rear).mean() < 0.1, "a bound has almost no four-leg support"
 
 
 def test_outputs_are_written(trot_run, tmp_path):
@@ -83,3 +102,14 @@ def test_gait_composer_schedules():
     assert np.all(c[36:40] == 0)  # 0.04 s flight
     assert np.all(c[40:56, 2:4] == 1) and np.all(c[40:56, 0:2] == 0)  # rear pair
     assert np.all(c[60:70] == 0)  # flight segment
+
+
+def test_gait_composer_keeps_the_phase_when_the_same_gait_continues():
+    """A speed change within a bound (0.5 then 1.0 m/s, the second segment starting half a period in) continues the
+    bound's rhythm; a change of gait starts the new one at phase 0."""
+    same = gait_composer([{"gait": "bound", "duration": 0.6, "vx": 0.5}, {"gait": "bound", "duration": 1.0, "vx": 1}])
+    whole = gait_composer([{"gait": "bound", "duration": 1.6}])
+    np.testing.assert_array_equal(same.schedule(0.0, 160, 0.01), whole.schedule(0.0, 160, 0.01))
+    assert same.segment(0.7).vx == 1.0
+    changed = gait_composer([{"gait": "trot", "duration": 0.6}, {"gait": "bound", "duration": 1.0}])
+    np.testing.assert_array_equal(changed.schedule(0.6, 40, 0.01), whole.schedule(0.0, 40, 0.01))

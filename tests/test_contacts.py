@@ -19,9 +19,11 @@ def test_trunk_on_the_floor_is_a_trunk_contact(name):
     robot = load_robot(name)
     mj = MujocoRobot(robot)
     sensor = ContactSensor(mj, robot.foot_radius)
-    mj.set_pose(np.zeros(3), [0.0, 0.0, robot.standing_com_height], robot.q_default.reshape(12), forward=True)
+    # standing, the feet 1 mm into the floor (at the exact standing height the contact distance is 0 to rounding)
+    mj.set_pose(np.zeros(3), [0.0, 0.0, robot.standing_com_height - 1e-3], robot.q_default.reshape(12), forward=True)
     standing = sensor.read()
     assert not standing.trunk and standing.feet.all()
-    mj.set_pose(np.zeros(3), [0.0, 0.0, 0.02], robot.q_default.reshape(12), forward=True)  # trunk pressed down
+    trunk_origin_on_floor = [0.0, 0.0, robot.com_in_trunk[2]]  # the CoM where the trunk origin lies on the floor
+    mj.set_pose(np.zeros(3), trunk_origin_on_floor, robot.q_default.reshape(12), forward=True)
     mujoco.mj_forward(mj.model, mj.data)
     assert sensor.read().trunk

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import itertools
-import sysconfig
+import math
 from functools import lru_cache
 from pathlib import Path
 
@@ -14,28 +14,15 @@ import pytest
 
 from hkd.model import CompiledModel
 from codegen.model import NLEG, NX, build_functions, y_slice
-from codegen.robot import ROBOTS_DIR, RobotDescription, load_robot
+from codegen.robot import RobotDescription, load_robot
+from conftest import ROBOTS, source_urdf
 from sim.mujoco_robot import MujocoRobot
 from sim.rotations import euler_to_rotation
 
-ROBOTS = ("a1", "mini_cheetah")
 N_POSES = 100
 TOL_PIN = 1e-12
 TOL_MUJOCO = 1e-6
 FD_STEP, TOL_FD = 1e-6, 1e-7
-
-
-def a1_urdf() -> Path:
-    """The A1 URDF shipped by the example-robot-data pip package."""
-    purelib = Path(sysconfig.get_paths()["purelib"])
-    hits = sorted(purelib.glob("cmeel.prefix/share/example-robot-data/robots/a1_description/urdf/a1.urdf"))
-    if not hits:
-        raise FileNotFoundError(f"example-robot-data A1 URDF not found under {purelib}")
-    return hits[0]
-
-
-def urdf_path(name: str) -> Path:
-    return a1_urdf() if name == "a1" else ROBOTS_DIR / name / f"{name}.urdf"
 
 
 @lru_cache(maxsize=None)
@@ -110,7 +97,7 @@ class PinocchioRobot:
 @pytest.mark.parametrize("name", ROBOTS)
 def test_foot_positions_match_pinocchio_urdf(name):
     rb = robot(name)
-    pr = PinocchioRobot(rb, urdf_path(name))
+    pr = PinocchioRobot(rb, source_urdf(name))
     rng = np.random.default_rng(1)
     err_sym = err_c = 0.0
     for _ in range(N_POSES):
@@ -207,3 +194,27 @@ def test_touchdown_reset_puts_foot_at_forward_kinematics(name):
                 err = max(err, np.abs(xp[y_slice(j)] - expect).max())
     print(f"{name}: max reset error = {err:.3e}")
     assert err < 1e-12, err
+
+
+def _knee_to_foot_reach(leg, q: float) -> float:
+    """|hip joint -> foot| of the leg chain at knee angle q (hip joint frame, zero hip angle)."""
+    rot = pin.AngleAxis(q, np.array(leg.knee_axis) / np.linalg.norm(leg.knee_axis)).matrix()
+    return float(np.linalg.norm(np.array(leg.knee_offset) + rot @ np.array(leg.foot_offset)))
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_knee_straight_is_the_longest_leg(name):
+    """Leg.knee_straight is the knee angle of the straight leg: the hip-to-foot distance is largest there (the
+    singular pose between the two knee branches), and the swing IK's limits keep the standing knee's side of it."""
+    from sim.legs import KNEE_BRANCH_MARGIN, knee_branch_limits
+
+    robot = load_robot(name)
+    lower, upper = knee_branch_limits(robot)
+    for j, leg in enumerate(robot.legs):
+        q0 = leg.knee_straight
+        reach = _knee_to_foot_reach(leg, q0)
+        assert all(reach > _knee_to_foot_reach(leg, q0 + d) for d in (-0.05, 0.05))
+        side = np.sign(math.remainder(leg.q_default[2] - q0, 2 * math.pi))
+        assert lower[j, 2] <= leg.q_default[2] <= upper[j, 2]
+        edge = upper[j, 2] if side < 0 else lower[j, 2]
+        assert side * (edge - q0) >= KNEE_BRANCH_MARGIN - 1e-12, (leg.name, edge, q0)

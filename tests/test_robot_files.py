@@ -170,32 +170,41 @@ def test_import_rejects_bad_name_and_missing_file(tmp_path):
         import_urdf(tmp_path / "nope.urdf", "x", out_dir=tmp_path)
 
 
-def test_new_robot_import_generate_make_with_no_edits():
-    """The documented path, end to end: `hkd robot import` -> `make generate ROBOT=NAME` -> `make ROBOT=NAME`,
-    then the new library loads and evaluates. Runs inside the repository and removes what it created."""
-    import sys
+def recipe_commands(name: str, urdf: Path) -> list[str]:
+    """The shell commands of docs/adding-a-robot.md's recipe, as written there, for robot ``name`` from ``urdf``:
+    options in [brackets] dropped, comments cut, the placeholders replaced."""
+    text = (REPO / "docs" / "adding-a-robot.md").read_text()
+    block = re.search(r"## The recipe\n+```sh\n(.*?)```", text, flags=re.S)
+    assert block, "docs/adding-a-robot.md: no ```sh block under '## The recipe'"
+    commands = []
+    for line in block.group(1).splitlines():
+        line = re.sub(r"\s+\[[^\]]*\]", "", line.split("#")[0]).strip()
+        if line:
+            commands.append(line.replace("path/to/robot.urdf", str(urdf)).replace("my_robot", name))
+    return commands
 
-    from hkd.model import CompiledModel
 
-    name = "zz_import_test"
-    made = [REPO / "robots" / name, REPO / "generated" / name, REPO / "build" / name]
-    hkd = Path(sys.executable).with_name("hkd")
+def test_new_robot_recipe_runs_literally():
+    """The documented recipe, command for command, on go1 of example-robot-data imported here: import, show,
+    generate, build, check, and a 5 s trot that must not fall. Runs in the repository; removes what it made."""
+    from conftest import example_robot_data
+
+    name = "zz_recipe_test"
+    made = [REPO / "robots" / name, REPO / "generated" / name, REPO / "build" / name, REPO / "build/sim",
+            REPO / "build/show" / f"{name}.png"]
+    existed = {p: p.exists() for p in made}
+    commands = recipe_commands(name, example_robot_data() / "go1_description/urdf/go1.urdf")
+    assert [c.split()[0:2] for c in commands][0] == [".venv/bin/hkd", "robot"], commands
     try:
-        subprocess.run([str(hkd), "robot", "import", str(REPO / "robots/mini_cheetah/mini_cheetah.urdf"),
-                        "--name", name, "--q-default", "0,-0.8,1.6"], check=True, capture_output=True, text=True)
-        for target in ("generate", "all"):
-            r = subprocess.run(["make", "-j2", target, f"ROBOT={name}"], cwd=REPO, capture_output=True, text=True)
-            assert r.returncode == 0, r.stdout + r.stderr
-        m = CompiledModel(name)
-        x = np.zeros(24)
-        x[5] = 0.3
-        assert m.step(x, np.zeros(24), [0, 0, 0, 0], 0.01)[11] == pytest.approx(-9.81 * 0.01)
-        ref = CompiledModel("mini_cheetah")
-        q = [0.1, -0.7, 1.5]
-        np.testing.assert_allclose(m.foot_position(x, 2, q), ref.foot_position(x, 2, q), atol=1e-12)
+        for command in commands:
+            r = subprocess.run(command, shell=True, cwd=REPO, capture_output=True, text=True)
+            assert r.returncode == 0, f"{command}:\n{r.stdout[-2000:]}{r.stderr[-2000:]}"
+        assert (REPO / "build/show" / f"{name}.png").stat().st_size > 10_000
+        assert re.search(r"^\s*fell\s+False$", r.stdout, flags=re.M), r.stdout  # the last command: the trot
     finally:
-        for d in made:
-            shutil.rmtree(d, ignore_errors=True)
+        for p in made:
+            if not existed[p]:
+                shutil.rmtree(p, ignore_errors=True) if p.is_dir() else p.unlink(missing_ok=True)
 
 
 def test_import_rejects_foot_without_sphere_and_missing_limits(tmp_path):
