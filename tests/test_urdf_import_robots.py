@@ -322,6 +322,21 @@ def _assert_same_numbers(a, b, path="", tol=1e-9):
         assert a == b, (path, a, b)
 
 
+def _assert_same_step(a, b, n: int = 20, tol: float = 1e-12) -> None:
+    """The HKD step (eq. 1) of two descriptions agrees at random states, controls and contacts (the step that is
+    generated as C; generated against symbolic is tests/test_generated.py)."""
+    from codegen.model import NU, NX, build_functions
+
+    step_a, step_b = build_functions(a)["step"], build_functions(b)["step"]
+    rng = np.random.default_rng(7)
+    for _ in range(n):
+        x = np.r_[rng.uniform(-0.5, 0.5, 12), a.q_default.reshape(12) + rng.uniform(-0.3, 0.3, 12)]
+        u, s = rng.uniform(-50, 50, NU), rng.integers(0, 2, 4).astype(float)
+        assert x.shape == (NX,)
+        xa, xb = np.array(step_a(x, u, s, 0.01)).ravel(), np.array(step_b(x, u, s, 0.01)).ravel()
+        np.testing.assert_allclose(xb, xa, rtol=0, atol=tol * max(1.0, np.abs(xa).max()))
+
+
 @pytest.mark.parametrize("q_default", [A1_Q, None], ids=["given stance", "inferred stance"])
 def test_a1_with_rotated_joint_frames_gives_the_same_numbers(tmp_path, q_default):
     rotated = _rotated_frames(a1_urdf(), tmp_path / "a1_rotated.urdf")
@@ -334,6 +349,7 @@ def test_a1_with_rotated_joint_frames_gives_the_same_numbers(tmp_path, q_default
                          tomllib.loads((out / "robot.toml").read_text()))
     desc = load_robot(out)
     _assert_fk_matches_pinocchio(desc, rotated, atol=1e-12)
+    _assert_same_step(load_robot(ref), desc)
     # MuJoCo reads the rotated frames the same way: the same foot positions at the standing pose, standing (to
     # 1e-5 m: MuJoCo writes the MJCF's body positions and quaternions with 6 significant digits).
     _, d_ref = _standing_mujoco(load_robot(ref))
