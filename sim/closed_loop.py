@@ -24,6 +24,7 @@ from .contacts import ContactReading, ContactSensor
 from .controller import Controller, Measurement
 from .estimation import ESTIMATORS, GroundTruth, KalmanEstimator
 from .gaits import Motion, load_motion
+from .cmpc import ConvexMPC
 from .hkd_mpc import HKDMPC
 from .legs import LegController
 from .metrics import Run, metrics
@@ -64,6 +65,7 @@ class SimOptions:
     seed: int = 0
     swing_state: str = "plan"  # MPC state of swing legs: "plan" (the previous plan's joints) or "measured"
     config: ControllerConfig | None = None
+    controller: str = "hkd"  # "hkd" (HKD-MPC, the paper's) or "cmpc" (the convex MPC baseline on OSQP)
     frame_callback: object = None  # called as f(t, mjModel, mjData) at 30 Hz (video, viewer)
     progress: object = None  # called as f(dt_sim) after every MPC period
 
@@ -102,18 +104,30 @@ class RunLog:
         return out
 
 
-def hkd_controller(robot: str, cfg: ControllerConfig, reference: ReferenceGenerator, opts: SimOptions) -> HKDMPC:
-    return HKDMPC(robot, cfg, reference, use_ddp_gain=opts.use_ddp_gain,
+def hkd_controller(robot: RobotDescription, cfg: ControllerConfig, reference: ReferenceGenerator,
+                   opts: SimOptions) -> HKDMPC:
+    return HKDMPC(robot.name, cfg, reference, use_ddp_gain=opts.use_ddp_gain,
                   use_feedback_warm_start=opts.use_feedback_warm_start, reuse_multipliers=opts.reuse_multipliers,
                   swing_state=opts.swing_state)
+
+
+def cmpc_controller(robot: RobotDescription, cfg: ControllerConfig, reference: ReferenceGenerator,
+                    opts: SimOptions) -> ConvexMPC:
+    return ConvexMPC(robot, cfg, reference)
+
+
+CONTROLLERS = {"hkd": hkd_controller, "cmpc": cmpc_controller}
 
 
 class ClosedLoop:
     """One robot, one motion, one controller in MuJoCo; the robot description is loaded once."""
 
-    def __init__(self, opts: SimOptions, robot: RobotDescription | None = None, controller_factory=hkd_controller):
+    def __init__(self, opts: SimOptions, robot: RobotDescription | None = None, controller_factory=None):
         if opts.estimator not in ESTIMATORS:
             raise ValueError(f"estimator must be one of {ESTIMATORS}, got {opts.estimator!r}")
+        if controller_factory is None and opts.controller not in CONTROLLERS:
+            raise ValueError(f"controller must be one of {sorted(CONTROLLERS)}, got {opts.controller!r}")
+        controller_factory = controller_factory or CONTROLLERS[opts.controller]
         self.opts = opts
         self.robot = robot or load_robot(opts.robot)
         self.cfg = cfg = (opts.config or load_config()).scaled_for(self.robot)  # one file, any robot size
@@ -137,7 +151,7 @@ class ClosedLoop:
                                for leg in self.robot.legs for n in leg.joints])
         self.sensor = ContactSensor(mj, self.robot.foot_radius)
         self.reference = ReferenceGenerator(self.robot, self.motion, self.model, N=cfg.N, dt=cfg.dt)
-        self.controller: Controller = controller_factory(self.robot.name, cfg, self.reference, opts)
+        self.controller: Controller = controller_factory(self.robot, cfg, self.reference, opts)
         self.legs = LegController(self.robot, self.model, cfg)
 
         # start standing at the nominal pose, feet on the ground
@@ -149,7 +163,8 @@ class ClosedLoop:
         rng = np.random.default_rng(opts.seed)
         self.estimator = KalmanEstimator(mj, rng, cfg.leg_dt) if opts.estimator == "kf" else None
         self.n_physics = int(round(cfg.leg_dt / cfg.physics_dt))  # physics steps per leg tick
-        self.n_leg = int(round(cfg.dt / cfg.leg_dt))  # leg ticks per replan
+        self.period = self.controller.period  # s between replans (HKD-MPC: cfg.dt; cmpc: its own rate)
+        self.n_leg = int(round(self.period / cfg.leg_dt))  # leg ticks per replan
         self.accel_world = np.zeros(3)
         self.prev_v = np.zeros(3)
         self.touching = np.ones(4, dtype=int)
@@ -189,7 +204,7 @@ class ClosedLoop:
                              f"{report.status} ({report.message}); the run starts standing at the nominal pose, so "
                              "the motion's first segment is the likely cause (its commands or its contact schedule)")
         if self.opts.progress:
-            self.opts.progress(self.cfg.dt)
+            self.opts.progress(self.period)
 
     def leg_tick(self, m: Measurement, x: np.ndarray) -> np.ndarray:
         """Joint torques (12,) at the leg rate from the plan in use."""

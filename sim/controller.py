@@ -46,6 +46,8 @@ class SolveReport:
 
 
 class Controller(Protocol):
+    period: float  # s between replans (the loop calls replan every period)
+
     def model_state(self, m: Measurement) -> Array:
         """The controller's state vector from a measurement (the HKD state x (24) for HKD-MPC)."""
 

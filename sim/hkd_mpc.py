@@ -39,6 +39,7 @@ class HKDMPC:
         if swing_state not in SWING_STATES:
             raise ValueError(f"swing_state must be one of {SWING_STATES}, got {swing_state!r}")
         self.cfg, self.reference, self.swing_state = cfg, reference, swing_state
+        self.period = cfg.dt  # the loop replans every period
         self.solver = MPC(robot, **cfg.mpc_settings())
         self.solver.set_switches(use_feedback_warm_start, reuse_multipliers)
         self.use_ddp_gain = cfg.use_ddp_gain if use_ddp_gain is None else use_ddp_gain

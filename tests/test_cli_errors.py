@@ -80,6 +80,7 @@ def test_a_failed_first_solve_is_a_start_error():
 
     class Failing:
         has_plan = False
+        period = 0.01
 
         def __init__(self, *args):
             pass
