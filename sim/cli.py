@@ -71,7 +71,8 @@ def cmd_sim(a: argparse.Namespace) -> int:
     robot = load_robot(a.robot)  # every input is checked before the simulation starts
     motion = load_motion(a.motion)
     duration = a.duration if a.duration is not None else motion.duration
-    out = Path(a.out) if a.out else Path("build") / "sim" / f"{a.robot}_{motion.name}"
+    suffix = "" if a.controller == "hkd" else f"_{a.controller}"
+    out = Path(a.out) if a.out else Path("build") / "sim" / f"{a.robot}_{motion.name}{suffix}"
     _writable_folder(out, "--out")
     if a.video:
         if Path(a.video).suffix.lower() != ".mp4":
@@ -92,7 +93,8 @@ def cmd_sim(a: argparse.Namespace) -> int:
     opts = SimOptions(robot=a.robot, motion=motion, duration=duration, simulate_latency=a.latency,
                       estimator=a.estimator, use_ddp_gain=False if a.no_ddp_gain else None,
                       use_feedback_warm_start=not a.no_warm_start_gain, reuse_multipliers=not a.no_multiplier_reuse,
-                      push=Push(a.push[0], a.push[1], a.push[2]) if a.push else None, seed=a.seed)
+                      push=Push(a.push[0], a.push[1], a.push[2]) if a.push else None, seed=a.seed,
+                      controller=a.controller)
     if a.viewer:
         try:
             import mujoco.viewer  # noqa: F401
@@ -210,6 +212,8 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--video", default=None, metavar="OUT.mp4", help="render an MP4 offscreen")
     s.add_argument("--viewer", action="store_true", help="open the MuJoCo viewer (needs a display)")
     s.add_argument("--latency", action="store_true", help="apply each plan only after its measured solve time")
+    s.add_argument("--controller", choices=("hkd", "cmpc"), default="hkd",
+                   help="hkd: HKD-MPC with HS-DDP (the paper's); cmpc: the convex MPC baseline on OSQP")
     s.add_argument("--estimator", choices=("truth", "kf"), default="truth",
                    help="state estimate: MuJoCo ground truth or a Kalman filter on noisy sensors")
     s.add_argument("--no-ddp-gain", action="store_true", help="stance force without the DDP feedback gain (eq. 5)")

@@ -144,7 +144,8 @@ class ConvexMPCQP:
         lower_friction = np.where(self._friction_upper > 0, 0.0, -np.inf)
         return np.r_[eq, lower_friction], np.r_[eq, upper_friction]
 
-    def solve(self, s0: Array, s_ref: Array, yaws: Array, levers: Array, contacts: Array) -> QPResult:
+    def solve(self, s0: Array, s_ref: Array, yaws: Array, levers: Array, contacts: Array,
+              f_ref: Array | None = None) -> QPResult:
         """s0 (12,) the measured state; s_ref (H, 12) the references of s_1 .. s_H; yaws (H,) and levers (H, 4, 3)
         the linearisation of each step; contacts (H, 4) the stance flags of each step."""
         H = self.st.horizon
@@ -152,11 +153,13 @@ class ConvexMPCQP:
         if not all(np.all(np.isfinite(v)) for v in values):
             return QPResult("NONFINITE", np.zeros((H, NF)), 0, float("nan"), 0.0)
         lower, upper = self._bounds(s0, yaws[0], levers[0], np.asarray(contacts, dtype=float))
-        q = np.concatenate([(-2 * self.st.Q * s_ref).reshape(-1), np.zeros(H * NF)])
+        f_ref = np.zeros((H, NF)) if f_ref is None else np.asarray(f_ref, dtype=float)
+        q = np.concatenate([(-2 * self.st.Q * s_ref).reshape(-1),
+                            (-2 * self.st.alpha * self.force_unit * f_ref).reshape(-1)])
         self.solver.update(q=q, l=lower, u=upper, Ax=self._matrix(yaws, levers)[self.rows, self.cols])
         if self._previous is not None:
             self.solver.warm_start(x=self._shifted(self._previous))
-        res = self.solver.solve()
+        res = self.solver.solve(raise_error=False)  # a failed solve is a status, not an exception
         status = STATUS_OF_OSQP.get(_status_name(res.info.status_val), "FAILED")
         x = res.x
         if status == "SUCCESS" and not np.all(np.isfinite(x)):
