@@ -7,13 +7,14 @@
 #   make test                  set up, build, and run every test (what CI runs)
 #   make demo                  set up, build, run A1 run-jump-run in MuJoCo (metrics, plots, MP4 in build/demo/)
 #   make bench                 speed of the generated functions, hand vs generated Q assembly, then MPC replans
-#                              vs CasADi + fatrop / ipopt
+#                              vs CasADi + fatrop / ipopt, and the convex MPC's QP time beside the HKD replan
 #   make test-c / test-asan    C tests of the runtime, plain / with AddressSanitizer + UBSan (part of make test)
 #   make fuzz [FUZZ_SEED=1 FUZZ_INPUTS=20000]   random inputs and call sequences through the C API under ASan +
 #                              UBSan (A1 model); make test runs a short one
 #   make example               install into build/install, build examples/stand_replan.c against it, run it
 #   make install PREFIX=/usr/local   headers into PREFIX/include/hkd, libraries into PREFIX/lib
 #   make sim-suite             every motion on both robots in MuJoCo, summary in build/sim/suite.json
+#   make compare               HKD-MPC against the convex MPC baseline, side by side (build/compare/compare.md)
 
 .DEFAULT_GOAL := all
 PYTHON ?= python3
@@ -51,7 +52,7 @@ RT_SRCS := $(wildcard runtime_c/src/*.c)
 RT_HDRS := $(wildcard runtime_c/src/*.h runtime_c/include/*.h) generated/hkd_model.h
 RT_OBJS := $(patsubst runtime_c/src/%.c,build/runtime/%.o,$(RT_SRCS))
 
-.PHONY: all venv generate check-generated test test-c test-asan fuzz example install demo bench sim-suite clean \
+.PHONY: all venv generate check-generated test test-c test-asan fuzz example install demo bench sim-suite compare clean \
   distclean FORCE
 FORCE:
 all: build/libhkd_runtime.a $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.so build/$(r)/lib$(r)_hkd.a)
@@ -180,10 +181,14 @@ bench: $(STAMP) all $(foreach r,$(ROBOT),build/$(r)/bench_model)
 	$(VPY) -m bench.mode_study
 	$(foreach r,$(ROBOT),$(VPY) -m bench.q_study $(r) &&) true
 	OPENBLAS_NUM_THREADS=1 $(VPY) -m bench.mpc --robot $(ROBOT)
+	OPENBLAS_NUM_THREADS=1 $(VPY) -m bench.cmpc_time --robot $(ROBOT)
 
 # Every motion on both robots in MuJoCo, with metrics and plots per run (build/sim/suite/, build/sim/suite.json).
 sim-suite: $(STAMP) all
 	OPENBLAS_NUM_THREADS=1 $(VPY) -m sim.suite
+
+compare: $(STAMP) all
+	OPENBLAS_NUM_THREADS=1 $(VPY) -m sim.compare
 
 clean:
 	rm -rf build

@@ -149,6 +149,7 @@ class ConvexMPC:
         self.plan: dict | None = None
         self._candidate: dict | None = None
         self._feet = np.zeros((NLEG, 3))  # the last measured feet (for the stance damping)
+        self.last_osqp_time = 0.0
 
     @property
     def has_plan(self) -> bool:
@@ -182,6 +183,7 @@ class ConvexMPC:
         s0, s_ref, yaws, levers, c, f_ref = self._problem(np.asarray(x, dtype=float), contacts, refs)
         res = self.qp.solve(s0, s_ref, yaws, levers, c, f_ref if self.st.force_reference else None)
         wall = time.perf_counter() - wall
+        self.last_osqp_time = res.solve_time  # OSQP's own update + solve, without the Python that builds the QP
         ok = res.status == "SUCCESS"
         if ok:
             p_ref = refs[:, REF.body.offset + 3:REF.body.offset + 6]  # footholds are stored relative to it

@@ -9,11 +9,12 @@ with I_w = Rz(psi) I_body Rz(psi)^T. The continuous A is nilpotent (A^2 = 0), so
 is exact in closed form: A_d = I + A dt, B_d = (I dt + A dt^2 / 2) B.
 
 Variables z = [s_1 .. s_H, f_0 .. f_{H-1} / (m g)]: the forces in units of the robot's weight, so that states and
-forces are of one magnitude (in newtons, ADMM needed 2-3x the iterations for a tenth of the accuracy). Constraints: s_{k+1} = A_k s_k + B_k f_k + g_k (s_0 the measured state);
+forces are of one magnitude (in newtons, ADMM took 175 iterations against 25 and its forces were 5.5 N off a
+1e-9 solve against 1e-3 N). Constraints: s_{k+1} = A_k s_k + B_k f_k + g_k (s_0 the measured state);
 per leg and step the friction pyramid |f_x|, |f_y| <= mu f_z and 0 <= f_z <= f_max (0 for a swing leg). Cost:
 sum_k (s_k - s_ref,k)^T Q (s_k - s_ref,k) + alpha |f_k|^2.
 
-The sparsity pattern is fixed at construction (every entry the yaw or a foothold can make nonzero); each solve
+The sparsity pattern is fixed at construction (every entry the yaw or a foothold can turn nonzero); each solve
 writes new values into it (OSQP ``update(Ax=...)``), new bounds and a new linear cost, and warm-starts from the
 previous solution shifted by one step.
 """

@@ -176,3 +176,16 @@ def test_cmpc_stands_and_trots(robot_name):
     assert trot["vel_rms_error"] < 0.1 and trot["height_rms_error"] < 0.02, trot
     assert trot["distance"] > 0.8 * 0.5 * (4.0 - 0.3), trot
     assert set(trot["status_counts"]) == {"SUCCESS"}, trot["status_counts"]
+
+
+def test_push_bisection_finds_the_threshold(monkeypatch):
+    """sim.compare's largest_push brackets the impulse at which a run starts to fall, to PUSH_MAX / 2^steps."""
+    import sim.compare as compare
+
+    threshold = 17.3
+    monkeypatch.setattr(compare, "survives_push", lambda robot, ctrl, d, impulse, mass: impulse <= threshold)
+    mass = 13.741
+    found = compare.largest_push("a1", "hkd", (1.0, 0.0), mass)
+    assert threshold - compare.PUSH_MAX * mass / 2 ** compare.PUSH_STEPS <= found <= threshold
+    monkeypatch.setattr(compare, "survives_push", lambda *a: True)
+    assert compare.largest_push("a1", "hkd", (1.0, 0.0), mass) == compare.PUSH_MAX * mass
