@@ -15,6 +15,7 @@
 #   make install PREFIX=/usr/local   headers into PREFIX/include/hkd, libraries into PREFIX/lib
 #   make sim-suite             every motion on both robots in MuJoCo, summary in build/sim/suite.json
 #   make compare               HKD-MPC against the convex MPC baseline, side by side (build/compare/compare.md)
+#   make campaign              campaigns/robustness.toml on 2 worker processes, report in build/campaigns/robustness/
 
 .DEFAULT_GOAL := all
 PYTHON ?= python3
@@ -52,7 +53,7 @@ RT_SRCS := $(wildcard runtime_c/src/*.c)
 RT_HDRS := $(wildcard runtime_c/src/*.h runtime_c/include/*.h) generated/hkd_model.h
 RT_OBJS := $(patsubst runtime_c/src/%.c,build/runtime/%.o,$(RT_SRCS))
 
-.PHONY: all venv generate check-generated test test-c test-asan fuzz example install demo bench sim-suite compare clean \
+.PHONY: all venv generate check-generated test test-c test-asan fuzz example install demo bench sim-suite compare campaign clean \
   distclean FORCE
 FORCE:
 all: build/libhkd_runtime.a $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.so build/$(r)/lib$(r)_hkd.a)
@@ -189,6 +190,9 @@ sim-suite: $(STAMP) all
 
 compare: $(STAMP) all
 	OPENBLAS_NUM_THREADS=1 $(VPY) -m sim.compare
+
+campaign: $(STAMP) all
+	OPENBLAS_NUM_THREADS=1 $(VENV)/bin/hkd campaign campaigns/robustness.toml --workers 2
 
 clean:
 	rm -rf build

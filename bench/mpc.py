@@ -18,7 +18,6 @@ import argparse  # noqa: E402
 from collections import Counter  # noqa: E402
 from dataclasses import dataclass  # noqa: E402
 import json  # noqa: E402
-import platform  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
@@ -30,23 +29,16 @@ from codegen.robot import load_robot  # noqa: E402
 from hkd.model import CompiledModel  # noqa: E402
 from hkd.paths import BUILD_DIR  # noqa: E402
 from hkd.solver import MPC  # noqa: E402
-from sim.config import load_config  # noqa: E402
+from sim.config import load_config
 from sim.gaits import load_motion  # noqa: E402
+from sim.report import machine_description  # noqa: E402
 from sim.reference import ReferenceGenerator  # noqa: E402
 
 CASES = (("trot", 1.0), ("run_jump_run", 1.75))  # motion, time of the horizon solved by all three solvers
 
 
 def machine() -> str:
-    cpu = "unknown CPU"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{cpu}, {platform.system()} {platform.release()}, Python {platform.python_version()}"
+    return machine_description()
 
 
 def stats(values) -> dict:

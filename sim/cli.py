@@ -68,8 +68,11 @@ def cmd_sim(a: argparse.Namespace) -> int:
     from .gaits import load_motion
     from .report import VideoRecorder, write_metrics, write_plots
 
+    from .plant import parse_plant_args
+
     robot = load_robot(a.robot)  # every input is checked before the simulation starts
     motion = load_motion(a.motion)
+    plant = parse_plant_args(a.plant or [])
     duration = a.duration if a.duration is not None else motion.duration
     suffix = "" if a.controller == "hkd" else f"_{a.controller}"
     out = Path(a.out) if a.out else Path("build") / "sim" / f"{a.robot}_{motion.name}{suffix}"
@@ -94,7 +97,7 @@ def cmd_sim(a: argparse.Namespace) -> int:
                       estimator=a.estimator, use_ddp_gain=False if a.no_ddp_gain else None,
                       use_feedback_warm_start=not a.no_warm_start_gain, reuse_multipliers=not a.no_multiplier_reuse,
                       push=Push(a.push[0], a.push[1], a.push[2]) if a.push else None, seed=a.seed,
-                      controller=a.controller)
+                      controller=a.controller, plant=plant)
     if a.viewer:
         try:
             import mujoco.viewer  # noqa: F401
@@ -149,6 +152,34 @@ class _Viewer:  # pragma: no cover - needs a display
         self.handle.sync()
 
 
+def cmd_campaign(a: argparse.Namespace) -> int:
+    """Run a campaign file's runs (worker processes or Ray), append their records, write the report."""
+    _simulator_environment()
+    import time
+
+    from .campaign import load_campaign
+    from .campaign_report import write_report
+    from .campaign_run import run_campaign
+
+    name, runs = load_campaign(a.file)  # every run is checked before any starts
+    out = Path(a.out) if a.out else Path("build") / "campaigns" / name
+    _writable_folder(out, "--out")
+    where = f"Ray ({a.ray})" if a.ray else f"{a.workers} worker process(es)"
+    print(f"campaign {name}: {len(runs)} runs on {where}; records in {out}/records.jsonl")
+    t0 = time.perf_counter()
+    records = run_campaign(runs, out, workers=a.workers, ray_address=a.ray, resume=a.resume,
+                           progress=not a.no_progress)
+    wall = time.perf_counter() - t0
+    from .report import machine_description
+
+    report = write_report(name, records, out, wall, machine_description())
+    ok = sum(r["status"] == "ok" and not r["metrics"]["fell"] for r in records)
+    errors = sum(r["status"] == "error" for r in records)
+    print(f"{len(records)} runs in {wall:.0f} s: {ok} survived, {len(records) - ok - errors} fell, {errors} raised; "
+          f"report {report}")
+    return 0
+
+
 def cmd_motions(a: argparse.Namespace) -> int:
     from .gaits import GAITS, list_motions, load_motion
 
@@ -166,7 +197,11 @@ def user_errors() -> tuple[type[BaseException], ...]:
     from .config import ConfigError
     from .gaits import MotionFileError
 
-    out: list[type[BaseException]] = [UserError, RobotFileError, MotionFileError, ConfigError, FileNotFoundError]
+    from .campaign import CampaignError
+    from .plant import PlantError
+
+    out: list[type[BaseException]] = [UserError, RobotFileError, MotionFileError, ConfigError, FileNotFoundError,
+                                      PlantError, CampaignError]
     try:
         from codegen.urdf_import import URDFImportError
 
@@ -222,7 +257,20 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--push", type=_push, default=None, metavar="T,FX,FY,FZ,DURATION",
                    help="external force on the trunk, world frame (N), e.g. 2.0,0,50,0,0.1")
     s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--plant", action="append", default=None, metavar="KEY=VALUE",
+                   help="the simulated robot differs from the model (repeatable): payload_mass=2, friction=0.4, "
+                        "latency=0.005, terrain.kind=tiles, terrain.height=0.04, ... (sim/plant.py)")
     s.set_defaults(func=cmd_sim)
+    c = sub.add_parser("campaign", help="run a validation campaign file (sweeps over plants, pushes, terrain, seeds)")
+    c.add_argument("file", help="campaign TOML (see campaigns/ and docs/campaigns.md)")
+    c.add_argument("--workers", type=int, default=max(1, len(os.sched_getaffinity(0))),
+                   help="worker processes on this machine (default: one per core)")
+    c.add_argument("--ray", default=None, metavar="ADDRESS",
+                   help="run on Ray instead: 'auto' joins the running cluster, 'local' starts one here, or an address")
+    c.add_argument("--resume", action="store_true", help="keep the records already written and run only the rest")
+    c.add_argument("--out", default=None, help="output folder (default build/campaigns/NAME)")
+    c.add_argument("--no-progress", action="store_true", help="no progress bar")
+    c.set_defaults(func=cmd_campaign)
     mo = sub.add_parser("motions", help="list the gaits and motion files")
     mo.set_defaults(func=cmd_motions)
     a = p.parse_args(argv)

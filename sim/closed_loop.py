@@ -29,7 +29,13 @@ from .hkd_mpc import HKDMPC
 from .legs import LegController
 from .metrics import Run, metrics
 from .mujoco_robot import MujocoRobot
+from .plant import Plant, torque_speed_limit
 from .reference import ReferenceGenerator
+from .rotations import euler_to_rotation
+
+
+SOLVER_FALL_S = 0.2  # s of consecutive failed replans that count as a fall (reason "solver")
+BODY_NOISE = np.array([2e-3] * 3 + [1e-3] * 3 + [0.01] * 3 + [0.01] * 3)  # plant.sensor_noise = 1, ground truth
 
 
 class StartError(RuntimeError):
@@ -66,6 +72,7 @@ class SimOptions:
     swing_state: str = "plan"  # MPC state of swing legs: "plan" (the previous plan's joints) or "measured"
     config: ControllerConfig | None = None
     controller: str = "hkd"  # "hkd" (HKD-MPC, the paper's) or "cmpc" (the convex MPC baseline on OSQP)
+    plant: Plant = field(default_factory=Plant)  # how the simulated robot differs from the model (sim/plant.py)
     frame_callback: object = None  # called as f(t, mjModel, mjData) at 30 Hz (video, viewer)
     progress: object = None  # called as f(dt_sim) after every MPC period
 
@@ -85,9 +92,11 @@ class RunLog:
     solves: dict[str, list] = field(default_factory=lambda: {k: [] for k in ("t", "ms", "status", "iterations",
                                                                                "cost", "violation")})
     fell_at: float | None = None
+    fall_reason: str | None = None
     body_contact: bool = False
     slip: float = 0.0
     leg_scuff_ticks: int = 0
+    link_ticks: dict = field(default_factory=dict)  # MuJoCo body id -> ticks on the ground (links other than feet)
 
     def __post_init__(self) -> None:
         self.ticks = {k: np.zeros((self.n_ticks, w), dtype=dt) for k, (w, dt) in TICK_COLUMNS.items()}
@@ -140,7 +149,8 @@ class ClosedLoop:
                              f"{self.motion.segments[0].gait!r} at t = 0), but the run starts standing on four feet: "
                              "begin it with a four-leg segment, e.g. a 'stand' of 0.1 s")
         self.model = CompiledModel(self.robot.name)
-        self.mj = mj = MujocoRobot(self.robot)
+        self.plant = opts.plant
+        self.mj = mj = MujocoRobot(self.robot, opts.plant)
         mj.model.opt.timestep = cfg.physics_dt
         # MuJoCo's default soft friction (pyramidal cone, impratio 1) lets a stance foot creep at a few cm/s under
         # tangential loads far inside the friction cone (Mini Cheetah standing: 4 cm in 0.8 s at |f_t| / f_n = 0.11).
@@ -157,6 +167,7 @@ class ClosedLoop:
         # start standing at the nominal pose, feet on the ground
         mj.set_pose(np.zeros(3), [0.0, 0.0, self.robot.standing_com_height], self.robot.q_default.reshape(12),
                     forward=True)
+        mj.data.qvel[mj.free_dof:mj.free_dof + 3] = opts.plant.initial_velocity
         mujoco.mj_forward(mj.model, mj.data)
         self.truth = GroundTruth(mj)
         self.truth_now = self.truth.body()  # (body state (12), R) after the last physics step
@@ -173,16 +184,35 @@ class ClosedLoop:
         self.last_frame = -1.0
         self.n_ticks = int(round(self.duration / cfg.leg_dt))
         self.log_data = RunLog(self.n_ticks)
+        self.noise_rng = np.random.default_rng(opts.seed + 1)  # sensor noise, apart from the estimator's stream
+        self.delayed: list[Measurement] = []  # the last measurements, for the plant's latency
+        self.n_delay = int(round(opts.plant.latency / cfg.leg_dt))
+        self.failing_for = 0.0  # s of consecutive failed replans
 
     def measure(self, t: float) -> Measurement:
+        """What the controller sees at t: the estimate (or ground truth) and the joint sensors, with the plant's
+        sensor noise, as of the plant's latency ago."""
         contact = self.motion.contact(t + 1e-9)
         feet = self.mj.foot_positions()
         if self.estimator is None:
             body, R = self.truth_now  # the state after the last physics step: measured once per tick
         else:
             body, R = self.estimator.body(feet, contact, self.accel_world)
-        return Measurement(t=t, body=body, R=R, feet=feet, q=self.mj.joint_positions(),
-                           dq=self.mj.data.qvel[self.mj.dof_adr], contact=contact, touching=self.touching)
+        q, dq = self.mj.joint_positions(), self.mj.data.qvel[self.mj.dof_adr].copy()
+        noise = self.plant.sensor_noise
+        if noise > 0:
+            q = q + self.noise_rng.normal(0, 1e-3 * noise, 12)
+            dq = dq + self.noise_rng.normal(0, 0.02 * noise, 12)
+            if self.estimator is None:
+                body = body + self.noise_rng.normal(0, noise, 12) * BODY_NOISE
+                R = euler_to_rotation(body[0:3])
+        m = Measurement(t=t, body=body, R=R, feet=feet, q=q, dq=dq, contact=contact, touching=self.touching)
+        if self.n_delay == 0:
+            return m
+        self.delayed.append(m)
+        old = self.delayed.pop(0) if len(self.delayed) > self.n_delay else self.delayed[0]
+        return Measurement(t=t, body=old.body, R=old.R, feet=old.feet, q=old.q, dq=old.dq, contact=contact,
+                           touching=old.touching)
 
     def replan(self, t: float, x: np.ndarray) -> None:
         """One MPC update; the first must succeed. The new plan is used at once, or after its solve time."""
@@ -194,6 +224,7 @@ class ClosedLoop:
                            ("violation", report.max_violation)):
             s[key].append(value)
         self.ref_body = refs[0, REF.body.slice]
+        self.failing_for = 0.0 if report.ok else self.failing_for + self.period
         if report.ok:
             if not self.controller.has_plan or not self.opts.simulate_latency:
                 self.controller.publish()
@@ -218,6 +249,9 @@ class ClosedLoop:
         """Apply tau for one leg period of MuJoCo steps (with the push and the frame callback); sense contacts."""
         mj, push, cb = self.mj, self.opts.push, self.opts.frame_callback
         trunk = self.sensor.trunk
+        if self.plant.torque_speed:  # the motors' torque-speed line, at the joint speed of this tick
+            tau = torque_speed_limit(tau, mj.data.qvel[mj.dof_adr], self.robot.tau_max.reshape(12),
+                                     self.robot.dq_max.reshape(12))
         mj.data.ctrl[self.motor] = tau
         for _ in range(self.n_physics):
             if push:  # applied at the trunk body's CoM (xfrc_applied acts there)
@@ -236,19 +270,24 @@ class ClosedLoop:
         return reading
 
     def log(self, m: Measurement, tau: np.ndarray, reading: ContactReading) -> bool:
-        """Record one tick; True when the robot has fallen (CoM below 40 % of standing height, |roll| or
-        |pitch| > 1.2 rad, or the trunk on the floor)."""
+        """Record one tick; True when the robot has fallen, with the reason: the trunk on the ground, |roll| or
+        |pitch| > 1.2 rad, the CoM below 40 % of the standing height, or SOLVER_FALL_S of failed replans."""
         log, dt = self.log_data, self.cfg.leg_dt
         log.leg_scuff_ticks += int(reading.other_link)
+        for b in reading.other_bodies:
+            log.link_ticks[b] = log.link_ticks.get(b, 0) + 1
         log.body_contact |= reading.trunk
         for j in range(4):  # slip: tangential speed of the foot's material point at the contact, integrated
             if m.contact[j] and reading.feet[j]:
                 log.slip += self.sensor.slip_speed(j) * dt
         x = self.truth_now[0]
         log.record(t=m.t, x=x, ref=self.ref_body, cp=m.contact, ca=reading.feet, grf=reading.normal_force, tau=tau)
-        if log.fell_at is None and (x[5] < 0.4 * self.robot.standing_com_height or abs(x[0]) > 1.2
-                                    or abs(x[1]) > 1.2 or reading.trunk):
-            log.fell_at = m.t
+        if log.fell_at is None:
+            reason = ("trunk contact" if reading.trunk else "attitude" if max(abs(x[0]), abs(x[1])) > 1.2 else
+                      "height" if x[5] < 0.4 * self.robot.standing_com_height else
+                      "solver" if self.failing_for >= SOLVER_FALL_S else None)
+            if reason:
+                log.fell_at, log.fall_reason = m.t, reason
         return log.fell_at is not None
 
     def run(self) -> Run:
@@ -271,7 +310,10 @@ class ClosedLoop:
                   solve_t=np.array(s["t"]), solve_ms=np.array(s["ms"]), status=s["status"],
                   iterations=np.array(s["iterations"]), solve_cost=np.array(s["cost"]),
                   solve_violation=np.array(s["violation"]), fell_at=lg.fell_at, body_contact=lg.body_contact,
-                  slip=lg.slip, wall_time=wall, leg_scuff_ticks=lg.leg_scuff_ticks)
+                  slip=lg.slip, wall_time=wall, leg_scuff_ticks=lg.leg_scuff_ticks, fall_reason=lg.fall_reason,
+                  link_contact_s={mujoco.mj_id2name(self.mj.model, mujoco.mjtObj.mjOBJ_BODY, b): n * self.cfg.leg_dt
+                                  for b, n in sorted(lg.link_ticks.items())},
+                  push=self.opts.push, standing_com_height=self.robot.standing_com_height)
         out.metrics = metrics(out, self.motion)
         return out
 

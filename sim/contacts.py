@@ -1,4 +1,6 @@
-"""Contact sensing in MuJoCo: which feet touch the floor and how hard, trunk and other-link contacts, foot slip."""
+"""Contact sensing in MuJoCo: which feet touch the ground and how hard, trunk and other-link contacts, foot slip.
+
+The ground is the geom named ``floor`` and, where the plant has terrain, the heightfield geom ``terrain``."""
 
 from __future__ import annotations
 
@@ -15,16 +17,19 @@ from .rotations import cross
 class ContactReading:
     feet: np.ndarray  # (4,) 1 where the foot touches the floor
     normal_force: np.ndarray  # (4,) N, per foot
-    trunk: bool  # the trunk (the free joint's body or a body welded to it) touches the floor
-    other_link: bool  # another leg link touches the floor
+    trunk: bool  # the trunk (the free joint's body or a body welded to it) touches the ground
+    other_link: bool  # another leg link touches the ground
+    other_bodies: tuple[int, ...] = ()  # the MuJoCo body ids of those links
 
 
 class ContactSensor:
-    """Contacts against the geom named ``floor``."""
+    """Contacts against the ground geoms (``floor``, and ``terrain`` if there is one)."""
 
     def __init__(self, mj: MujocoRobot, foot_radius: float):
         self.mj, self.foot_radius = mj, foot_radius
         self.floor = mujoco.mj_name2id(mj.model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        terrain = mujoco.mj_name2id(mj.model, mujoco.mjtObj.mjOBJ_GEOM, "terrain")
+        self.ground = frozenset(g for g in (self.floor, terrain) if g >= 0)
         free = mujoco.mj_name2id(mj.model, mujoco.mjtObj.mjOBJ_JOINT, FREE_JOINT)
         self.trunk = int(mj.model.jnt_bodyid[free])  # where a push is applied
         # A1's trunk box sits on `trunk`, welded by a fixed joint to the massless free-joint body `base`: every body
@@ -36,11 +41,12 @@ class ContactSensor:
     def read(self) -> ContactReading:
         m, d, mj = self.mj.model, self.mj.data, self.mj
         flags, fn = np.zeros(4, dtype=int), np.zeros(4)
-        trunk = other = False
+        trunk, others = False, []
+        ground = self.ground
         for i in range(d.ncon):
             con = d.contact[i]
-            g = con.geom2 if con.geom1 == self.floor else con.geom1 if con.geom2 == self.floor else -1
-            if g < 0:
+            g = con.geom2 if con.geom1 in ground else con.geom1 if con.geom2 in ground else -1
+            if g < 0 or g in ground:
                 continue
             b = m.geom_bodyid[g]
             hit = np.nonzero(mj.foot_body == b)[0]
@@ -51,8 +57,8 @@ class ContactSensor:
             elif b in self.trunk_bodies:
                 trunk = True
             else:
-                other = True
-        return ContactReading(flags, fn, trunk, other)
+                others.append(int(b))
+        return ContactReading(flags, fn, trunk, bool(others), tuple(sorted(set(others))))
 
     def slip_speed(self, j: int) -> float:
         """Horizontal speed of foot j's material point at its contact (rolling is not slip), m/s."""

@@ -34,6 +34,10 @@ class Run:
     wall_time: float
     leg_scuff_ticks: int  # leg-controller ticks with a leg link other than a foot touching the floor
     metrics: dict = field(default_factory=dict)
+    fall_reason: str | None = None  # trunk contact, attitude, height, solver
+    link_contact_s: dict = field(default_factory=dict)  # link name -> seconds on the ground (links other than feet)
+    push: object = None  # the sim.closed_loop.Push of the run, if any
+    standing_com_height: float = 0.0  # m, the robot's (for the minimum-height metric)
 
 
 def flights(r: Run, min_duration: float = 0.05) -> list[dict]:
@@ -94,4 +98,75 @@ def metrics(r: Run, motion: Motion) -> dict:
         "sim_time": sim_time,
         "flights": flights(r),
         "mean_forward_velocity": float(np.mean(v_fwd[len(v_fwd) // 2:])),
+        **extended(r, motion, v_fwd - v_cmd),
     }
+
+
+RECOVERY_BAND = (0.15, 0.15)  # m/s planar velocity error, rad roll and pitch: "recovered" inside both ...
+RECOVERY_HOLD = 0.3  # s ... for this long
+
+
+def commanded(motion: Motion, t: np.ndarray, yaw0: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(world planar velocity (T, 2), yaw rate (T,), planar position (T, 2) from the start) the motion commands,
+    its yaw integrated from ``yaw0``."""
+    seg = [motion.segment(tt) for tt in t]
+    dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
+    wz = np.array([s.yaw_rate for s in seg])
+    yaw = yaw0 + dt * np.concatenate([[0.0], np.cumsum(wz[:-1])])
+    body_v = np.array([[s.vx, s.vy] for s in seg])
+    c, s_ = np.cos(yaw), np.sin(yaw)
+    v = np.stack([c * body_v[:, 0] - s_ * body_v[:, 1], s_ * body_v[:, 0] + c * body_v[:, 1]], axis=1)
+    p = dt * np.concatenate([[[0.0, 0.0]], np.cumsum(v[:-1], axis=0)])
+    return v, wz, p
+
+
+def extended(r: Run, motion: Motion, forward_error: np.ndarray) -> dict:
+    """The metrics that say what happened: fall reason, velocity error as a vector, lateral drift, extremes,
+    recovery after a push, per-link contacts, per-gait summaries."""
+    t, x = r.t, r.x
+    v_cmd, wz_cmd, p_cmd = commanded(motion, t, float(x[0, 2]))
+    heading = x[:, 2]
+    lateral = -np.sin(heading) * (x[:, 9] - v_cmd[:, 0]) + np.cos(heading) * (x[:, 10] - v_cmd[:, 1])
+    offset = x[-1, 3:5] - x[0, 3:5] - p_cmd[-1]
+    h = float(heading[-1])
+    return {
+        "fall_reason": r.fall_reason,
+        "lateral_vel_rms_error": float(np.sqrt(np.mean(lateral ** 2))),
+        "yaw_rate_rms_error": float(np.sqrt(np.mean((x[:, 8] - wz_cmd) ** 2))),
+        "lateral_drift": float(-np.sin(h) * offset[0] + np.cos(h) * offset[1]),
+        "min_height": float(x[:, 5].min()),
+        "min_height_fraction": float(x[:, 5].min() / r.standing_com_height) if r.standing_com_height else None,
+        "max_roll": float(np.abs(x[:, 0]).max()),
+        "max_pitch": float(np.abs(x[:, 1]).max()),
+        "recovery_s": recovery_time(r, v_cmd),
+        "link_contact_s": dict(r.link_contact_s),
+        "gaits": gait_summaries(r, motion, forward_error),
+    }
+
+
+def recovery_time(r: Run, v_cmd: np.ndarray) -> float | None:
+    """Seconds from the end of the push until the planar velocity error and roll and pitch stay inside
+    RECOVERY_BAND for RECOVERY_HOLD; None without a push or if never (or fallen)."""
+    if r.push is None or r.fell_at is not None:
+        return None
+    end = r.push.t + r.push.duration
+    err = np.linalg.norm(r.x[:, 9:11] - v_cmd, axis=1)
+    inside = (err < RECOVERY_BAND[0]) & (np.abs(r.x[:, 0]) < RECOVERY_BAND[1]) & (np.abs(r.x[:, 1]) < RECOVERY_BAND[1])
+    dt = float(r.t[1] - r.t[0])
+    hold = int(round(RECOVERY_HOLD / dt))
+    after = np.nonzero(r.t >= end)[0]
+    for k in after:
+        if k + hold <= len(inside) and inside[k:k + hold].all():
+            return float(r.t[k] - end)
+    return None
+
+
+def gait_summaries(r: Run, motion: Motion, forward_error: np.ndarray) -> dict:
+    """Per gait of the motion: seconds run in it and its forward-velocity RMS error."""
+    names = np.array([motion.segment(tt).gait for tt in r.t])
+    out = {}
+    for g in dict.fromkeys(names):
+        sel = names == g
+        out[str(g)] = {"seconds": float(sel.sum() * (r.t[1] - r.t[0])) if len(r.t) > 1 else 0.0,
+                       "vel_rms_error": float(np.sqrt(np.mean(forward_error[sel] ** 2)))}
+    return out

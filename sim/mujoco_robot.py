@@ -15,9 +15,13 @@ FREE_JOINT = "floating_base"
 class MujocoRobot:
     """MuJoCo model and data of ``robot.mjcf``, addressed in the project order (FR, FL, RR, RL x abad, hip, knee)."""
 
-    def __init__(self, robot: RobotDescription):
+    def __init__(self, robot: RobotDescription, plant=None):
+        """``plant``: a :class:`sim.plant.Plant` that changes the simulated robot (payload, friction, terrain, ...);
+        None or the nominal plant loads the MJCF as it is."""
         self.robot = robot
         self.model: mujoco.MjModel = mujoco.MjModel.from_xml_path(str(robot.mjcf))
+        if plant is not None and not plant.is_nominal():
+            self.model = self._plant_model(plant)
         self.data: mujoco.MjData = mujoco.MjData(self.model)
         free = self._joint_id(FREE_JOINT)
         if self.model.jnt_type[free] != mujoco.mjtJoint.mjJNT_FREE:
@@ -29,6 +33,18 @@ class MujocoRobot:
         self.dof_adr: np.ndarray = np.array([self.model.jnt_dofadr[i] for i in ids], dtype=int)  # (12,)
         self.foot_body: np.ndarray = np.array([self._body_id(leg.foot) for leg in robot.legs], dtype=int)  # (4,)
         self.com_in_trunk: np.ndarray = robot.com  # (3,)
+
+    def _plant_model(self, plant) -> mujoco.MjModel:
+        from .plant import apply_to_spec
+
+        m = self.model
+        free_body = int(m.jnt_bodyid[self._joint_id(FREE_JOINT)])
+        welded = [b for b in range(m.nbody) if m.body_weldid[b] == m.body_weldid[free_body]]
+        trunk = max(welded, key=lambda b: m.body_mass[b])  # A1: 'trunk', welded to the massless 'base'
+        spec = mujoco.MjSpec.from_file(str(self.robot.mjcf))
+        apply_to_spec(spec, plant, mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, trunk),
+                      [name for leg in self.robot.legs for name in leg.joints])
+        return spec.compile()
 
     def _joint_id(self, name: str) -> int:
         i = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, name)

@@ -12,6 +12,21 @@ from .metrics import Run
 LEGS = ("FR", "FL", "RR", "RL")
 
 
+def machine_description() -> str:
+    """CPU model, OS and Python: what every measured time is reported with."""
+    import platform
+
+    cpu = "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{cpu}, {platform.system()} {platform.release()}, Python {platform.python_version()}"
+
+
 def write_metrics(run: Run, out: Path) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     path = out / "metrics.json"
