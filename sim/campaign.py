@@ -203,7 +203,7 @@ def _run(where, name, point, plant, robot, motion, seed, ctrl, est, duration) ->
         f = p.pop("payload_fraction")
         if isinstance(f, bool) or not isinstance(f, (int, float)) or not 0 <= f <= 10:
             raise CampaignError(f"{where}: payload_fraction: must be in [0, 10], got {f!r}")
-        plant["payload_mass"] = float(f) * load_robot(robot).mass
+        plant["payload_mass"] = round(float(f) * load_robot(robot).mass, 9)
     nested = _nest(plant)
     terrain = nested.get("terrain", {})
     if terrain.get("kind", "flat") != "flat" and "seed" not in terrain:  # a new terrain per run seed

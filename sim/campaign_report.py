@@ -34,7 +34,7 @@ def varied_keys(records: list[dict]) -> list[str]:
 def _groups(records: list[dict], keys: list[str]) -> dict:
     out = defaultdict(list)
     for r in records:
-        out[(r["params"]["robot"], *(r["params"]["point"].get(k) for k in keys))].append(r)
+        out[(r["params"]["robot"], r["params"]["motion"], *(r["params"]["point"].get(k) for k in keys))].append(r)
     return out
 
 
@@ -49,11 +49,12 @@ def survival_tables(records: list[dict]) -> list[str]:
         by_sweep[r["params"]["sweep"]].append(r)
     for sweep, recs in by_sweep.items():
         keys = varied_keys(recs) or sorted(recs[0]["params"]["point"])
-        lines += [f"### {sweep}", "", "| robot | " + " | ".join(keys or ["(nominal)"]) + " | survived |",
-                  "|---|" + "---|" * (len(keys or [1])) + "---|"]
+        lines += [f"### {sweep}", "", "| robot | motion | " + " | ".join(keys or ["(nominal)"]) + " | survived |",
+                  "|---|---|" + "---|" * (len(keys or [1])) + "---|"]
         for group, rs in sorted(_groups(recs, keys).items(), key=lambda kv: tuple(map(str, kv[0]))):
             ok, n = _rate(rs)
-            lines.append(f"| {group[0]} | " + " | ".join(_fmt(v) for v in group[1:] or ["-"]) + f" | {ok}/{n} |")
+            lines.append(f"| {group[0]} | {group[1]} | " + " | ".join(_fmt(v) for v in group[2:] or ["-"])
+                         + f" | {ok}/{n} |")
         lines.append("")
     return lines
 
@@ -65,10 +66,9 @@ def _fmt(v) -> str:
 def headline(records: list[dict]) -> list[str]:
     """Per robot: the largest push survived (every seed) per direction, payload, friction and terrain limits, and
     the falls of each estimator."""
-    lines = ["| robot | figure | value |", "|---|---|---|"]
-    robots = sorted({r["params"]["robot"] for r in records})
-    for robot in robots:
-        mine = [r for r in records if r["params"]["robot"] == robot]
+    lines = ["| robot | motion | figure | value |", "|---|---|---|---|"]
+    for robot, motion in sorted({(r["params"]["robot"], r["params"]["motion"]) for r in records}):
+        mine = [r for r in records if (r["params"]["robot"], r["params"]["motion"]) == (robot, motion)]
         for label, key, direction in (("largest push survived", "push_impulse", "push_direction"),
                                       ("largest payload survived (fraction of mass)", "payload_fraction", None),
                                       ("lowest friction survived", "plant.friction", None),
@@ -79,10 +79,10 @@ def headline(records: list[dict]) -> list[str]:
             cats = sorted({r["params"]["point"].get(direction) for r in rows}) if direction else [None]
             for cat in cats:
                 sel = [r for r in rows if direction is None or r["params"]["point"].get(direction) == cat]
-                lines.append(f"| {robot} | {label}{f' {cat}' if cat else ''} | {_limit(sel, key)} |")
+                lines.append(f"| {robot} | {motion} | {label}{f' {cat}' if cat else ''} | {_limit(sel, key)} |")
         for est in sorted({r["params"]["estimator"] for r in mine}):
             ok, n = _rate([r for r in mine if r["params"]["estimator"] == est])
-            lines.append(f"| {robot} | runs survived with estimator {est} | {ok}/{n} |")
+            lines.append(f"| {robot} | {motion} | runs survived with estimator {est} | {ok}/{n} |")
     return lines
 
 
@@ -129,22 +129,32 @@ def plots(records: list[dict], out: Path) -> list[Path]:
 
 
 def _line_plot(recs, key: str, category: str | None, path: Path, title: str) -> Path:
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    for robot in sorted({r["params"]["robot"] for r in recs}):
-        mine = [r for r in recs if r["params"]["robot"] == robot]
-        for cat in sorted({r["params"]["point"].get(category) for r in mine}) if category else [None]:
-            sel = [r for r in mine if category is None or r["params"]["point"].get(category) == cat]
+    """Survival against ``key``: one line per robot and motion; with a ``category`` (push direction), one panel per
+    robot and motion and a line per category."""
+    pairs = sorted({(r["params"]["robot"], r["params"]["motion"]) for r in recs})
+    panels = pairs if category else [None]
+    cols = min(len(panels), 2)
+    rows = -(-len(panels) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 3.4 * rows), squeeze=False, sharey=True)
+    for ax, panel in zip(axes.ravel(), panels):
+        lines = [(pair, cat) for pair in ([panel] if panel else pairs)
+                 for cat in (sorted({r["params"]["point"].get(category) for r in recs}) if category else [None])]
+        for (robot, motion), cat in lines:
+            sel = [r for r in recs if (r["params"]["robot"], r["params"]["motion"]) == (robot, motion)
+                   and (category is None or r["params"]["point"].get(category) == cat)]
             xs = sorted({float(r["params"]["point"][key]) for r in sel})
             ys = [np.mean([survived(r) for r in sel if float(r["params"]["point"][key]) == x]) for x in xs]
-            ax.plot(xs, ys, marker="o", label=f"{robot}{f' {cat}' if cat else ''}")
-    ax.set_xlabel(key)
-    ax.set_ylabel("survival rate")
-    ax.set_ylim(-0.05, 1.05)
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+            ax.plot(xs, ys, marker="o", label=str(cat) if panel else f"{robot} {motion}")
+        ax.set_title(f"{title}: {panel[0]} {panel[1]}" if panel else title, fontsize=10)
+        ax.set_xlabel(key)
+        ax.set_ylabel("survival rate")
+        ax.set_ylim(-0.05, 1.05)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    for ax in axes.ravel()[len(panels):]:
+        ax.axis("off")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
 

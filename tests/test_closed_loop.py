@@ -54,6 +54,8 @@ def test_trot_tracks_velocity_and_height(trot_run):
     # the feet actually alternate: every leg spends time both in the air and on the ground
     share = trot_run.contact_actual[len(trot_run.t) // 2:].mean(axis=0)
     assert np.all((share > 0.3) & (share < 0.8)), share
+    # only the feet touch the ground (the Mini Cheetah's full-length calf boxes once did in 38-44 % of the ticks)
+    assert m["link_contact_s"] == {} and m["leg_scuff_s"] == 0.0, m["link_contact_s"]
 
 
 def test_bound_runs_with_the_pairs_alternating(bound_run):

@@ -44,7 +44,8 @@
      MuJoCo's URDF importer does not invent a mass for the foot spheres (urdfdom ignores it). Total mass = 3.3 + 4*(0.54 + 0.634 + 0.064) + 12*0.055 = 8.912 kg.
   11. Collision primitives (approximate, chosen here): trunk box 0.38 x 0.098 x 0.1; abad cylinder r 0.04,
      length 0.04 along x; thigh box 0.022 x 0.034 x 0.209 centred at (0, 0, -0.1045); calf box
-     0.016 x 0.016 x 0.195 centred at (0, 0, -0.0975); foot sphere r 0.019.
+     0.016 x 0.016 x 0.176 centred at (0, 0, -0.088), ending one foot radius short of the foot sphere's centre (the
+     full 0.195 m box touched the floor in 38-44 % of the ticks of a nominal trot); foot sphere r 0.019.
 -->
 <robot name="mini_cheetah">
   <!-- MuJoCo-only extension (ignored by urdfdom/Pinocchio): without it MuJoCo gives the inertial-less foot
@@ -154,9 +155,9 @@
   </joint>
   <link name="FR_calf">
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 -0.0975"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.088"/>
       <geometry>
-        <box size="0.016 0.016 0.195"/>
+        <box size="0.016 0.016 0.176"/>
       </geometry>
     </collision>
     <inertial>
@@ -267,9 +268,9 @@
   </joint>
   <link name="FL_calf">
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 -0.0975"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.088"/>
       <geometry>
-        <box size="0.016 0.016 0.195"/>
+        <box size="0.016 0.016 0.176"/>
       </geometry>
     </collision>
     <inertial>
@@ -380,9 +381,9 @@
   </joint>
   <link name="RR_calf">
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 -0.0975"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.088"/>
       <geometry>
-        <box size="0.016 0.016 0.195"/>
+        <box size="0.016 0.016 0.176"/>
       </geometry>
     </collision>
     <inertial>
@@ -493,9 +494,9 @@
   </joint>
   <link name="RL_calf">
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 -0.0975"/>
+      <origin rpy="0 0 0" xyz="0 0 -0.088"/>
       <geometry>
-        <box size="0.016 0.016 0.195"/>
+        <box size="0.016 0.016 0.176"/>
       </geometry>
     </collision>
     <inertial>

@@ -32,7 +32,7 @@
           <body name="FR_calf" pos="0 0 -0.209">
             <inertial pos="0 0 -0.061" quat="0.707107 0 0 0.707107" mass="0.064" diaginertia="0.000248 0.000245 6e-06"/>
             <joint name="FR_calf_joint" range="0.5 2.7" actuatorfrcrange="-26 26" armature="0.00548" axis="0 -1 0" limited="true"/>
-            <geom size="0.008 0.008 0.0975" pos="0 0 -0.0975" type="box" conaffinity="0"/>
+            <geom size="0.008 0.008 0.088" pos="0 0 -0.088" type="box" conaffinity="0"/>
             <body name="FR_foot" pos="0 0 -0.195">
               <geom size="0.019" conaffinity="0" friction="0.7" rgba="0.9 0.5 0.1 1"/>
             </body>
@@ -59,7 +59,7 @@
           <body name="FL_calf" pos="0 0 -0.209">
             <inertial pos="0 0 -0.061" quat="0.707107 0 0 0.707107" mass="0.064" diaginertia="0.000248 0.000245 6e-06"/>
             <joint name="FL_calf_joint" range="0.5 2.7" actuatorfrcrange="-26 26" armature="0.00548" axis="0 -1 0" limited="true"/>
-            <geom size="0.008 0.008 0.0975" pos="0 0 -0.0975" type="box" conaffinity="0"/>
+            <geom size="0.008 0.008 0.088" pos="0 0 -0.088" type="box" conaffinity="0"/>
             <body name="FL_foot" pos="0 0 -0.195">
               <geom size="0.019" conaffinity="0" friction="0.7" rgba="0.9 0.5 0.1 1"/>
             </body>
@@ -86,7 +86,7 @@
           <body name="RR_calf" pos="0 0 -0.209">
             <inertial pos="0 0 -0.061" quat="0.707107 0 0 0.707107" mass="0.064" diaginertia="0.000248 0.000245 6e-06"/>
             <joint name="RR_calf_joint" range="0.5 2.7" actuatorfrcrange="-26 26" armature="0.00548" axis="0 -1 0" limited="true"/>
-            <geom size="0.008 0.008 0.0975" pos="0 0 -0.0975" type="box" conaffinity="0"/>
+            <geom size="0.008 0.008 0.088" pos="0 0 -0.088" type="box" conaffinity="0"/>
             <body name="RR_foot" pos="0 0 -0.195">
               <geom size="0.019" conaffinity="0" friction="0.7" rgba="0.9 0.5 0.1 1"/>
             </body>
@@ -113,7 +113,7 @@
           <body name="RL_calf" pos="0 0 -0.209">
             <inertial pos="0 0 -0.061" quat="0.707107 0 0 0.707107" mass="0.064" diaginertia="0.000248 0.000245 6e-06"/>
             <joint name="RL_calf_joint" range="0.5 2.7" actuatorfrcrange="-26 26" armature="0.00548" axis="0 -1 0" limited="true"/>
-            <geom size="0.008 0.008 0.0975" pos="0 0 -0.0975" type="box" conaffinity="0"/>
+            <geom size="0.008 0.008 0.088" pos="0 0 -0.088" type="box" conaffinity="0"/>
             <body name="RL_foot" pos="0 0 -0.195">
               <geom size="0.019" conaffinity="0" friction="0.7" rgba="0.9 0.5 0.1 1"/>
             </body>
