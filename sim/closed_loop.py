@@ -197,7 +197,7 @@ class ClosedLoop:
         if self.estimator is None:
             body, R = self.truth_now  # the state after the last physics step: measured once per tick
         else:
-            body, R = self.estimator.body(feet, contact, self.accel_world)
+            body, R = self.estimator.body(feet, contact, self.accel_world, self.touching)
         q, dq = self.mj.joint_positions(), self.mj.data.qvel[self.mj.dof_adr].copy()
         noise = self.plant.sensor_noise
         if noise > 0:

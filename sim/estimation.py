@@ -35,46 +35,113 @@ class GroundTruth:
         return np.concatenate([th, d.qpos[a:a + 3] + c, om_b, v]), euler_to_rotation(th)
 
 
+NOISE = {"attitude": 2e-3, "gyro": 0.01, "accel": 0.05, "kin_pos": 3e-3, "kin_vel": 0.05}
+ACCEL_BIAS_MAX = 0.1  # m/s^2 per axis, the simulated sensor's bias
+FOOT_STANCE_DRIFT = 1e-3  # m / sqrt(s): a stance foot's random walk
+FOOT_SWING_DRIFT = 10.0  # m / sqrt(s): a swing foot is not tracked
+BIAS_DRIFT = 1e-3  # m/s^2 / sqrt(s)
+UNTRUSTED = 1e3  # noise scale of a measurement from a foot not (yet) trusted on the ground
+TRUST_RAMP = 0.02  # s
+
+
 class KalmanEstimator:
-    """IMU + leg kinematics on noisy sensors (in the spirit of the paper's Kalman filter): orientation and body rate
-    from a noisy IMU, position and velocity from a linear Kalman filter whose process model integrates the IMU
-    acceleration and whose measurements are the stance feet (assumed fixed) seen through leg kinematics."""
+    """A state estimator that holds through a bound: a linear Kalman filter on the CoM position and velocity, the four
+    feet and the accelerometer bias, with stance-foot kinematics weighted by how sure the robot is that a foot is on the
+    ground (in the spirit of the MIT Cheetah 3 estimator, Bledt et al. 2018).
+
+    Sensors, all noisy: attitude (an IMU's AHRS, 2e-3 rad) and body rate (gyro, 0.01 rad/s); the CoM acceleration
+    from the accelerometer (0.05 m/s^2 white, and a constant bias of up to 0.1 m/s^2 per axis drawn from the seed);
+    each foot's position and velocity relative to the CoM from leg kinematics (3 mm, 0.05 m/s); foot contact from a
+    foot force sensor. State s = [p, v, b, f_1 .. f_4] (21): CoM position and velocity (world), the accelerometer bias,
+    the feet (world).
+
+    - Process: p' = v, v' = a_measured - b, b and the feet constant. A foot on the ground moves by FOOT_STANCE_DRIFT;
+      a swing foot is free (FOOT_SWING_DRIFT).
+    - Measurements per leg: f_j - p = the kinematic foot position; for a stance foot, also -v = the kinematic foot
+      velocity (the foot is still) and f_j,z = the ground. Their noise grows as the trust in the contact falls: trust
+      is 1 for a foot that the schedule and the force sensor both put on the ground for TRUST_RAMP s, and ramps from
+      0 over the first TRUST_RAMP s of a stance (touchdown impacts, slipping), so a foot that has just landed or is
+      about to leave hardly moves the estimate.
+    """
 
     def __init__(self, mj: MujocoRobot, rng: np.random.Generator, dt: float):
-        self.truth = GroundTruth(mj)
-        self.rng, self.dt = rng, dt
-        self.p = None
-        self.v = None
-        self.P = np.eye(6) * 1e-4
-        self.feet: dict[int, np.ndarray] = {}
+        self.mj, self.truth, self.rng, self.dt = mj, GroundTruth(mj), rng, dt
+        self.bias = rng.uniform(-ACCEL_BIAS_MAX, ACCEL_BIAS_MAX, 3)  # the sensor's, unknown to the filter
+        self.s: np.ndarray | None = None
+        self.P = np.diag([1e-6] * 3 + [1e-4] * 3 + [ACCEL_BIAS_MAX ** 2] * 3 + [1e-4] * 12)
+        self.in_contact_for = np.zeros(4)  # s since the foot was last both scheduled and sensed on the ground
+        self._vel6 = np.zeros(6)
+        self.F = np.eye(21)
+        self.F[0:3, 3:6] = dt * np.eye(3)
+        self.F[3:6, 6:9] = -dt * np.eye(3)
 
-    def body(self, feet_measured: np.ndarray, contact: np.ndarray, accel_world: np.ndarray):
+    def _foot_kinematics(self, xt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(foot - CoM (4, 3), foot velocity - CoM velocity (4, 3)), world, as leg kinematics measure them."""
+        m, d = self.mj.model, self.mj.data
+        feet = d.xpos[self.mj.foot_body]
+        rel = feet - xt[3:6] + self.rng.normal(0, NOISE["kin_pos"], (4, 3))
+        vel = np.zeros((4, 3))
+        down = np.array([0.0, 0.0, -self.mj.robot.foot_radius])
+        for j, b in enumerate(self.mj.foot_body):
+            # the contact point's velocity (the sphere rolls: its centre moves while the contact point is still),
+            # from the foot body's velocity at its CoM
+            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, int(b), self._vel6, 0)
+            arm = d.xpos[b] - d.xipos[b] + down
+            vel[j] = self._vel6[3:6] + np.cross(self._vel6[0:3], arm) - xt[9:12]
+        return rel, vel + self.rng.normal(0, NOISE["kin_vel"], (4, 3))
+
+    def body(self, feet_measured: np.ndarray, contact: np.ndarray, accel_world: np.ndarray,
+             touching: np.ndarray | None = None):
         xt, _ = self.truth.body()
-        th = xt[0:3] + self.rng.normal(0, 0.002, 3)  # attitude estimate noise, rad
-        om = xt[6:9] + self.rng.normal(0, 0.01, 3)  # gyro noise, rad/s
-        if self.p is None:
-            self.p, self.v = xt[3:6].copy(), xt[9:12].copy()
-        a = accel_world + self.rng.normal(0, 0.05, 3)
-        self.p = self.p + self.dt * self.v + 0.5 * self.dt ** 2 * a
-        self.v = self.v + self.dt * a
-        F = np.eye(6)
-        F[0:3, 3:6] = self.dt * np.eye(3)
-        self.P = F @ self.P @ F.T + np.diag([1e-7] * 3 + [1e-4] * 3)
-        kin_noise = 0.003
-        for j in range(4):
-            if not contact[j]:
-                self.feet.pop(j, None)
-                continue
-            rel = feet_measured[j] - xt[3:6] + self.rng.normal(0, kin_noise, 3)  # leg kinematics, noisy
-            if j not in self.feet:
-                self.feet[j] = self.p + rel
-                continue
-            H = np.hstack([np.eye(3), np.zeros((3, 3))])
-            S = H @ self.P @ H.T + kin_noise ** 2 * np.eye(3)
-            K = self.P @ H.T @ np.linalg.inv(S)
-            innov = (self.feet[j] - rel) - self.p
-            dz = K @ innov
-            self.p, self.v = self.p + dz[0:3], self.v + dz[3:6]
-            self.P = (np.eye(6) - K @ H) @ self.P
-        x = np.concatenate([th, self.p, om, self.v])
+        th = xt[0:3] + self.rng.normal(0, NOISE["attitude"], 3)
+        om = xt[6:9] + self.rng.normal(0, NOISE["gyro"], 3)
+        rel, rel_vel = self._foot_kinematics(xt)
+        if self.s is None:
+            self.s = np.concatenate([xt[3:6], xt[9:12], np.zeros(3), (xt[3:6] + rel).ravel()])
+        sensed = np.ones(4, bool) if touching is None else np.asarray(touching, bool)  # the foot force sensors
+        stance = np.asarray(contact, dtype=bool) & sensed
+        self.in_contact_for = np.where(stance, self.in_contact_for + self.dt, 0.0)
+        trust = np.clip(self.in_contact_for / TRUST_RAMP, 0.0, 1.0) * stance
+        self._predict(accel_world + self.bias + self.rng.normal(0, NOISE["accel"], 3), trust)
+        self._update(rel, rel_vel, trust)
+        x = np.concatenate([th, self.s[0:3], om, self.s[3:6]])
         return x, euler_to_rotation(th)
+
+    def _predict(self, a_measured: np.ndarray, trust: np.ndarray) -> None:
+        dt, s = self.dt, self.s
+        a = a_measured - s[6:9]
+        s[0:3] += dt * s[3:6] + 0.5 * dt * dt * a
+        s[3:6] += dt * a
+        q = np.zeros(21)
+        q[0:3] = (0.5 * dt * dt * NOISE["accel"]) ** 2
+        q[3:6] = (dt * NOISE["accel"]) ** 2
+        q[6:9] = BIAS_DRIFT ** 2 * dt
+        drift = np.where(trust > 0, FOOT_STANCE_DRIFT, FOOT_SWING_DRIFT)
+        q[9:21] = np.repeat(drift ** 2 * dt, 3)
+        self.P = self.F @ self.P @ self.F.T + np.diag(q)
+
+    def _update(self, rel: np.ndarray, rel_vel: np.ndarray, trust: np.ndarray) -> None:
+        rows, y, noise = [], [], []
+        for j in range(4):
+            scale = 1.0 + UNTRUSTED * (1.0 - trust[j])
+            H = np.zeros((3, 21))
+            H[:, 0:3], H[:, 9 + 3 * j:12 + 3 * j] = -np.eye(3), np.eye(3)  # f_j - p = rel
+            rows.append(H)
+            y.append(rel[j])
+            noise += [NOISE["kin_pos"] * scale] * 3
+            if trust[j] > 0:
+                Hv = np.zeros((3, 21))
+                Hv[:, 3:6] = -np.eye(3)  # the foot is still: -v = rel_vel
+                rows.append(Hv)
+                y.append(rel_vel[j])
+                noise += [NOISE["kin_vel"] * scale] * 3
+                Hz = np.zeros((1, 21))
+                Hz[0, 11 + 3 * j] = 1.0  # the foot on the ground (foot-sphere centre at the foot radius)
+                rows.append(Hz)
+                y.append([self.mj.robot.foot_radius])
+                noise.append(NOISE["kin_pos"] * scale)
+        H, y = np.vstack(rows), np.concatenate(y)
+        S = H @ self.P @ H.T + np.diag(np.square(noise))
+        K = np.linalg.solve(S, H @ self.P).T
+        self.s = self.s + K @ (y - H @ self.s)
+        self.P = (np.eye(21) - K @ H) @ self.P

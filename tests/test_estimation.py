@@ -1,0 +1,48 @@
+"""The Kalman estimate (sim/estimation.py KalmanEstimator) against MuJoCo's ground truth, in the closed loop: it
+finds the accelerometer's bias, tracks the CoM velocity and height, and the robot trots and bounds on it as on
+ground truth (the filter it replaced let every bound fall)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sim.closed_loop import ClosedLoop, SimOptions, run
+
+
+def estimated_run(robot: str, motion: str, seed: int) -> tuple[ClosedLoop, np.ndarray]:
+    """The loop after a 4 s run on the Kalman estimate, and (ticks, 6) estimate minus truth of [p, v]."""
+    loop = ClosedLoop(SimOptions(robot=robot, motion=motion, duration=4.0, estimator="kf", seed=seed))
+    errors, measure = [], loop.measure
+
+    def compared(t):
+        m = measure(t)
+        truth = loop.truth_now[0]
+        errors.append(np.r_[m.body[3:6] - truth[3:6], m.body[9:12] - truth[9:12]])
+        return m
+
+    loop.measure = compared
+    loop.run()
+    return loop, np.array(errors)
+
+
+@pytest.mark.parametrize("robot", ["a1", "mini_cheetah"])
+@pytest.mark.parametrize("motion", ["trot", "bound"])
+def test_estimate_tracks_ground_truth(robot, motion):
+    loop, err = estimated_run(robot, motion, seed=1)
+    assert not loop.log_data.fell_at, loop.log_data.fall_reason
+    settled = err[250:]  # after the first 0.5 s
+    vel_rms = np.sqrt((settled[:, 3:6] ** 2).mean(axis=0))
+    assert np.all(vel_rms < 0.04), vel_rms  # m/s; seen 0.002-0.027
+    assert np.sqrt((settled[:, 2] ** 2).mean()) < 0.03  # height, m; seen 0.004-0.023
+    np.testing.assert_allclose(loop.estimator.s[6:9], loop.estimator.bias, atol=0.02)  # seen within 0.007 m/s^2
+
+
+@pytest.mark.parametrize("robot", ["a1", "mini_cheetah"])
+def test_bound_on_the_estimate_is_like_ground_truth(robot):
+    truth = run(SimOptions(robot=robot, motion="bound", duration=5.0)).metrics
+    for seed in range(3):
+        m = run(SimOptions(robot=robot, motion="bound", duration=5.0, estimator="kf", seed=seed)).metrics
+        assert not m["fell"], (seed, m["fell_at"], m["fall_reason"])
+        assert m["max_pitch"] < truth["max_pitch"] + 0.15, (seed, m["max_pitch"], truth["max_pitch"])
+        assert abs(m["mean_forward_velocity"] - truth["mean_forward_velocity"]) < 0.1, seed
