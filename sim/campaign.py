@@ -212,7 +212,8 @@ def _run(where, name, point, plant, robot, motion, seed, ctrl, est, duration) ->
         plant_obj = plant_from_dict(nested, f"{where}: plant")
     except PlantError as e:
         raise CampaignError(str(e)) from None
-    params = {"robot": robot, "motion": motion, "seed": int(p.get("seed", seed)), "controller": p.get("controller", ctrl),
+    params = {"robot": robot, "motion": motion, "seed": int(p.get("seed", seed)),
+              "controller": p.get("controller", ctrl),
               "estimator": p.get("estimator", est), "duration": p.get("duration", duration), "sweep": name,
               "point": {k: v for k, v in point.items()}, "plant": _plain(plant_obj), "push": _push(p, where)}
     if params["controller"] not in CONTROLLERS or params["estimator"] not in ESTIMATORS:

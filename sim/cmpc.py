@@ -15,7 +15,6 @@ The configuration is ``sim/cmpc.toml``, scaled to the robot like ``sim/controlle
 from __future__ import annotations
 
 import time
-import tomllib
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -24,7 +23,7 @@ import numpy as np
 
 from hkd.abi import GRAVITY, NLEG, REF
 
-from .config import ConfigError, ControllerConfig
+from .config import ConfigError, ControllerConfig, body_weight_factors, read_toml
 from .mujoco_robot import FREE_JOINT, MujocoRobot
 from .controller import Measurement, SolveReport
 from .cmpc_qp import ConvexMPCQP, QPSettings
@@ -32,6 +31,7 @@ from .reference import ReferenceGenerator
 from .rotations import euler_to_rotation
 
 CMPC_FILE = Path(__file__).resolve().parent / "cmpc.toml"
+MPC_KEYS = {"horizon", "dt", "Q", "alpha", "f_max", "kd_stance", "force_reference"}
 OSQP_KEYS = {"eps_abs": float, "eps_rel": float, "max_iter": int, "polishing": bool, "adaptive_rho": bool,
              "warm_starting": bool}
 
@@ -51,21 +51,16 @@ class CMPCConfig:
         """The rule of controller.toml, with its reference robot: angles x 1, positions x lam^-2, body rates x lam,
         velocities x lam^-1, the force weight x mu^-2, the stance damping x mu lam^-0.5 (force per velocity, unit
         m sqrt(g / l)); f_max is already relative to the robot's weight."""
-        mu = robot.mass / base.reference_mass
-        lam = float(np.mean([leg.thigh_length + leg.calf_length for leg in robot.legs])) / base.reference_leg_length
-        factors = np.concatenate([np.ones(3), np.full(3, lam ** -2), np.full(3, lam), np.full(3, 1 / lam)])
-        return replace(self, Q=self.Q * factors, alpha=self.alpha * mu ** -2, kd_stance=self.kd_stance * mu / lam ** 0.5)
+        mu, lam = base.size_ratios(robot)
+        return replace(self, Q=self.Q * body_weight_factors(lam), alpha=self.alpha * mu ** -2,
+                       kd_stance=self.kd_stance * mu / lam ** 0.5)
 
 
 def load_cmpc_config(path: str | Path = CMPC_FILE) -> CMPCConfig:
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except (OSError, tomllib.TOMLDecodeError) as e:
-        raise ConfigError(f"{path}: {e}") from None
+    data = read_toml(path)
     mpc, solver = data.get("mpc", {}), data.get("osqp", {})
-    unknown = (set(data) - {"mpc", "osqp"}) | (set(mpc) - {"horizon", "dt", "Q", "alpha", "f_max", "kd_stance", "force_reference"}) | \
-        (set(solver) - set(OSQP_KEYS))
+    unknown = (set(data) - {"mpc", "osqp"}) | (set(mpc) - MPC_KEYS) | (set(solver) - set(OSQP_KEYS))
     if unknown:
         raise ConfigError(f"{path}: unknown field(s) {sorted(unknown)}")
     try:
@@ -206,7 +201,9 @@ class ConvexMPC:
         k = int(min(max((t - self.plan["t0"]) / self.st.dt, 0), self.st.horizon - 1))
         omega_world = euler_to_rotation(body[0:3]) @ body[6:9]
         damping = -self.st.kd_stance * np.cross(omega_world, self._feet - body[3:6])  # (4, 3)
-        return self.plan["forces"][k] + damping.reshape(-1) * (self.plan["forces"][k].reshape(NLEG, 3)[:, 2:3] > 0).repeat(3, 1).reshape(-1)
+        forces = self.plan["forces"][k]
+        loaded = forces.reshape(NLEG, 3)[:, 2:3] > 0  # the damping acts on the legs the plan puts on the ground
+        return forces + (damping * loaded).reshape(-1)
 
     def swing_targets(self, t: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The reference foothold of each leg's next touchdown in the horizon, else the Raibert foothold beyond."""

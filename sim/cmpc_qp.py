@@ -100,7 +100,8 @@ class ConvexMPCQP:
         self.rows, self.cols = (v.astype(np.int64) for v in np.nonzero(generic.T)[::-1])  # CSC order
         self._A = sp.csc_matrix((generic[self.rows, self.cols], (self.rows, self.cols)), shape=generic.shape)
         assert self._A.nnz == len(self.rows), "the pattern must hold every structural entry once"
-        self._P = sp.diags(np.concatenate([np.tile(2 * settings.Q, H), np.full(H * NF, 2 * settings.alpha * self.force_unit ** 2)]),
+        force_weight = 2 * settings.alpha * self.force_unit ** 2
+        self._P = sp.diags(np.concatenate([np.tile(2 * settings.Q, H), np.full(H * NF, force_weight)]),
                            format="csc")
         self._friction_upper = np.tile(np.r_[np.zeros(4), 1.0], H * NLEG)  # x f_max on the f_z rows
         self.solver = osqp.OSQP()

@@ -47,13 +47,10 @@ class ControllerConfig:
         every weight and gain keeps its meaning in the robot's own units of mass m, leg length l (thigh + calf)
         and gravity g, so that the same file serves a 2.5 kg and a 50 kg robot. For the reference robot the
         factors are exactly 1."""
-        mu = robot.mass / self.reference_mass
-        lam = float(np.mean([leg.thigh_length + leg.calf_length for leg in robot.legs])) / self.reference_leg_length
+        mu, lam = self.size_ratios(robot)
         if abs(mu - 1.0) < 1e-9 and abs(lam - 1.0) < 1e-9:  # the reference robot itself: no rounding
             return self
-        # weight ~ 1 / unit^2: angles rad; positions l; body rates sqrt(g/l); velocities sqrt(g l); forces m g;
-        # joint rates sqrt(g/l)
-        body = np.concatenate([np.ones(3), np.full(3, lam ** -2), np.full(3, lam), np.full(3, 1 / lam)])
+        body = body_weight_factors(lam)
         w, wt = self.w.copy(), self.w_terminal.copy()
         w[W.body.slice] *= body
         w[W.foothold.slice] *= lam ** -2
@@ -68,18 +65,34 @@ class ControllerConfig:
                        kd_stance_joint=self.kd_stance_joint * damping, kp_landing=self.kp_landing * stiffness,
                        kd_landing=self.kd_landing * damping)
 
+    def size_ratios(self, robot) -> tuple[float, float]:
+        """(mu, lam): the robot's mass and mean leg length (thigh + calf) over the reference robot's."""
+        legs = float(np.mean([leg.thigh_length + leg.calf_length for leg in robot.legs]))
+        return robot.mass / self.reference_mass, legs / self.reference_leg_length
+
     def mpc_settings(self) -> dict:
         """Keyword settings for :class:`hkd.solver.MPC`."""
         return dict(N=self.N, dt=self.dt, replan_iterations=self.replan_iterations, barrier_eps=self.barrier_eps,
                     barrier_delta=self.barrier_delta)
 
 
-def load_config(path: str | Path = CONFIG_FILE) -> ControllerConfig:
-    path = Path(path)
+def body_weight_factors(lam: float) -> np.ndarray:
+    """(12,) the factors of weights on [theta, p, omega, v] for leg-length ratio lam: weight ~ 1 / unit^2 with
+    angles in rad, positions in l, body rates in sqrt(g / l), velocities in sqrt(g l)."""
+    return np.concatenate([np.ones(3), np.full(3, lam ** -2), np.full(3, lam), np.full(3, 1 / lam)])
+
+
+def read_toml(path: Path) -> dict:
+    """A configuration file's tables; ConfigError names the file."""
     try:
-        data = tomllib.loads(path.read_text())
+        return tomllib.loads(path.read_text())
     except (OSError, tomllib.TOMLDecodeError) as e:
         raise ConfigError(f"{path}: {e}") from None
+
+
+def load_config(path: str | Path = CONFIG_FILE) -> ControllerConfig:
+    path = Path(path)
+    data = read_toml(path)
 
     def get(section: str, key: str, n: int | None = None, positive: bool = False):
         try:
