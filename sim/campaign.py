@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from codegen.robot import list_robots
+from codegen.robot import list_robots, load_robot
 
 from .closed_loop import CONTROLLERS, Push
 from .estimation import ESTIMATORS
@@ -195,8 +195,6 @@ def _sweep_runs(sweep: dict, i: int, base: dict, plant: dict, file: str) -> list
 
 
 def _run(where, name, point, plant, robot, motion, seed, ctrl, est, duration) -> RunSpec:
-    from codegen.robot import load_robot
-
     p = dict(point)
     plant = {**plant, **{k.split(".", 1)[1]: v for k, v in p.items() if k.startswith("plant.")}}
     if "payload_fraction" in p:

@@ -36,8 +36,7 @@ def run_one(params: dict) -> dict:
         r = run(SimOptions(robot=params["robot"], motion=params["motion"], duration=params["duration"],
                            seed=params["seed"], controller=params["controller"], estimator=params["estimator"],
                            push=spec.push(), plant=spec.plant()))
-        metrics = {k: v for k, v in r.metrics.items()}
-        return {"id": spec.id, "params": params, "status": "ok", "metrics": metrics,
+        return {"id": spec.id, "params": params, "status": "ok", "metrics": dict(r.metrics),
                 "wall_s": time.perf_counter() - t0}
     except Exception as e:  # a run that raises is a record, not the end of the campaign
         return {"id": spec.id, "params": params, "status": "error", "error": f"{type(e).__name__}: {e}",

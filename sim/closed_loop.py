@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections import deque
 from dataclasses import dataclass, field
 
 import mujoco
@@ -185,8 +186,8 @@ class ClosedLoop:
         self.n_ticks = int(round(self.duration / cfg.leg_dt))
         self.log_data = RunLog(self.n_ticks)
         self.noise_rng = np.random.default_rng(opts.seed + 1)  # sensor noise, apart from the estimator's stream
-        self.delayed: list[Measurement] = []  # the last measurements, for the plant's latency
         self.n_delay = int(round(opts.plant.latency / cfg.leg_dt))
+        self.delayed: deque[Measurement] = deque(maxlen=self.n_delay + 1)  # the last ones, for the plant's latency
         self.failing_for = 0.0  # s of consecutive failed replans
 
     def measure(self, t: float) -> Measurement:
@@ -210,7 +211,7 @@ class ClosedLoop:
         if self.n_delay == 0:
             return m
         self.delayed.append(m)
-        old = self.delayed.pop(0) if len(self.delayed) > self.n_delay else self.delayed[0]
+        old = self.delayed[0]  # n_delay ticks old once the buffer is full, the first measurement before
         return Measurement(t=t, body=old.body, R=old.R, feet=old.feet, q=old.q, dq=old.dq, contact=contact,
                            touching=old.touching)
 

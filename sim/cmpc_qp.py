@@ -30,6 +30,8 @@ from numpy.typing import NDArray
 
 from hkd.abi import GRAVITY, NLEG
 
+from .rotations import rot_z
+
 Array = NDArray[np.float64]
 NS = 12  # SRB state
 NF = 3 * NLEG  # GRFs
@@ -44,15 +46,10 @@ def skew(r: Array) -> Array:
     return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
 
 
-def rz(yaw: float) -> Array:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
 def srb_dynamics(yaw: float, levers: Array, mass: float, inertia: Array, dt: float) -> tuple[Array, Array, Array]:
     """(A_d (12, 12), B_d (12, 12), g_d (12,)) of one step: the discretised linear SRB model about ``yaw`` with the
     four lever arms ``levers`` (4, 3), contact point minus CoM, world frame."""
-    Rz = rz(yaw)
+    Rz = rot_z(yaw)
     inv_inertia = np.linalg.inv(Rz @ inertia @ Rz.T)
     A = np.zeros((NS, NS))
     A[0:3, 6:9] = Rz.T

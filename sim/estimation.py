@@ -75,10 +75,9 @@ class KalmanEstimator:
         self.F[0:3, 3:6] = dt * np.eye(3)
         self.F[3:6, 6:9] = -dt * np.eye(3)
 
-    def _foot_kinematics(self, xt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _foot_kinematics(self, xt: np.ndarray, feet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(foot - CoM (4, 3), foot velocity - CoM velocity (4, 3)), world, as leg kinematics measure them."""
         m, d = self.mj.model, self.mj.data
-        feet = d.xpos[self.mj.foot_body]
         rel = feet - xt[3:6] + self.rng.normal(0, NOISE["kin_pos"], (4, 3))
         vel = np.zeros((4, 3))
         down = np.array([0.0, 0.0, -self.mj.robot.foot_radius])
@@ -95,7 +94,7 @@ class KalmanEstimator:
         xt, _ = self.truth.body()
         th = xt[0:3] + self.rng.normal(0, NOISE["attitude"], 3)
         om = xt[6:9] + self.rng.normal(0, NOISE["gyro"], 3)
-        rel, rel_vel = self._foot_kinematics(xt)
+        rel, rel_vel = self._foot_kinematics(xt, feet_measured)
         if self.s is None:
             self.s = np.concatenate([xt[3:6], xt[9:12], np.zeros(3), (xt[3:6] + rel).ravel()])
         sensed = np.ones(4, bool) if touching is None else np.asarray(touching, bool)  # the foot force sensors

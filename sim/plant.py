@@ -9,7 +9,7 @@ against a range and named on error. The default plant is the nominal robot on fl
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields
 
 import mujoco
 import numpy as np
@@ -212,15 +212,3 @@ def torque_speed_limit(tau: np.ndarray, dq: np.ndarray, tau_max: np.ndarray, dq_
     """tau clipped to the motors' torque-speed line: |tau| <= tau_max (1 - |dq| / dq_max), never below 0."""
     bound = tau_max * np.clip(1.0 - np.abs(dq) / dq_max, 0.0, 1.0)
     return np.clip(tau, -bound, bound)
-
-
-def with_fields(plant: Plant, values: dict) -> Plant:
-    """``plant`` with the fields of a flat dict changed (``terrain.height`` etc. for the terrain), checked."""
-    merged = {f.name: getattr(plant, f.name) for f in fields(Plant) if f.name != "terrain"}
-    terrain = {f.name: getattr(plant.terrain, f.name) for f in fields(Terrain)}
-    for key, v in values.items():
-        if key.startswith("terrain."):
-            terrain[key.split(".", 1)[1]] = v
-        else:
-            merged[key] = v
-    return plant_from_dict({**merged, "terrain": terrain}) if values else replace(plant)
