@@ -16,6 +16,7 @@
 #   make sim-suite             every motion on both robots in MuJoCo, summary in build/sim/suite.json
 #   make compare               HKD-MPC against the convex MPC baseline, side by side (build/compare/compare.md)
 #   make campaign              campaigns/robustness.toml on 2 worker processes, report in build/campaigns/robustness/
+#   make jump-grid             every jump with one target changed at a time, A1 and Mini Cheetah (build/jump_grid/)
 
 .DEFAULT_GOAL := all
 PYTHON ?= python3
@@ -53,7 +54,7 @@ RT_SRCS := $(wildcard runtime_c/src/*.c)
 RT_HDRS := $(wildcard runtime_c/src/*.h runtime_c/include/*.h) generated/hkd_model.h
 RT_OBJS := $(patsubst runtime_c/src/%.c,build/runtime/%.o,$(RT_SRCS))
 
-.PHONY: all venv generate check-generated test test-c test-asan fuzz example install demo bench sim-suite compare campaign clean \
+.PHONY: all venv generate check-generated test test-c test-asan fuzz example install demo bench sim-suite compare campaign jump-grid clean \
   distclean FORCE
 FORCE:
 all: build/libhkd_runtime.a $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.so build/$(r)/lib$(r)_hkd.a)
@@ -193,6 +194,9 @@ compare: $(STAMP) all
 
 campaign: $(STAMP) all
 	OPENBLAS_NUM_THREADS=1 $(VENV)/bin/hkd campaign campaigns/robustness.toml --workers 2
+
+jump-grid: $(STAMP) all
+	OPENBLAS_NUM_THREADS=1 $(VPY) -m sim.jump_grid
 
 clean:
 	rm -rf build

@@ -64,12 +64,19 @@ class VectorLayout:
 STATE = VectorLayout.of("X", ("theta", 3), ("position", 3), ("omega", 3), ("velocity", 3), ("feet", 12, True))
 # u = [lambda_1..lambda_4 (world), uJ_1..uJ_4] (eq. 7).
 CONTROL = VectorLayout.of("U", ("grf", 12, True), ("joint_velocity", 12, True))
-# Per-node reference: body state, swing joint angles, stance foothold relative to p (p_f - p), GRF (eq. 4).
-REFERENCE = VectorLayout.of("REF", ("body", 12), ("joint", 12, True), ("foothold", 12, True), ("grf", 12, True))
-# Running weights of eq. (10): Q_b, Q_J, Q_f, R_lambda, R_J (per axis, the same for every leg) and w_inactive.
+# Per-node reference: body state, swing joint angles, stance foothold relative to p (p_f - p), GRF (eq. 4), and
+# per leg the 3x3 map M_j = J_j(q)^T R(theta)^T (column-major) from its GRF to its joint torques (tau = -M lambda)
+# at the reference's stance pose: generated as stance_torque_map, evaluated by the reference generator.
+REFERENCE = VectorLayout.of("REF", ("body", 12), ("joint", 12, True), ("foothold", 12, True), ("grf", 12, True),
+                            ("torque_map", 36))
+# Running weights of eq. (10): Q_b, Q_J, Q_f, R_lambda, R_J (per axis, the same for every leg) and w_inactive;
+# then the leg-limit barrier (codegen/model.py, limb_barrier): its weight, and the fractions of the joint torque
+# limits and of the leg's reach that a stance leg may use.
 WEIGHTS = VectorLayout.of("W", ("body", 12), ("joint", 3), ("foothold", 3), ("grf", 3), ("joint_velocity", 3),
-                          ("inactive", 1))
-# Terminal weights: Q_b, Q_J, Q_f.
-TERMINAL_WEIGHTS = VectorLayout.of("WT", ("body", 12), ("joint", 3), ("foothold", 3))
+                          ("inactive", 1), ("limb_barrier", 1), ("torque_fraction", 1), ("reach_fraction", 1))
+# Terminal weights: Q_b, Q_J, Q_f, and the reach part of the leg-limit barrier (its weight and fraction; the terminal
+# node has no controls, hence no torques).
+TERMINAL_WEIGHTS = VectorLayout.of("WT", ("body", 12), ("joint", 3), ("foothold", 3), ("limb_barrier", 1),
+                                   ("reach_fraction", 1))
 
 LAYOUTS = {"x": STATE, "u": CONTROL, "ref": REFERENCE, "w": WEIGHTS, "w_terminal": TERMINAL_WEIGHTS}

@@ -29,6 +29,8 @@ NMODE = 2 ** NLEG  # contact modes; mode m has leg j in stance when bit j of m i
 NKEPT = 3 * NLEG  # controls a contact mode keeps: per leg its GRF in stance, its joint-velocity command in swing
 QROW = NX + 4  # rows of a q_function R block: [Qux_a (24); Qu_a; 0; 0; 0] per kept control a (the runtime's layout)
 GRAVITY = 9.81
+MIN_LIMIT_FRACTION = 1e-3  # smallest torque or reach fraction (weights of 0 would divide by zero)
+LIMB_BARRIER_DELTA = 0.01  # relaxation point of the leg-limit barrier, in its normalised rows: about 1 % of a limit
 
 TH, POS, OM, VEL = STATE.theta.slice, STATE.position.slice, STATE.omega.slice, STATE.velocity.slice
 y_slice, lam_slice, uj_slice = STATE.feet.leg, CONTROL.grf.leg, CONTROL.joint_velocity.leg
@@ -77,6 +79,14 @@ def euler_rate_matrix(theta):
     )
 
 
+def relaxed_log_barrier(g, delta):
+    """-ln g for g > delta, else the quadratic 0.5 [((g - 2 delta)/delta)^2 - 1] - ln delta that continues it with
+    the same value, slope and curvature at delta: finite and convex for every g (Hauser and Saccon's relaxation)."""
+    inner = -ca.log(ca.fmax(g, delta))  # fmax keeps the unused branch finite
+    outer = 0.5 * (((g - 2 * delta) / delta) ** 2 - 1) - ca.log(delta)
+    return ca.if_else(g > delta, inner, outer)
+
+
 @dataclass(frozen=True)
 class HKDModel:
     """Symbolic building blocks for one robot; all CasADi SX expressions of fresh symbols."""
@@ -91,6 +101,17 @@ class HKDModel:
         Rh = Ra @ rot_axis(leg.hip_axis, q[1])
         Rk = Rh @ rot_axis(leg.knee_axis, q[2])
         return Ra @ ca.DM(leg.thigh_offset) + Rh @ ca.DM(leg.knee_offset) + Rk @ ca.DM(leg.foot_offset)
+
+    def leg_reach(self, j: int) -> float:
+        """Largest distance (m) from leg j's abad joint to its foot-sphere centre: the straight knee."""
+        leg = self.robot.legs[j]
+        q = ca.DM([0.0, 0.0, leg.knee_straight])
+        return float(ca.norm_2(ca.DM(self.leg_chain(j, q))))
+
+    def abad_to_foot(self, j: int, x):
+        """Stance foot j relative to its abad joint, world axes: y_j - p - R hip_j (3,). (The same length as the
+        body-axes R^T (y_j - p) - hip_j; with R on a constant the derivatives take a sixth fewer operations.)"""
+        return x[y_slice(j)] - x[POS] - euler_to_rotation(x[TH]) @ ca.DM(self.robot.hip_positions[j])
 
     def foot_in_body(self, j: int, q):
         return ca.DM(self.robot.hip_positions[j]) + self.leg_chain(j, q)
@@ -149,7 +170,7 @@ class HKDModel:
     # ---- cost, paper eq. (10) ----------------------------------------------------------------------------------
     def running_cost(self, x, u, s, ref, w, dt):
         """dt * [ |dx_B|^2_Qb + sum_swing |dq|^2_QJ + sum_stance |d(p_f - p)|^2_Qf + sum_stance |dlambda|^2_Rl
-        + sum_swing |uJ|^2_RJ + w_inactive (|lambda_swing|^2 + |uJ_stance|^2) ].
+        + sum_swing |uJ|^2_RJ + w_inactive (|lambda_swing|^2 + |uJ_stance|^2) + limb_barrier ].
 
         The last term is the documented cost on controls that have no effect in the current mode (the GRF of a
         swing leg, the joint-velocity command of a stance leg); it keeps Quu positive definite."""
@@ -166,17 +187,56 @@ class HKDModel:
             dlam = lam - ref[REFERENCE.grf.leg(j)]
             c += (1 - s[j]) * (ca.sum1(qj * dq**2) + ca.sum1(rj * uj**2) + w_in * ca.sumsqr(lam))
             c += s[j] * (ca.sum1(qf * dfoot**2) + ca.sum1(rl * dlam**2) + w_in * ca.sumsqr(uj))
-        return dt * c
+        return dt * (c + self.limb_barrier(x, u, s, ref, w))
+
+    # ---- leg limits in stance ----------------------------------------------------------------------------------
+    def torque_map(self, j: int, theta, q):
+        """M_j = J_j(q)^T R(theta)^T (3x3): stance leg j's joint torques are tau_j = -M_j lambda_j."""
+        return ca.jacobian(self.leg_chain(j, q), q).T @ euler_to_rotation(theta).T
+
+    def limb_constraints(self, j: int, x, u, ref, w):
+        """g >= 0 rows of stance leg j, normalised (4,): 1 - (tau_i / (torque_fraction tau_max_i))^2 for its three
+        joints (tau = -M_j lambda_j with M_j the reference's torque map, the map at the reference's stance pose; one
+        row holds both signs: -ln(1 - r^2) = -ln(1 - r) - ln(1 + r)), and 1 - |foot - abad|^2 / (reach_fraction
+        reach)^2 (the foot within the leg's reach). Each row is 1 at no load and 0 at its limit, for any fraction."""
+        W = WEIGHTS
+        # a fraction below MIN_LIMIT_FRACTION counts as that: the rows stay finite for any weights the runtime accepts
+        frac_t = ca.fmax(w[W.torque_fraction.offset], MIN_LIMIT_FRACTION)
+        frac_r = ca.fmax(w[W.reach_fraction.offset], MIN_LIMIT_FRACTION)
+        start = REFERENCE.torque_map.offset + 9 * j
+        tau = -ca.reshape(ref[start:start + 9], 3, 3) @ u[lam_slice(j)]
+        r = tau / (frac_t * ca.DM(self.robot.legs[j].tau_max))
+        return ca.vertcat(1 - r ** 2, self.reach_constraint(j, x, frac_r))
+
+    def reach_constraint(self, j: int, x, frac_r):
+        """1 - |foot - abad|^2 / (frac_r reach)^2 >= 0: stance foot j within its leg's reach."""
+        return 1 - ca.sumsqr(self.abad_to_foot(j, x)) / (frac_r * self.leg_reach(j)) ** 2
+
+    def limb_barrier(self, x, u, s, ref, w):
+        """w_limb * sum over stance legs of the relaxed log barrier of :meth:`limb_constraints` (delta =
+        LIMB_BARRIER_DELTA). It keeps the plan's stance torques within the joints' limits and the stance feet
+        within reach, so that a jump's take-off is one the legs can push (a weight of 0 switches it off)."""
+        total = 0
+        for j in range(NLEG):
+            g = self.limb_constraints(j, x, u, ref, w)
+            total += s[j] * sum(relaxed_log_barrier(g[i], LIMB_BARRIER_DELTA) for i in range(g.numel()))
+        weight = w[WEIGHTS.limb_barrier.offset]
+        return ca.if_else(weight > 0, weight * total, 0)  # a weight of 0 gives 0, even where the rows overflow
 
     def terminal_cost(self, x, s, ref, w):
-        """Paper eq. (10) terminal cost: body tracking and foot regularisation, no GRF term."""
+        """Paper eq. (10) terminal cost: body tracking and foot regularisation, no GRF term; plus the reach rows of
+        the leg-limit barrier (without it the terminal body cost pulled the last nodes beyond reach)."""
         WT = TERMINAL_WEIGHTS
         qb, qj, qf = w[WT.body.slice], w[WT.joint.slice], w[WT.foothold.slice]
         c = ca.sum1(qb * (x[0:NB] - ref[REFERENCE.body.slice]) ** 2)
+        frac_r = ca.fmax(w[WT.reach_fraction.offset], MIN_LIMIT_FRACTION)
         for j in range(NLEG):
             y = x[y_slice(j)]
             c += (1 - s[j]) * ca.sum1(qj * (y - ref[REFERENCE.joint.leg(j)]) ** 2)
             c += s[j] * ca.sum1(qf * ((y - x[POS]) - ref[REFERENCE.foothold.leg(j)]) ** 2)
+            g = self.reach_constraint(j, x, frac_r)
+            weight = w[WT.limb_barrier.offset]
+            c += s[j] * ca.if_else(weight > 0, weight * relaxed_log_barrier(g, LIMB_BARRIER_DELTA), 0)
         return c
 
     # ---- Q-function of one DDP step, paper Sec. V-A -------------------------------------------------------------
@@ -217,12 +277,8 @@ class HKDModel:
         B(g) = -ln g for g > delta, else 0.5 [((g - 2 delta)/delta)^2 - 1] - ln delta; weighted by eps."""
         mu = self.robot.mu
         fx, fy, fz = lam[0], lam[1], lam[2]
-        total = 0
-        for gi in (fz, mu * fz - fx, mu * fz + fx, mu * fz - fy, mu * fz + fy):
-            inner = -ca.log(ca.fmax(gi, delta))  # fmax keeps the unused branch finite
-            outer = 0.5 * (((gi - 2 * delta) / delta) ** 2 - 1) - ca.log(delta)
-            total += ca.if_else(gi > delta, inner, outer)
-        return eps * total
+        rows = (fz, mu * fz - fx, mu * fz + fx, mu * fz - fy, mu * fz + fy)
+        return eps * sum(relaxed_log_barrier(gi, delta) for gi in rows)
 
     def grf_barrier(self, u, s, eps, delta):
         """The barrier of every stance leg: sum_j s_j grf_barrier_leg(lambda_j)."""
@@ -330,6 +386,13 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
     F["grf_barrier_leg"] = ca.Function(
         "grf_barrier_leg", [lam, eps, delta], [bl, _dense(blam), _sparse(ca.jacobian(blam, lam))],
         ["lambda", "eps", "delta"], ["b", "b_lambda", "b_lambda_lambda"], opts)
+    lg = ca.vertcat(*[s[j] * m.limb_constraints(j, x, u, ref, w) for j in range(NLEG)])
+    F["limb_constraints"] = ca.Function(
+        "limb_constraints", [x, u, s, ref, w], [lg], ["x", "u", "s", "ref", "w"], ["g"], opts)
+    theta = SX.sym("theta", 3)
+    tmap = ca.vertcat(*[ca.vec(m.torque_map(j, theta, q[3 * j: 3 * j + 3])) for j in range(NLEG)])
+    F["stance_torque_map"] = ca.Function(
+        "stance_torque_map", [theta, q], [tmap], ["theta", "q"], ["torque_map"], opts)
     F["grf_reference"] = ca.Function("grf_reference", [s], [m.grf_reference(s)], ["s"], ["lambda_ref"], opts)
 
     base = SX.sym("base", 6)  # [theta, p]

@@ -29,8 +29,11 @@ Objective (eqs. 8a, 10) -- the barrier is part of the objective, scaled by dt li
   inequalities have no hard constraint here; the relaxed barrier (finite for every g) is their only treatment,
   exactly as in HS-DDP. The barrier parameters (eps, delta) are fixed, not driven to zero.
 
-Reference (``ref_k``, 48) = [x_B ref (12), swing joint ref (12), stance foothold ref as p_f - p (12), GRF ref (12)]
-and weights ``w`` (25) = [Qb, QJ, Qf, R_lambda, R_J, w_inactive], ``w_terminal`` (18) = [Qb, QJ, Qf]; see docs/conventions.md.
+Reference (``ref_k``, 84) = [x_B ref (12), swing joint ref (12), stance foothold ref as p_f - p (12), GRF ref (12),
+stance torque maps (36)] and weights ``w`` (28) = [Qb, QJ, Qf, R_lambda, R_J, w_inactive, limb barrier weight,
+torque fraction, reach fraction], ``w_terminal`` (18) = [Qb, QJ, Qf]; see docs/conventions.md. The running cost
+includes the leg-limit barrier (codegen/model.py, limb_barrier); ``hard_limits`` replaces it by the constraints
+themselves (limb_constraints >= 0 on every stance leg), the optimum the relaxed barrier approximates.
 
 Everything here works in numpy float64 and returns numpy arrays; no CasADi object leaks out.
 """
@@ -38,14 +41,15 @@ Everything here works in numpy float64 and returns numpy arrays; no CasADi objec
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
 import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .model import NLEG, NREF, NU, NW, NWT, NX, build_functions, y_slice
+from .layout import REFERENCE, TERMINAL_WEIGHTS, WEIGHTS
+from .model import NLEG, NREF, NU, NW, NWT, NX, HKDModel, build_functions, y_slice
 from .robot import RobotDescription
 
 Array = NDArray[np.float64]
@@ -61,9 +65,10 @@ def default_weights() -> tuple[Array, Array]:
     qb = [5, 4, 1, 1, 1, 30, 0.2, 0.2, 0.2, 4, 1, 0.5]
     qj, qf = [0.2] * 3, [60, 20, 0]
     r_lambda, r_j, w_inactive = [0.2] * 3, [0.1] * 3, [1e-3]
-    w = np.array(qb + qj + qf + r_lambda + r_j + w_inactive, dtype=float)
+    limits = [0.0, 1.0, 1.0]  # the leg-limit barrier is ours, not the authors': off here (weight 0)
+    w = np.array(qb + qj + qf + r_lambda + r_j + w_inactive + limits, dtype=float)
     qb_t = 20 * np.array([2, 1, 1, 1, 1, 20, 0.3, 0.3, 0.3, 1, 3, 1], dtype=float)
-    w_terminal = np.concatenate([qb_t, [20 * 0.01] * 3, 20 * np.array(qf, dtype=float)])
+    w_terminal = np.concatenate([qb_t, [20 * 0.01] * 3, 20 * np.array(qf, dtype=float), [0.0, 1.0]])
     assert w.shape == (NW,) and w_terminal.shape == (NWT,)
     return w, w_terminal
 
@@ -164,21 +169,25 @@ def standing_state(robot: RobotDescription, contact: ArrayLike = (1, 1, 1, 1)) -
 
 def make_reference(robot: RobotDescription, x0: ArrayLike, contacts: ArrayLike, settings: OCPSettings,
                    vx: float = 0.0) -> Array:
-    """Per-step reference (N+1, 48) (layout in the module docstring, paper eq. 10).
+    """Per-step reference (N+1, NREF) (layout in the module docstring, paper eq. 10).
 
     Body: zero angles and rates, height = standing CoM height, x = x0_x + vx k dt, y = x0_y, v = (vx, 0, 0).
-    Swing joints: q_default. Stance footholds p_f - p: :func:`nominal_footholds` (no Raibert term). GRF: eq. (4)."""
+    Swing joints: q_default. Stance footholds p_f - p: :func:`nominal_footholds` (no Raibert term). GRF: eq. (4).
+    Torque maps: ``stance_torque_map`` at the standing pose (zero attitude, q_default)."""
     x0 = np.asarray(x0, dtype=float)
     c = _check_contacts(contacts, settings.N)
     F = _functions(robot)
     feet = nominal_footholds(robot).ravel()
+    torque_map = np.asarray(F["stance_torque_map"](np.zeros(3), robot.q_default.ravel())).ravel()
     refs = np.zeros((settings.N + 1, NREF))
+    body = REFERENCE.body.offset
     for k in range(settings.N + 1):
-        refs[k, 3:6] = [x0[3] + vx * k * settings.dt, x0[4], robot.standing_com_height]
-        refs[k, 9] = vx
-        refs[k, 12:24] = robot.q_default.ravel()
-        refs[k, 24:36] = feet
-        refs[k, 36:48] = np.asarray(F["grf_reference"](c[k].astype(float))).ravel()
+        refs[k, body + 3:body + 6] = [x0[3] + vx * k * settings.dt, x0[4], robot.standing_com_height]
+        refs[k, body + 9] = vx
+        refs[k, REFERENCE.joint.slice] = robot.q_default.ravel()
+        refs[k, REFERENCE.foothold.slice] = feet
+        refs[k, REFERENCE.grf.slice] = np.asarray(F["grf_reference"](c[k].astype(float))).ravel()
+        refs[k, REFERENCE.torque_map.slice] = torque_map
     return refs
 
 
@@ -332,7 +341,7 @@ def _solver_status(name: str, stats: dict) -> str:
 def solve_reference(robot: RobotDescription, x0: ArrayLike, contacts: ArrayLike, refs: ArrayLike,
                     settings: OCPSettings = OCPSettings(),
                     warm_start: ReferenceSolution | tuple[ArrayLike, ArrayLike] | None = None,
-                    solver: str = "ipopt") -> ReferenceSolution:
+                    solver: str = "ipopt", hard_limits: bool = False) -> ReferenceSolution:
     """Solve the OCP of the module docstring (paper eq. 8) with ipopt or fatrop, exact Hessian.
 
     The NLP is built in SX from the symbolic functions with the schedule substituted, so each step is specialised
@@ -346,10 +355,19 @@ def solve_reference(robot: RobotDescription, x0: ArrayLike, contacts: ArrayLike,
     order, hence the same optimum.
 
     ``warm_start``: (X, U) or a previous solution; default :func:`initial_guess` ("hold"). Only primal values are
-    warm-started. ``settings.tol`` and ``settings.max_iter`` go to either solver."""
+    warm-started. ``settings.tol`` and ``settings.max_iter`` go to either solver.
+
+    ``hard_limits`` (ipopt only): the leg limits as inequality constraints limb_constraints(X_k, U_k) >= 0 on the
+    stance legs instead of their barrier (whose weight is then set to 0 in the objective)."""
     if solver not in SOLVERS:
         raise ValueError(f"solve_reference: solver must be one of {SOLVERS}, got {solver!r}")
+    if hard_limits and solver != "ipopt":
+        raise ValueError("solve_reference: hard_limits needs solver='ipopt'")
     st = settings
+    if hard_limits:
+        w_soft, wt_soft = np.array(st.w), np.array(st.w_terminal)
+        w_soft[WEIGHTS.limb_barrier.offset] = wt_soft[TERMINAL_WEIGHTS.limb_barrier.offset] = 0.0
+        st = replace(st, w=w_soft, w_terminal=wt_soft)
     t_build = time.perf_counter()
     F = _functions(robot)
     c = _check_contacts(contacts, st.N)
@@ -377,8 +395,17 @@ def solve_reference(robot: RobotDescription, x0: ArrayLike, contacts: ArrayLike,
     lbx = np.full(z.numel(), -np.inf)
     ubx = np.full(z.numel(), np.inf)
     lbx[:NX] = ubx[:NX] = x0  # X_0 = x0 (fatrop turns equal bounds into stage-0 equality rows itself)
+    limits, n_limits = [], 0
+    if hard_limits:
+        model = HKDModel(robot)
+        for k in range(st.N):
+            rows = F["limb_constraints"](X[k], U[k], ca.DM(c[k].astype(float)), ca.DM(refs[k]), settings.w)
+            limits += [rows[4 * j:4 * j + 4] for j in range(NLEG) if c[k, j]]
+        frac_r = float(settings.w_terminal[TERMINAL_WEIGHTS.reach_fraction.offset])
+        limits += [model.reach_constraint(j, X[st.N], frac_r) for j in range(NLEG) if c[st.N, j]]
+        n_limits = sum(r.numel() for r in limits)
     if solver == "ipopt":
-        g = ca.vertcat(*defects, *[hi for hk in h_by_step for hi in hk])
+        g = ca.vertcat(*defects, *[hi for hk in h_by_step for hi in hk], *limits)
         td_rows = np.arange(st.N * NX, st.N * NX + len(td))
         opts = {"ipopt.tol": st.tol, "ipopt.max_iter": st.max_iter, "ipopt.print_level": 0, "print_time": False,
                 "ipopt.sb": "yes"}
@@ -410,7 +437,9 @@ def solve_reference(robot: RobotDescription, x0: ArrayLike, contacts: ArrayLike,
     z0 = np.concatenate([v for k in range(st.N) for v in (Xg[k], Ug[k])] + [Xg[st.N]])
 
     t_solve = time.perf_counter()
-    res = nlp_solver(x0=z0, lbx=lbx, ubx=ubx, lbg=0, ubg=0)
+    n_eq = g.numel() - n_limits
+    ubg = np.concatenate([np.zeros(n_eq), np.full(n_limits, np.inf)])
+    res = nlp_solver(x0=z0, lbx=lbx, ubx=ubx, lbg=0, ubg=ubg)
     solve_time = time.perf_counter() - t_solve
     stats = nlp_solver.stats()
 

@@ -18,9 +18,10 @@ extern "C" {
 #define HKD_NU 24
 #define HKD_NB 12      /* body state [theta, p, omega, v] */
 #define HKD_NLEG 4
-#define HKD_NREF 48    /* [x_B ref (12), swing q ref (12), stance foothold rel. p ref (12), GRF ref (12)] */
-#define HKD_NW 25      /* running weights: Qb(12), QJ(3), Qf(3), R_lambda(3), R_J(3), w_inactive(1) */
-#define HKD_NWT 18     /* terminal weights: Qb(12), QJ(3), Qf(3) */
+#define HKD_NREF 84    /* [x_B ref (12), swing q ref (12), stance foothold rel. p ref (12), GRF ref (12)] */
+#define HKD_NW 28      /* running weights: Qb(12), QJ(3), Qf(3), R_lambda(3), R_J(3), w_inactive(1), limb_barrier(1),
+                          torque_fraction(1), reach_fraction(1) */
+#define HKD_NWT 20     /* terminal weights: Qb(12), QJ(3), Qf(3), limb_barrier(1), reach_fraction(1) */
 #define HKD_NGRF 5      /* GRF inequality rows per leg */
 #define HKD_NMODE 16     /* contact modes: leg j in stance when bit j is set */
 #define HKD_NKEPT 12     /* controls a mode keeps: per leg its GRF in stance, its joint velocities in swing */
@@ -39,15 +40,21 @@ extern "C" {
 #define HKD_REF_JOINT 12  /* per leg */
 #define HKD_REF_FOOTHOLD 24  /* per leg */
 #define HKD_REF_GRF 36  /* per leg */
+#define HKD_REF_TORQUE_MAP 48
 #define HKD_W_BODY 0
 #define HKD_W_JOINT 12
 #define HKD_W_FOOTHOLD 15
 #define HKD_W_GRF 18
 #define HKD_W_JOINT_VELOCITY 21
 #define HKD_W_INACTIVE 24
+#define HKD_W_LIMB_BARRIER 25
+#define HKD_W_TORQUE_FRACTION 26
+#define HKD_W_REACH_FRACTION 27
 #define HKD_WT_BODY 0
 #define HKD_WT_JOINT 12
 #define HKD_WT_FOOTHOLD 15
+#define HKD_WT_LIMB_BARRIER 18
+#define HKD_WT_REACH_FRACTION 19
 
 /* A CasADi-generated function: arg/res are arrays of pointers to blocks (inputs dense, column-major). */
 typedef int (*hkd_eval_fn)(const double** arg, double** res, int* iw, double* w, int mem);
@@ -74,42 +81,44 @@ typedef enum hkd_function_id {
   HKD_FN_GRF_CONSTRAINTS = 7,
   HKD_FN_GRF_BARRIER = 8,
   HKD_FN_GRF_BARRIER_LEG = 9,
-  HKD_FN_GRF_REFERENCE = 10,
-  HKD_FN_FOOT_POSITIONS = 11,
-  HKD_FN_LEG_KINEMATICS = 12,
-  HKD_FN_Q_FUNCTION_0000 = 13,
-  HKD_FN_Q_FUNCTION_1000 = 14,
-  HKD_FN_Q_FUNCTION_0100 = 15,
-  HKD_FN_Q_FUNCTION_1100 = 16,
-  HKD_FN_Q_FUNCTION_0010 = 17,
-  HKD_FN_Q_FUNCTION_1010 = 18,
-  HKD_FN_Q_FUNCTION_0110 = 19,
-  HKD_FN_Q_FUNCTION_1110 = 20,
-  HKD_FN_Q_FUNCTION_0001 = 21,
-  HKD_FN_Q_FUNCTION_1001 = 22,
-  HKD_FN_Q_FUNCTION_0101 = 23,
-  HKD_FN_Q_FUNCTION_1101 = 24,
-  HKD_FN_Q_FUNCTION_0011 = 25,
-  HKD_FN_Q_FUNCTION_1011 = 26,
-  HKD_FN_Q_FUNCTION_0111 = 27,
-  HKD_FN_Q_FUNCTION_1111 = 28,
-  HKD_FN_STAGE_0000 = 29,
-  HKD_FN_STAGE_1000 = 30,
-  HKD_FN_STAGE_0100 = 31,
-  HKD_FN_STAGE_1100 = 32,
-  HKD_FN_STAGE_0010 = 33,
-  HKD_FN_STAGE_1010 = 34,
-  HKD_FN_STAGE_0110 = 35,
-  HKD_FN_STAGE_1110 = 36,
-  HKD_FN_STAGE_0001 = 37,
-  HKD_FN_STAGE_1001 = 38,
-  HKD_FN_STAGE_0101 = 39,
-  HKD_FN_STAGE_1101 = 40,
-  HKD_FN_STAGE_0011 = 41,
-  HKD_FN_STAGE_1011 = 42,
-  HKD_FN_STAGE_0111 = 43,
-  HKD_FN_STAGE_1111 = 44,
-  HKD_FN_COUNT = 45
+  HKD_FN_LIMB_CONSTRAINTS = 10,
+  HKD_FN_STANCE_TORQUE_MAP = 11,
+  HKD_FN_GRF_REFERENCE = 12,
+  HKD_FN_FOOT_POSITIONS = 13,
+  HKD_FN_LEG_KINEMATICS = 14,
+  HKD_FN_Q_FUNCTION_0000 = 15,
+  HKD_FN_Q_FUNCTION_1000 = 16,
+  HKD_FN_Q_FUNCTION_0100 = 17,
+  HKD_FN_Q_FUNCTION_1100 = 18,
+  HKD_FN_Q_FUNCTION_0010 = 19,
+  HKD_FN_Q_FUNCTION_1010 = 20,
+  HKD_FN_Q_FUNCTION_0110 = 21,
+  HKD_FN_Q_FUNCTION_1110 = 22,
+  HKD_FN_Q_FUNCTION_0001 = 23,
+  HKD_FN_Q_FUNCTION_1001 = 24,
+  HKD_FN_Q_FUNCTION_0101 = 25,
+  HKD_FN_Q_FUNCTION_1101 = 26,
+  HKD_FN_Q_FUNCTION_0011 = 27,
+  HKD_FN_Q_FUNCTION_1011 = 28,
+  HKD_FN_Q_FUNCTION_0111 = 29,
+  HKD_FN_Q_FUNCTION_1111 = 30,
+  HKD_FN_STAGE_0000 = 31,
+  HKD_FN_STAGE_1000 = 32,
+  HKD_FN_STAGE_0100 = 33,
+  HKD_FN_STAGE_1100 = 34,
+  HKD_FN_STAGE_0010 = 35,
+  HKD_FN_STAGE_1010 = 36,
+  HKD_FN_STAGE_0110 = 37,
+  HKD_FN_STAGE_1110 = 38,
+  HKD_FN_STAGE_0001 = 39,
+  HKD_FN_STAGE_1001 = 40,
+  HKD_FN_STAGE_0101 = 41,
+  HKD_FN_STAGE_1101 = 42,
+  HKD_FN_STAGE_0011 = 43,
+  HKD_FN_STAGE_1011 = 44,
+  HKD_FN_STAGE_0111 = 45,
+  HKD_FN_STAGE_1111 = 46,
+  HKD_FN_COUNT = 47
 } hkd_function_id;
 
 /* Arguments and results of each function, in order (sizes in doubles; rows x cols: nonzeros when sparse):
@@ -118,46 +127,48 @@ typedef enum hkd_function_id {
  *   reset_map(x[24], s_before[4], s_after[4]) -> (x_plus[24], P[24x24: 92, sparse])
  *   touchdown_constraint(x[24], ground[1]) -> (h[4], h_x[4x24: 24, sparse])
  *   touchdown_hessian(x[24], weight[4]) -> (h_xx[24x24: 88, sparse])
- *   running_cost(x[24], u[24], s[4], ref[48], w[25], dt[1]) -> (l[1], lx[24], lu[24], lxx[24x24: 48, sparse], luu[24x24: 24, sparse], lux[24x24: 0, sparse])
- *   terminal_cost(x[24], s[4], ref[48], w[18]) -> (l[1], lx[24], lxx[24x24: 48, sparse])
+ *   running_cost(x[24], u[24], s[4], ref[84], w[28], dt[1]) -> (l[1], lx[24], lu[24], lxx[24x24: 222, sparse], luu[24x24: 48, sparse], lux[24x24: 0, sparse])
+ *   terminal_cost(x[24], s[4], ref[84], w[20]) -> (l[1], lx[24], lxx[24x24: 222, sparse])
  *   grf_constraints(u[24], s[4]) -> (g[20], g_u[480])
  *   grf_barrier(u[24], s[4], eps[1], delta[1]) -> (b[1], bu[24], buu[24x24: 28, sparse])
  *   grf_barrier_leg(lambda[3], eps[1], delta[1]) -> (b[1], b_lambda[3], b_lambda_lambda[3x3: 7, sparse])
+ *   limb_constraints(x[24], u[24], s[4], ref[84], w[28]) -> (g[16])
+ *   stance_torque_map(theta[3], q[12]) -> (torque_map[36])
  *   grf_reference(s[4]) -> (lambda_ref[12])
  *   foot_positions(base[6], q[12]) -> (p_feet[12])
  *   leg_kinematics(q[12]) -> (p_hip[12], J[36])
- *   q_function_0000(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   q_function_1000(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   q_function_0100(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   q_function_1100(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   q_function_0010(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   q_function_1010(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   q_function_0110(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   q_function_1110(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   q_function_0001(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   q_function_1001(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   q_function_0101(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   q_function_1101(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   q_function_0011(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   q_function_1011(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   q_function_0111(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   q_function_1111(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
- *   stage_0000(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
- *   stage_1000(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
- *   stage_0100(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
- *   stage_1100(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
- *   stage_0010(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
- *   stage_1010(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
- *   stage_0110(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
- *   stage_1110(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
- *   stage_0001(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
- *   stage_1001(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
- *   stage_0101(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
- *   stage_1101(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
- *   stage_0011(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
- *   stage_1011(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
- *   stage_0111(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
- *   stage_1111(x[24], u[24], ref[48], w[25], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   q_function_0000(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1000(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_0100(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1100(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_0010(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1010(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_0110(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1110(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_0001(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1001(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_0101(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1101(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_0011(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1011(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_0111(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   q_function_1111(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1], vx[24], vxx[576]) -> (Qx[24], Qxx[576], R[336], Quu[144])
+ *   stage_0000(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1000(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_0100(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1100(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_0010(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1010(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_0110(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1110(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_0001(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1001(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_0101(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1101(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_0011(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1011(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_0111(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
+ *   stage_1111(x[24], u[24], ref[84], w[28], dt[1], eps[1], delta[1]) -> (x_next[24], l[1])
  */
 
 typedef struct hkd_model {

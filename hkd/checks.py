@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 
+from codegen.layout import REFERENCE, TERMINAL_WEIGHTS, WEIGHTS
 from codegen.model import NLEG, NREF, NU, NW, NWT, NX, build_functions
 from codegen.robot import RobotDescription, list_robots, load_robot
 
@@ -56,7 +57,12 @@ def random_inputs(name: str, rng: np.random.Generator, robot: RobotDescription, 
     s = np.asarray(contact, dtype=float)
     x, u = random_state(rng, robot, s), random_control(rng, robot)
     ref = rng.uniform(-1, 1, NREF)
+    ref[REFERENCE.torque_map.slice] = rng.uniform(-0.3, 0.3, REFERENCE.torque_map.size)  # levers of a leg, m
     w = rng.uniform(0.1, 5, NW)
+    # the leg limits where a controller keeps them: fractions of 0.5-1 and a weight of 0.01-0.5. (Fractions of 0.1
+    # put every row deep in the relaxed quadratic, where its 1e8-sized Hessian leaves the comparisons no digits.)
+    w[WEIGHTS.limb_barrier.offset] = rng.uniform(0.01, 0.5)
+    w[WEIGHTS.torque_fraction.offset], w[WEIGHTS.reach_fraction.offset] = rng.uniform(0.5, 1.0, 2)
     if name in ("step", "step_derivatives"):
         return [x, u, s, rng.uniform(0.005, 0.02)]
     if name == "reset_map":
@@ -68,7 +74,10 @@ def random_inputs(name: str, rng: np.random.Generator, robot: RobotDescription, 
     if name == "running_cost":
         return [x, u, s, ref, w, rng.uniform(0.005, 0.02)]
     if name == "terminal_cost":
-        return [x, s, ref, rng.uniform(0.1, 5, NWT)]
+        wt = rng.uniform(0.1, 5, NWT)
+        wt[TERMINAL_WEIGHTS.limb_barrier.offset] = rng.uniform(0.01, 0.5)
+        wt[TERMINAL_WEIGHTS.reach_fraction.offset] = rng.uniform(0.5, 1.0)
+        return [x, s, ref, wt]
     if name == "grf_constraints":
         return [u, s]
     if name == "grf_barrier":
@@ -82,6 +91,10 @@ def random_inputs(name: str, rng: np.random.Generator, robot: RobotDescription, 
         junk = np.triu(rng.standard_normal((NX, NX)), 1)  # the upper triangle must not be read
         return [x, u, ref, w, rng.uniform(0.005, 0.02), rng.uniform(0.01, 0.1), rng.uniform(0.05, 0.2),
                 rng.standard_normal(NX), np.tril(G @ G.T / NX + np.eye(NX)) + junk]
+    if name == "limb_constraints":
+        return [x, u, s, ref, w]
+    if name == "stance_torque_map":
+        return [rng.uniform(-0.5, 0.5, 3), robot.q_default.reshape(-1) + rng.uniform(-0.4, 0.4, 12)]
     if name == "grf_reference":
         return [s]
     if name == "foot_positions":

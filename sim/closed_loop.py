@@ -25,6 +25,7 @@ from .contacts import ContactReading, ContactSensor
 from .controller import Controller, Measurement
 from .estimation import ESTIMATORS, GroundTruth, KalmanEstimator
 from .gaits import Motion, load_motion
+from .touchdown import MotionClock, sensed_contact
 from .cmpc import ConvexMPC
 from .hkd_mpc import HKDMPC
 from .legs import LegController
@@ -80,7 +81,7 @@ class SimOptions:
 
 # Per-tick log columns: (width, dtype). Preallocated for the whole run, so memory grows only by what is recorded.
 TICK_COLUMNS = {"t": (1, np.float64), "x": (12, np.float64), "ref": (12, np.float64), "cp": (4, np.int8),
-                "ca": (4, np.int8), "grf": (4, np.float64), "tau": (12, np.float64)}
+                "ca": (4, np.int8), "grf": (4, np.float64), "tau": (12, np.float64), "com": (3, np.float64)}
 
 
 @dataclass
@@ -161,6 +162,7 @@ class ClosedLoop:
         self.motor = np.array([mujoco.mj_name2id(mj.model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{n}_motor")
                                for leg in self.robot.legs for n in leg.joints])
         self.sensor = ContactSensor(mj, self.robot.foot_radius)
+        self.clock = MotionClock(self.motion, self.robot)  # motion time, re-timed at touchdowns (sim/touchdown.py)
         self.reference = ReferenceGenerator(self.robot, self.motion, self.model, N=cfg.N, dt=cfg.dt)
         self.controller: Controller = controller_factory(self.robot, cfg, self.reference, opts)
         self.legs = LegController(self.robot, self.model, cfg)
@@ -191,8 +193,8 @@ class ClosedLoop:
         self.failing_for = 0.0  # s of consecutive failed replans
 
     def measure(self, t: float) -> Measurement:
-        """What the controller sees at t: the estimate (or ground truth) and the joint sensors, with the plant's
-        sensor noise, as of the plant's latency ago."""
+        """What the controller sees at motion time t (the clock's, sim/touchdown.py): the estimate (or ground truth)
+        and the joint sensors, with the plant's sensor noise, as of the plant's latency ago."""
         contact = self.motion.contact(t + 1e-9)
         feet = self.mj.foot_positions()
         if self.estimator is None:
@@ -263,14 +265,14 @@ class ClosedLoop:
                 self.last_frame = mj.data.time
                 cb(mj.data.time, mj.model, mj.data)
         reading = self.sensor.read()
-        self.touching = reading.feet
+        self.touching = sensed_contact(self.robot, reading.normal_force)  # what a foot force sensor reports
         self.truth_now = self.truth.body()
         v = self.truth_now[0][9:12]
         self.accel_world = (v - self.prev_v) / self.cfg.leg_dt
         self.prev_v = v
         return reading
 
-    def log(self, m: Measurement, tau: np.ndarray, reading: ContactReading) -> bool:
+    def log(self, t: float, m: Measurement, tau: np.ndarray, reading: ContactReading) -> bool:
         """Record one tick; True when the robot has fallen, with the reason: the trunk on the ground, |roll| or
         |pitch| > 1.2 rad, the CoM below 40 % of the standing height, or SOLVER_FALL_S of failed replans."""
         log, dt = self.log_data, self.cfg.leg_dt
@@ -282,24 +284,30 @@ class ClosedLoop:
             if m.contact[j] and reading.feet[j]:
                 log.slip += self.sensor.slip_speed(j) * dt
         x = self.truth_now[0]
-        log.record(t=m.t, x=x, ref=self.ref_body, cp=m.contact, ca=reading.feet, grf=reading.normal_force, tau=tau)
+        log.record(t=t, x=x, ref=self.ref_body, cp=m.contact, ca=reading.feet, grf=reading.normal_force, tau=tau,
+                   com=self.mj.data.subtree_com[self.sensor.trunk])
         if log.fell_at is None:
             reason = ("trunk contact" if reading.trunk else "attitude" if max(abs(x[0]), abs(x[1])) > 1.2 else
                       "height" if x[5] < 0.4 * self.robot.standing_com_height else
                       "solver" if self.failing_for >= SOLVER_FALL_S else None)
             if reason:
-                log.fell_at, log.fall_reason = m.t, reason
+                log.fell_at, log.fall_reason = t, reason
         return log.fell_at is not None
 
     def run(self) -> Run:
         wall0 = time.perf_counter()
+        dt = self.cfg.leg_dt
+        body = self.truth_now[0]
         for tick in range(self.n_ticks):
-            m = self.measure(tick * self.cfg.leg_dt)
+            t = tick * dt
+            t_motion = self.clock.update(t, dt, body, self.touching) if tick else 0.0
+            m = self.measure(t_motion)
+            body = m.body
             x = self.controller.model_state(m)
             if tick % self.n_leg == 0:
                 self.replan(m.t, x)
             tau = self.leg_tick(m, x)
-            if self.log(m, tau, self.physics_steps(tau)):
+            if self.log(t, m, tau, self.physics_steps(tau)):
                 break
         return self.result(time.perf_counter() - wall0)
 
@@ -314,8 +322,9 @@ class ClosedLoop:
                   slip=lg.slip, wall_time=wall, leg_scuff_ticks=lg.leg_scuff_ticks, fall_reason=lg.fall_reason,
                   link_contact_s={mujoco.mj_id2name(self.mj.model, mujoco.mjtObj.mjOBJ_BODY, b): n * self.cfg.leg_dt
                                   for b, n in sorted(lg.link_ticks.items())},
-                  push=self.opts.push, standing_com_height=self.robot.standing_com_height)
+                  push=self.opts.push, standing_com_height=self.robot.standing_com_height, com=ticks["com"])
         out.metrics = metrics(out, self.motion)
+        out.metrics["touchdown_events"] = [{"t": t, "kind": k, "shift_s": d} for t, k, d in self.clock.events]
         return out
 
 

@@ -27,8 +27,8 @@ class ControllerConfig:
     replan_iterations: int
     barrier_eps: float
     barrier_delta: float
-    w: np.ndarray  # (25,) running weights [Q_b, Q_J, Q_f, R_lambda, R_J, w_inactive]
-    w_terminal: np.ndarray  # (18,) [Q_b, Q_J, Q_f]
+    w: np.ndarray  # running weights [Q_b, Q_J, Q_f, R_lambda, R_J, w_inactive, limb barrier] (codegen/layout.py)
+    w_terminal: np.ndarray  # [Q_b, Q_J, Q_f, limb barrier weight, reach fraction] (codegen/layout.py)
     swing_height: float
     kp_joint: np.ndarray  # (3,)
     kd_joint: np.ndarray
@@ -111,10 +111,13 @@ def load_config(path: str | Path = CONFIG_FILE) -> ControllerConfig:
     m = "mpc"
     w, wt = np.zeros(W.size), np.zeros(WT.size)  # placed by the generated layout (codegen/layout.py)
     for seg, key in ((W.body, "Q_body"), (W.joint, "Q_joint"), (W.foothold, "Q_foothold"), (W.grf, "R_grf"),
-                     (W.joint_velocity, "R_joint"), (W.inactive, "w_inactive")):
+                     (W.joint_velocity, "R_joint"), (W.inactive, "w_inactive"), (W.limb_barrier, "limb_barrier"),
+                     (W.torque_fraction, "torque_fraction"), (W.reach_fraction, "reach_fraction")):
         w[seg.slice] = get(m, key, seg.size)
     for seg, key in ((WT.body, "QT_body"), (WT.joint, "QT_joint"), (WT.foothold, "QT_foothold")):
         wt[seg.slice] = get(m, key, seg.size)
+    # the terminal node's reach barrier: the running one's weight and fraction
+    wt[WT.limb_barrier.offset], wt[WT.reach_fraction.offset] = w[W.limb_barrier.offset], w[W.reach_fraction.offset]
     N = get(m, "N", positive=True)
     iters = get(m, "replan_iterations", positive=True)
     if N != math.floor(N) or iters != math.floor(iters):

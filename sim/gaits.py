@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from .ballistics import TOUCHDOWN_OFFSET, apex_height, flight_time, takeoff_velocity
+
 MOTIONS_DIR = Path(__file__).resolve().parent / "motions"
 
 
@@ -79,13 +81,15 @@ class Segment:
     vx: float = 0.0  # forward velocity (body heading), m/s
     vy: float = 0.0  # lateral velocity, m/s
     yaw_rate: float = 0.0  # rad/s
+    apex: float | None = None  # flight: CoM apex relative to the standing CoM height, m (sim/jumps.py)
+    distance: float | None = None  # flight: horizontal CoM travel in the air, m
 
 
 SEGMENT_FIELDS = {"gait": str, "duration": float, "height_offset": float, "vx": float, "vy": float,
-                  "yaw_rate": float}
+                  "yaw_rate": float, "apex": float, "distance": float}
 # Ranges of the numeric fields: far beyond any legged robot, tight enough that a typo (1e300 s, 50 m/s) is caught.
 SEGMENT_RANGES = {"duration": (0.0, 3600.0), "height_offset": (-1.0, 1.0), "vx": (-10.0, 10.0),
-                  "vy": (-10.0, 10.0), "yaw_rate": (-10.0, 10.0)}
+                  "vy": (-10.0, 10.0), "yaw_rate": (-10.0, 10.0), "apex": (-1.0, 2.0), "distance": (-10.0, 10.0)}
 MAX_MOTION_DURATION = 3600.0  # s, the whole motion
 MAX_SEGMENTS = 10000
 
@@ -155,6 +159,42 @@ class Motion:
         return g.stance_time if 0.0 < g.duty < 1.0 else 0.2
 
 
+def ballistic_flight(d: dict, before: Segment | None, where: str) -> dict:
+    """A flight segment's fields resolved by ballistics (sim/ballistics.py: the CoM is in free fall): it takes off
+    at the height of the segment before it (the push), h_to, and touches down at the standing height. The user
+    gives ``apex`` (T follows) or ``duration`` (the apex follows), and ``distance`` (vx = distance / T) or ``vx``."""
+    if before is None:
+        raise MotionFileError(f"{where}: a flight needs a segment before it (the push it takes off from)")
+    if "height_offset" in d and d["height_offset"] != 0.0:
+        raise MotionFileError(f"{where}: field 'height_offset' does not apply to a flight: its height is ballistic "
+                              f"from the take-off; give 'apex' or 'duration'")
+    h_to = before.height_offset
+    if before.vx != 0.0 and before.gait in ("jump", "stand"):
+        raise MotionFileError(f"{where}: the push before a flight ramps to the flight's speed; give the speed in the "
+                              f"flight ('distance' or 'vx'), not in the push (vx = {before.vx:g})")
+    if d.get("apex") is not None:
+        if "duration" in d:
+            raise MotionFileError(f"{where}: give the flight's 'apex' or its 'duration', not both: each fixes the "
+                                  f"other (free fall from the take-off height)")
+        if d["apex"] <= max(h_to, TOUCHDOWN_OFFSET):
+            raise MotionFileError(f"{where}: field 'apex' = {d['apex']:g} m must be above the take-off height "
+                                  f"(the push segment's height_offset, {h_to:g} m) and the standing height (0)")
+        d["duration"] = flight_time(d["apex"], h_to)
+    else:
+        if takeoff_velocity(d["duration"], h_to) < 0:
+            raise MotionFileError(f"{where}: a {d['duration']:g} s flight from {h_to:g} m is a drop, not a jump; "
+                                  f"make it longer or take off lower")
+        d["apex"] = apex_height(d["duration"], h_to)
+    if d.get("distance") is not None:
+        if "vx" in d:
+            raise MotionFileError(f"{where}: give the flight's 'distance' or its 'vx', not both")
+        d["vx"] = d["distance"] / d["duration"]
+    else:
+        d["distance"] = d.get("vx", 0.0) * d["duration"]
+    d["height_offset"] = h_to
+    return d
+
+
 def gait_composer(segments, name: str = "motion", source: str = "<segments>") -> Motion:
     """Validate ``segments`` (Segment objects or dicts with the SEGMENT_FIELDS keys) and compose a Motion."""
     out = []
@@ -173,22 +213,31 @@ def gait_composer(segments, name: str = "motion", source: str = "<segments>") ->
         if unknown:
             raise MotionFileError(f"{source}: segment {i}: unknown field(s) {sorted(unknown)}; "
                                   f"known: {sorted(SEGMENT_FIELDS)}")
-        for key in ("gait", "duration"):
-            if key not in d:
-                raise MotionFileError(f"{source}: segment {i}: missing field {key!r}")
+        if "gait" not in d:
+            raise MotionFileError(f"{source}: segment {i}: missing field 'gait'")
         if not isinstance(d["gait"], str) or d["gait"] not in GAITS:
             raise MotionFileError(f"{source}: segment {i}: gait {d['gait']!r} unknown; known: {sorted(GAITS)}")
+        if d["gait"] != "flight":
+            for key in ("apex", "distance"):
+                if d.get(key) is not None:
+                    raise MotionFileError(f"{source}: segment {i}: field {key!r} belongs to a flight segment, "
+                                          f"not to {d['gait']!r}")
+        if "duration" not in d and not (d["gait"] == "flight" and d.get("apex") is not None):
+            raise MotionFileError(f"{source}: segment {i}: missing field 'duration'"
+                                  + (" (or 'apex')" if d["gait"] == "flight" else ""))
         for key, typ in SEGMENT_FIELDS.items():
             if key in d and typ is float:
                 v = d[key]
                 if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                     raise MotionFileError(f"{source}: segment {i}: field {key!r} must be a finite number, got {v!r}")
                 d[key] = float(v)
-        if d["duration"] <= 0:
+        if d.get("duration", 1.0) <= 0:
             raise MotionFileError(f"{source}: segment {i}: field 'duration' must be > 0, got {d['duration']}")
         for key, (low, high) in SEGMENT_RANGES.items():
-            if key in d and not low <= d[key] <= high:
+            if d.get(key) is not None and not low <= d[key] <= high:
                 raise MotionFileError(f"{source}: segment {i}: field {key!r} must be in [{low}, {high}], got {d[key]}")
+        if d["gait"] == "flight" and not (isinstance(s, Segment) and s.apex is not None):  # not yet resolved
+            d = ballistic_flight(d, out[-1] if out else None, f"{source}: segment {i}")
         out.append(Segment(**d))
     total = sum(seg.duration for seg in out)
     if total > MAX_MOTION_DURATION:

@@ -38,13 +38,28 @@ class Run:
     link_contact_s: dict = field(default_factory=dict)  # link name -> seconds on the ground (links other than feet)
     push: object = None  # the sim.closed_loop.Push of the run, if any
     standing_com_height: float = 0.0  # m, the robot's (for the minimum-height metric)
+    com: np.ndarray | None = None  # (T, 3) the whole robot's centre of mass (MuJoCo), legs included
+
+
+LANDING_FORCE_WINDOW = 0.01  # s: the landing force is the peak of its 10 ms average (the first millisecond's
+# collision of the foot's own mass is not a force the legs hold)
+
+
+def _moving_average(f: np.ndarray, window: float, dt: float) -> float:
+    """The largest mean of ``f`` over ``window`` s (the whole of f if shorter)."""
+    n = max(1, min(len(f), int(round(window / dt)))) if dt > 0 else 1
+    return float(np.convolve(f, np.ones(n) / n, mode="valid").max()) if len(f) else 0.0
 
 
 def flights(r: Run, min_duration: float = 0.05) -> list[dict]:
     """Every interval with all four feet off the ground (MuJoCo contacts) for at least ``min_duration``: take-off
-    and landing time, flight time, CoM displacement over the flight, peak CoM height, and the landing impact (peak
-    total normal GRF within 0.1 s of touchdown)."""
+    and landing time, flight time, the body point's (the HKD model's CoM: the standing CoM fixed to the trunk)
+    displacement over the flight and its peak height, the same of the whole robot's CoM (``com_``: A1's legs are
+    56 % of its mass, and in the air they move it by centimetres against the trunk), and the landing impact (peak
+    total normal GRF within 0.1 s of touchdown; ``landing_force_N`` its peak 10 ms average), and the lowest CoM
+    height within 0.5 s of touchdown."""
     air = r.contact_actual.sum(axis=1) == 0
+    com = r.com if r.com is not None else r.x[:, 3:6]
     out, k, n = [], 0, len(r.t)
     dt = float(r.t[1] - r.t[0]) if n > 1 else 0.0
     while k < n:
@@ -56,10 +71,15 @@ def flights(r: Run, min_duration: float = 0.05) -> list[dict]:
             e += 1
         if (e - k) * dt >= min_duration and e < n:
             after = slice(e, min(n, e + int(round(0.1 / dt)) + 1))
+            landing = slice(e, min(n, e + int(round(0.5 / dt)) + 1))
             out.append({"takeoff_t": float(r.t[k]), "landing_t": float(r.t[e]), "flight_time": (e - k) * dt,
                         "distance": float(np.linalg.norm(r.x[e, 3:5] - r.x[k, 3:5])),
                         "peak_height": float(r.x[k:e, 5].max()),
-                        "landing_impact_N": float(r.grf[after].sum(axis=1).max())})
+                        "com_distance": float(np.linalg.norm(com[e, 0:2] - com[k, 0:2])),
+                        "com_peak_height": float(com[k:e, 2].max()),
+                        "landing_impact_N": float(r.grf[after].sum(axis=1).max()),
+                        "landing_force_N": float(_moving_average(r.grf[after].sum(axis=1), LANDING_FORCE_WINDOW, dt)),
+                        "landing_min_height": float(r.x[landing, 5].min())})
         k = e
     return out
 

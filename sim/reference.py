@@ -1,14 +1,19 @@
 """Reference generator (paper Sec. III-A): per-step references of the MPC horizon from a motion and the state.
 
-- Body: constant height and velocities per segment; x, y and yaw integrated from the commanded velocities; zero
+- Body: constant height and velocities per segment, except around a flight, whose push, ballistic arc and landing
+  follow from physics (sim/jumps.py); x, y and yaw integrated from the commanded velocities; zero
   roll, pitch and roll/pitch rates. Yaw starts at the measured yaw of each replan. x, y continue the commanded
   position integrated since the start, kept within ``max_lead`` of the measured position: the accumulated lag acts
   as integral action on the velocity (without it the trot settled 10 % slow), and the clip stops wind-up after a
   push or a fall-back.
-- Swing legs: joint angles at the standing pose (q_default).
+- Swing legs: joint angles at the standing pose (q_default), also in a flight, which touches down at the standing
+  height (sim/ballistics.py).
 - Stance legs: the foothold of each coming stance phase from :func:`raibert_foothold`; a leg already in stance keeps
   its measured foothold. The reference is stored relative to the CoM reference of each step (p_f - p).
 - GRF: paper eq. (4), m g over the number of stance legs.
+- Stance torque map: M_j = J_j(q)^T R^T at the inverse kinematics q of each foothold reference under the body
+  reference (warm-started from the last replan), which the OCP's stance torque limit uses (codegen/model.py,
+  limb_constraints; the generated ``stance_torque_map`` is the same map).
 
 Everything per robot comes from its description (mass, standing pose, foot radius); the cost is the same for all.
 """
@@ -26,6 +31,8 @@ from hkd.abi import GRAVITY, NLEG, NREF, REF, X
 from hkd.model import CompiledModel
 
 from .gaits import Motion
+from .jumps import jump_accelerations, jump_profile, lowest_offset
+from .kinematics import IK_ITERATIONS, LegKinematics
 from .rotations import rot_z
 
 Array = NDArray[np.float64]
@@ -67,6 +74,10 @@ class ReferenceGenerator:
         self._p_cmd: Array | None = None
         self._t_cmd = 0.0
         self._commands = self.motion.commands()  # (segments, 4) vx, vy, yaw_rate, height_offset
+        self.kinematics = LegKinematics(self.robot)
+        self._q_stance: Array | None = None  # (N+1, 4, 3) the last replan's stance joint angles
+        self.q_map: Array | None = None  # (N+1, 4, 3) the angles of the last torque maps
+        self._t_stance = 0.0
 
     def start_position(self, t0: float, x: Array) -> Array:
         """Commanded horizontal position at t0 (see the module docstring); call once per replan, in time order."""
@@ -74,9 +85,13 @@ class ReferenceGenerator:
         if self._p_cmd is None or t0 < self._t_cmd:
             self._p_cmd, self._t_cmd = p_meas.copy(), t0
         steps = int(round((t0 - self._t_cmd) / self.dt))
-        for k in range(steps):
-            seg = self.motion.segment(self._t_cmd + (k + 0.5) * self.dt)
-            self._p_cmd = self._p_cmd + self.dt * (rot_z(float(x[2])) @ np.array([seg.vx, seg.vy, 0.0]))[0:2]
+        if steps > 0:  # the velocities of body(): the commands, and around a flight the jump's (sim/jumps.py)
+            _, idx = self.motion.indices(self._t_cmd, steps, self.dt)
+            cmd = self._commands[idx]
+            _, _, vx, _ = jump_profile(self.motion, self._t_cmd + self.dt * np.arange(steps), idx, cmd[:, 3],
+                                       cmd[:, 0], lowest_offset(self.height0), self.dt)
+            v = np.stack([vx, cmd[:, 1], np.zeros(steps)], axis=1) @ rot_z(float(x[2])).T
+            self._p_cmd = self._p_cmd + self.dt * v[:, 0:2].sum(axis=0)
         self._t_cmd = t0
         lead = self._p_cmd - p_meas
         n = float(np.linalg.norm(lead))
@@ -90,7 +105,10 @@ class ReferenceGenerator:
         n = self.N + 1
         _, idx = self.motion.indices(t0, n, self.dt)
         cmd = self._commands[idx]
-        vx, vy, wz, dz = cmd[:, 0], cmd[:, 1], cmd[:, 2], cmd[:, 3]
+        vy, wz = cmd[:, 1], cmd[:, 2]
+        dz, vz, vx, jumping = jump_profile(self.motion, t0 + self.dt * np.arange(n), idx, cmd[:, 3], cmd[:, 0],
+                                           lowest_offset(self.height0), self.dt)
+        dz = self._integrated(dz, vz, jumping)
         yaw = float(x[2]) + self.dt * np.concatenate([[0.0], np.cumsum(wz[:-1])])
         c, s_ = np.cos(yaw), np.sin(yaw)
         v = np.stack([c * vx - s_ * vy, s_ * vx + c * vy], axis=1)
@@ -100,7 +118,18 @@ class ReferenceGenerator:
         out[:, 5] = self.ground + self.height0 + dz
         out[:, 8] = wz
         out[:, 9:11] = v
+        out[:, 11] = vz
         return out
+
+    def _integrated(self, dz: Array, vz: Array, jumping: NDArray[np.bool_]) -> Array:
+        """The height reference of each run of jump nodes integrated from its first node as the plan's explicit
+        Euler model does (z_k+1 = z_k + dt vz_k). The exact profile, z of the continuous motion, ran ahead of what
+        its own velocities give the model by a dt^2 / 2 per step, and the plans traded take-off speed for it."""
+        dz = dz.copy()
+        edges = np.diff(np.concatenate([[0], jumping.astype(int), [0]]))
+        for a, b in zip(np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]):
+            dz[a + 1:b] = dz[a] + self.dt * np.cumsum(vz[a:b - 1])
+        return dz
 
     def __call__(self, t0: float, x: Array) -> tuple[NDArray[np.int_], Array]:
         """(contacts (N+1, 4), refs (N+1, 48)) for the horizon starting at t0 from the measured state x (24,)."""
@@ -129,10 +158,40 @@ class ReferenceGenerator:
                                           body[k, 5] - self.ground)
                     foot = np.array([xy[0], xy[1], self.ground + r])
                 refs[k:end, cols] = foot - body[k:end, 3:6]
+        # eq. (4), m g over the stance legs, plus in a jump the force its reference accelerates with (sim/jumps.py)
         n = np.maximum(c.sum(axis=1), 1)
+        _, idx = self.motion.indices(t0, self.N + 1, self.dt)
+        cmd = self._commands[idx]
+        az, ax = jump_accelerations(self.motion, t0 + self.dt * np.arange(self.N + 1), idx, cmd[:, 3], cmd[:, 0],
+                                    lowest_offset(self.height0), self.dt)
+        yaw = body[:, 2]
+        force = self.robot.mass * np.stack([np.cos(yaw) * ax, np.sin(yaw) * ax, GRAVITY + az], axis=1)
         for j in range(NLEG):
-            refs[:, REF.grf.leg(j).start + 2] = c[:, j] * self.robot.mass * GRAVITY / n  # eq. (4)
+            refs[:, REF.grf.leg(j)] = c[:, j:j + 1] * force / n[:, None]
+        refs[:, REF.torque_map.slice] = self.torque_maps(t0, body, refs[:, REF.foothold.slice].reshape(-1, NLEG, 3))
         return c, refs
+
+    def torque_maps(self, t0: float, body: Array, footholds: Array) -> Array:
+        """(N+1, 36) per node and leg M_j = J_j(q)^T R^T, column-major, at the joint angles q that put the foot at
+        its foothold reference (relative to the CoM reference, world axes) under the body reference (zero roll and
+        pitch). The angles are warm-started from the last call shifted to t0 (one Newton step: between replans a
+        node's target moves by millimetres), from the standing pose the first time (IK_ITERATIONS steps); J is the
+        Jacobian before the last step. Swing legs get the map of their (nominal) foothold, which is not used."""
+        yaw = body[:, 2]
+        c, s_ = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+        fx, fy = footholds[..., 0], footholds[..., 1]
+        local = np.stack([c * fx + s_ * fy, -s_ * fx + c * fy, footholds[..., 2]], axis=-1)  # R^T, roll = pitch = 0
+        q0, iterations = None, IK_ITERATIONS
+        if self._q_stance is not None and t0 >= self._t_stance:
+            shift = min(int(round((t0 - self._t_stance) / self.dt)), self.N)
+            q0 = np.concatenate([self._q_stance[shift:], np.repeat(self._q_stance[-1:], shift, axis=0)])
+            iterations = 1
+        q, self.q_map, J = self.kinematics.inverse(local - self.robot.hip_positions, q0, iterations)
+        self._q_stance, self._t_stance = q, t0  # J (N+1, 4, 3, 3) is at q_map, the angles before the last step
+        Rz = np.zeros((len(yaw), 3, 3))
+        Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1], Rz[:, 2, 2] = c[:, 0], -s_[:, 0], s_[:, 0], c[:, 0], 1.0
+        M = np.swapaxes(J, -1, -2) @ np.swapaxes(Rz, -1, -2)[:, None]  # J^T R^T
+        return np.swapaxes(M, -1, -2).reshape(len(yaw), 36)  # column-major per leg
 
     def touchdown_target(self, j: int, t: float, x: Array, lead_time: float) -> Array:
         """Foothold (3,) of leg j for a touchdown ``lead_time`` after t, beyond the horizon: the Raibert foothold

@@ -19,8 +19,9 @@ extern "C" {
 #define HKD_NB ${nb}      /* body state [theta, p, omega, v] */
 #define HKD_NLEG ${nleg}
 #define HKD_NREF ${nref}    /* [x_B ref (12), swing q ref (12), stance foothold rel. p ref (12), GRF ref (12)] */
-#define HKD_NW ${nw}      /* running weights: Qb(12), QJ(3), Qf(3), R_lambda(3), R_J(3), w_inactive(1) */
-#define HKD_NWT ${nwt}     /* terminal weights: Qb(12), QJ(3), Qf(3) */
+#define HKD_NW ${nw}      /* running weights: Qb(12), QJ(3), Qf(3), R_lambda(3), R_J(3), w_inactive(1), limb_barrier(1),
+                          torque_fraction(1), reach_fraction(1) */
+#define HKD_NWT ${nwt}     /* terminal weights: Qb(12), QJ(3), Qf(3), limb_barrier(1), reach_fraction(1) */
 #define HKD_NGRF ${ngrf}      /* GRF inequality rows per leg */
 #define HKD_NMODE ${nmode}     /* contact modes: leg j in stance when bit j is set */
 #define HKD_NKEPT ${nkept}     /* controls a mode keeps: per leg its GRF in stance, its joint velocities in swing */

@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hkd.abi import FUNCTIONS, NREF, NW, NWT
+
 NX = NU = 24
 EVAL = C.CFUNCTYPE(C.c_int, C.POINTER(C.POINTER(C.c_double)), C.POINTER(C.POINTER(C.c_double)),
                    C.POINTER(C.c_int), C.POINTER(C.c_double), C.c_int)
@@ -31,7 +33,7 @@ class HkdModel(C.Structure):
                 ("dq_max", C.c_double * 12), ("tau_max", C.c_double * 12), ("foot_radius", C.c_double),
                 ("mu", C.c_double), ("standing_height", C.c_double), ("max_sz_arg", C.c_int),
                 ("max_sz_res", C.c_int), ("max_sz_iw", C.c_int), ("max_sz_w", C.c_int),
-                ("q_flops", C.c_int * 16), ("fn", HkdFunction * 45)]  # no q_function_/stage_<mode>: fallbacks
+                ("q_flops", C.c_int * 16), ("fn", HkdFunction * len(FUNCTIONS))]  # no q_function_/stage_<mode>
 
 
 # argument and result sizes of each function, in hkd_function_id order
@@ -41,15 +43,18 @@ SIGNATURES = [
     ("reset_map", [24, 4, 4], [24, 576]),
     ("touchdown_constraint", [24, 1], [4, 96]),
     ("touchdown_hessian", [24, 4], [576]),
-    ("running_cost", [24, 24, 4, 48, 25, 1], [1, 24, 24, 576, 576, 576]),
-    ("terminal_cost", [24, 4, 48, 18], [1, 24, 576]),
+    ("running_cost", [24, 24, 4, NREF, NW, 1], [1, 24, 24, 576, 576, 576]),
+    ("terminal_cost", [24, 4, NREF, NWT], [1, 24, 576]),
     ("grf_constraints", [24, 4], [20, 480]),
     ("grf_barrier", [24, 4, 1, 1], [1, 24, 576]),
     ("grf_barrier_leg", [3, 1, 1], [1, 3, 9]),
+    ("limb_constraints", [24, 24, 4, NREF, NW], [16]),
+    ("stance_torque_map", [3, 12], [36]),
     ("grf_reference", [4], [12]),
     ("foot_positions", [6, 12], [12]),
     ("leg_kinematics", [12], [12, 36]),
 ]
+assert [name for name, _, _ in SIGNATURES] == list(FUNCTIONS[:len(SIGNATURES)]), "SIGNATURES out of the ABI's order"
 
 
 @dataclass

@@ -9,6 +9,7 @@ import pytest
 
 from codegen import load_robot
 from codegen.reference_ocp import OCPSettings, make_reference, standing_state, trot_schedule
+from hkd.abi import NREF
 from hkd.solver import MPC
 
 
@@ -44,7 +45,7 @@ def test_complex_and_non_numeric_arrays_are_refused(solved):
         m.replan(x0, 0.01, c, refs, np.array(["1"] * 25), st.w_terminal)
     with pytest.raises(TypeError, match="t: must be a real number"):
         m.replan(x0, 1j, c, refs, st.w, st.w_terminal)
-    with pytest.raises(ValueError, match=r"refs: need shape \(51, 48\)"):
+    with pytest.raises(ValueError, match=rf"refs: need shape \(51, {NREF}\)"):
         m.replan(x0, 0.01, c, refs[:, :40], st.w, st.w_terminal)
 
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from codegen.robot import load_robot
+from hkd.abi import NW, W, WT
 from hkd.checks import CONTACT_MODES, random_inputs, random_state
 
 H = 1e-6
@@ -74,11 +75,26 @@ def test_touchdown_constraint_gradient_and_hessian(compiled):
         assert np.allclose(hxx, hxx.T, atol=1e-12)
 
 
+# A leg-limit row just inside its limit (0 < g < FD_CLEAR) sits in the log barrier's steep part: curvature 1 / g^2
+# and more above it, where central differences lose their accuracy. Such samples are left to test_generated.py,
+# which compares them with the symbolic derivatives exactly; every other sample is checked here.
+FD_CLEAR = 0.05
+
+
+def _limits_clear(compiled, x, u, s, ref, w) -> bool:
+    (g,) = compiled.fn["limb_constraints"](x, u, s, ref, w)
+    return not np.any((g > 0) & (g < FD_CLEAR))
+
+
 def test_running_cost_derivatives(compiled):
     rng = np.random.default_rng(4)
     f = compiled.fn["running_cost"]
+    checked = 0
     for mode, _ in _modes(SAMPLES):
         x, u, s, ref, w, dt = random_inputs("running_cost", rng, load_robot(compiled.name), mode)
+        if not _limits_clear(compiled, x, u, s, ref, w):
+            continue
+        checked += 1
         l, lx, lu, lxx, luu, lux = f(x, u, s, ref, w, dt)
         xu = np.concatenate([x, u])
 
@@ -91,16 +107,24 @@ def test_running_cost_derivatives(compiled):
         assert_close(lxx, hess[:24, :24], "lxx")
         assert_close(luu, hess[24:, 24:], "luu")
         assert_close(lux, hess[24:, :24], "lux")
+    assert checked >= SAMPLES // 2, f"only {checked} samples clear of the limits' steep band"
 
 
 def test_terminal_cost_derivatives(compiled):
     rng = np.random.default_rng(5)
     f = compiled.fn["terminal_cost"]
+    checked = 0
     for mode, _ in _modes(SAMPLES):
         x, s, ref, w = random_inputs("terminal_cost", rng, load_robot(compiled.name), mode)
+        w_run = np.zeros(NW)  # the terminal reach row is the running one with the terminal fraction
+        w_run[W.torque_fraction.offset], w_run[W.reach_fraction.offset] = 1.0, w[WT.reach_fraction.offset]
+        if not _limits_clear(compiled, x, np.zeros(24), s, ref, w_run):
+            continue
+        checked += 1
         l, lx, lxx = f(x, s, ref, w)
         assert_close(lx, fd_jacobian(lambda z: f(z, s, ref, w)[0], x), "lx")
         assert_close(lxx, fd_jacobian(lambda z: f(z, s, ref, w)[1], x), "lxx")
+    assert checked >= SAMPLES // 2, f"only {checked} samples clear of the limits' steep band"
 
 
 def test_grf_constraint_jacobian_and_barrier(compiled):

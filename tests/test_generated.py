@@ -29,7 +29,9 @@ def test_generated_matches_symbolic(compiled, symbolic, fn):
             got, want = compiled.fn[fn](*args), _as_list(symbolic[fn](*args))
             assert len(got) == len(want)
             worst = max(worst, *(rel_error(g, np.array(w)) for g, w in zip(got, want)))
-    assert worst <= 1e-12
+    # 1e-12 held until the leg-limit barrier: its relaxed rows (delta = 0.01) scale the Hessians by 1 / delta^2,
+    # and the generated code's fused multiply-adds round those differently from CasADi's evaluation (seen 1.6e-12)
+    assert worst <= 1e-11
 
 
 def test_reset_map_all_combinations(compiled, symbolic):
@@ -41,7 +43,9 @@ def test_reset_map_all_combinations(compiled, symbolic):
                 x = random_state(rng, load_robot(compiled.name), before)
                 got, want = compiled.fn["reset_map"](x, before, after), symbolic["reset_map"](x, before, after)
                 worst = max(worst, *(rel_error(g, np.array(w)) for g, w in zip(got, want)))
-    assert worst <= 1e-12
+    # 1e-12 held until the leg-limit barrier: its relaxed rows (delta = 0.01) scale the Hessians by 1 / delta^2,
+    # and the generated code's fused multiply-adds round those differently from CasADi's evaluation (seen 1.6e-12)
+    assert worst <= 1e-11
 
 
 def test_bad_shapes_are_rejected(compiled):

@@ -22,7 +22,7 @@ from codegen.reference_ocp import (
 from conftest import ROBOTS
 from lq_model import LQModel, lq_reference, random_lq
 from sim.config import load_config
-from hkd.abi import STATUS, STATUS_NAMES
+from hkd.abi import NREF, NW, NWT, STATUS, STATUS_NAMES
 from hkd.solver import MPC
 
 SET = OCPSettings()
@@ -56,7 +56,7 @@ def test_lq_one_sweep_matches_dense_kkt(seed):
     m = MPC("a1", model=lq.address, N=N, dt=p.dt, max_iterations=1)
     x0 = np.random.default_rng(100 + seed).standard_normal(24)
     c = np.ones((N + 1, 4), dtype=int)  # all stance: the 12 GRF controls act, the joint commands are eliminated
-    info = m.init(x0, 0.0, c, np.zeros((N + 1, 48)), np.zeros(25), np.zeros(18), u_guess=np.zeros((N, 24)))
+    info = m.init(x0, 0.0, c, np.zeros((N + 1, NREF)), np.zeros(NW), np.zeros(NWT), u_guess=np.zeros((N, 24)))
     assert info.iterations == 1 and info.ok, info
     X, U, cost, grad, K0 = lq_reference(p, x0, N, np.arange(12))
     plan = m.plan()

@@ -15,6 +15,8 @@
 #include "a1_grf_constraints.h"
 #include "a1_grf_barrier.h"
 #include "a1_grf_barrier_leg.h"
+#include "a1_limb_constraints.h"
+#include "a1_stance_torque_map.h"
 #include "a1_grf_reference.h"
 #include "a1_foot_positions.h"
 #include "a1_leg_kinematics.h"

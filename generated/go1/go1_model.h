@@ -15,6 +15,8 @@
 #include "go1_grf_constraints.h"
 #include "go1_grf_barrier.h"
 #include "go1_grf_barrier_leg.h"
+#include "go1_limb_constraints.h"
+#include "go1_stance_torque_map.h"
 #include "go1_grf_reference.h"
 #include "go1_foot_positions.h"
 #include "go1_leg_kinematics.h"

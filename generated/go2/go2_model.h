@@ -15,6 +15,8 @@
 #include "go2_grf_constraints.h"
 #include "go2_grf_barrier.h"
 #include "go2_grf_barrier_leg.h"
+#include "go2_limb_constraints.h"
+#include "go2_stance_torque_map.h"
 #include "go2_grf_reference.h"
 #include "go2_foot_positions.h"
 #include "go2_leg_kinematics.h"

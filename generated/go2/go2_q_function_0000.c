@@ -82,7 +82,7 @@ static inline void symmetric_from_lower(const double* s, double* d) {
   }
 }
 
-static const int in_sp[9][3] = {{24, 1, 1}, {24, 1, 1}, {48, 1, 1}, {25, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {24, 1, 1}, {24, 24, 1}};
+static const int in_sp[9][3] = {{24, 1, 1}, {24, 1, 1}, {84, 1, 1}, {28, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {24, 1, 1}, {24, 24, 1}};
 static const int out_sp[4][3] = {{24, 1, 1}, {24, 24, 1}, {28, 12, 1}, {12, 12, 1}};
 
 int go2_q_function_0000(const double** arg, double** res, int* iw, double* w, int mem) {

@@ -15,18 +15,18 @@
 /* work layout (doubles, from w): room for the derivatives' own work (CasADi's bound), their outputs, then V,
  * M = V A, MT = M', VB = V B */
 enum {
-  LX = 160,
-  LU = 184,
-  A_NZ = 200,
-  B_NZ = 280,
-  LXX = 312,
-  LUU = 344,
-  LUX = 360,
-  V_FULL = 368,
-  M_VA = 944,
-  MT_VA = 1520,
-  V_B = 2096,
-  SZ_W = 2384
+  LX = 288,
+  LU = 312,
+  A_NZ = 328,
+  B_NZ = 408,
+  LXX = 440,
+  LUU = 528,
+  LUX = 552,
+  V_FULL = 560,
+  M_VA = 1136,
+  MT_VA = 1712,
+  V_B = 2288,
+  SZ_W = 2576
 };
 
 /* 4 x 4 tiles of 24 x 24 column-major blocks. tile_transpose: d = s'. tile_symmetric: the diagonal tile d from
@@ -82,7 +82,7 @@ static inline void symmetric_from_lower(const double* s, double* d) {
   }
 }
 
-static const int in_sp[9][3] = {{24, 1, 1}, {24, 1, 1}, {48, 1, 1}, {25, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {24, 1, 1}, {24, 24, 1}};
+static const int in_sp[9][3] = {{24, 1, 1}, {24, 1, 1}, {84, 1, 1}, {28, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {24, 1, 1}, {24, 24, 1}};
 static const int out_sp[4][3] = {{24, 1, 1}, {24, 24, 1}, {28, 12, 1}, {12, 12, 1}};
 
 int go2_q_function_0110(const double** arg, double** res, int* iw, double* w, int mem) {
@@ -202,35 +202,86 @@ int go2_q_function_0110(const double** arg, double** res, int* iw, double* w, in
   for (i = 20; i < 24; ++i) Qxx[i + 528] = MT[i + 528] * a[78];
   for (i = 20; i < 24; ++i) Qxx[i + 552] = MT[i + 552] * a[79];
   Qxx[0] += lxx[0];
-  Qxx[25] += lxx[1];
-  Qxx[50] += lxx[2];
-  Qxx[75] += lxx[3];
-  Qxx[87] += lxx[4];
-  Qxx[90] += lxx[5];
-  Qxx[100] += lxx[6];
-  Qxx[112] += lxx[7];
-  Qxx[115] += lxx[8];
-  Qxx[125] += lxx[9];
-  Qxx[137] += lxx[10];
-  Qxx[140] += lxx[11];
-  Qxx[150] += lxx[12];
-  Qxx[175] += lxx[13];
-  Qxx[200] += lxx[14];
-  Qxx[225] += lxx[15];
-  Qxx[250] += lxx[16];
-  Qxx[275] += lxx[17];
-  Qxx[300] += lxx[18];
-  Qxx[325] += lxx[19];
-  Qxx[350] += lxx[20];
-  Qxx[375] += lxx[21];
-  Qxx[400] += lxx[22];
-  Qxx[425] += lxx[23];
-  Qxx[450] += lxx[24];
-  Qxx[475] += lxx[25];
-  Qxx[500] += lxx[26];
-  Qxx[525] += lxx[27];
-  Qxx[550] += lxx[28];
-  Qxx[575] += lxx[29];
+  Qxx[1] += lxx[1];
+  Qxx[2] += lxx[2];
+  Qxx[3] += lxx[3];
+  Qxx[4] += lxx[4];
+  Qxx[5] += lxx[5];
+  Qxx[15] += lxx[6];
+  Qxx[16] += lxx[7];
+  Qxx[17] += lxx[8];
+  Qxx[18] += lxx[9];
+  Qxx[19] += lxx[10];
+  Qxx[20] += lxx[11];
+  Qxx[25] += lxx[12];
+  Qxx[26] += lxx[13];
+  Qxx[27] += lxx[14];
+  Qxx[28] += lxx[15];
+  Qxx[29] += lxx[16];
+  Qxx[39] += lxx[17];
+  Qxx[40] += lxx[18];
+  Qxx[41] += lxx[19];
+  Qxx[42] += lxx[20];
+  Qxx[43] += lxx[21];
+  Qxx[44] += lxx[22];
+  Qxx[50] += lxx[23];
+  Qxx[51] += lxx[24];
+  Qxx[52] += lxx[25];
+  Qxx[53] += lxx[26];
+  Qxx[63] += lxx[27];
+  Qxx[64] += lxx[28];
+  Qxx[65] += lxx[29];
+  Qxx[66] += lxx[30];
+  Qxx[67] += lxx[31];
+  Qxx[68] += lxx[32];
+  Qxx[75] += lxx[33];
+  Qxx[76] += lxx[34];
+  Qxx[77] += lxx[35];
+  Qxx[87] += lxx[36];
+  Qxx[88] += lxx[37];
+  Qxx[89] += lxx[38];
+  Qxx[90] += lxx[39];
+  Qxx[91] += lxx[40];
+  Qxx[92] += lxx[41];
+  Qxx[100] += lxx[42];
+  Qxx[101] += lxx[43];
+  Qxx[111] += lxx[44];
+  Qxx[112] += lxx[45];
+  Qxx[113] += lxx[46];
+  Qxx[114] += lxx[47];
+  Qxx[115] += lxx[48];
+  Qxx[116] += lxx[49];
+  Qxx[125] += lxx[50];
+  Qxx[135] += lxx[51];
+  Qxx[136] += lxx[52];
+  Qxx[137] += lxx[53];
+  Qxx[138] += lxx[54];
+  Qxx[139] += lxx[55];
+  Qxx[140] += lxx[56];
+  Qxx[150] += lxx[57];
+  Qxx[175] += lxx[58];
+  Qxx[200] += lxx[59];
+  Qxx[225] += lxx[60];
+  Qxx[250] += lxx[61];
+  Qxx[275] += lxx[62];
+  Qxx[300] += lxx[63];
+  Qxx[325] += lxx[64];
+  Qxx[350] += lxx[65];
+  Qxx[375] += lxx[66];
+  Qxx[376] += lxx[67];
+  Qxx[377] += lxx[68];
+  Qxx[400] += lxx[69];
+  Qxx[401] += lxx[70];
+  Qxx[425] += lxx[71];
+  Qxx[450] += lxx[72];
+  Qxx[451] += lxx[73];
+  Qxx[452] += lxx[74];
+  Qxx[475] += lxx[75];
+  Qxx[476] += lxx[76];
+  Qxx[500] += lxx[77];
+  Qxx[525] += lxx[78];
+  Qxx[550] += lxx[79];
+  Qxx[575] += lxx[80];
   symmetric_from_lower(Qxx, Qxx);
   /* R: per kept control a, [Qux_a = lux_a + B_a'M ; Qu_a = lu_a + B_a'vx ; 0 0 0]; and VB = V B */
   for (i = 0; i < 24; ++i) R[i + 0] = MT[i + 288] * b[0];
@@ -388,18 +439,20 @@ int go2_q_function_0110(const double** arg, double** res, int* iw, double* w, in
   Quu[13] += luu[1];
   Quu[26] += luu[2];
   Quu[39] += luu[3];
-  Quu[41] += luu[4];
-  Quu[52] += luu[5];
-  Quu[53] += luu[6];
-  Quu[65] += luu[7];
-  Quu[78] += luu[8];
-  Quu[80] += luu[9];
-  Quu[91] += luu[10];
-  Quu[92] += luu[11];
-  Quu[104] += luu[12];
-  Quu[117] += luu[13];
-  Quu[130] += luu[14];
-  Quu[143] += luu[15];
+  Quu[40] += luu[4];
+  Quu[41] += luu[5];
+  Quu[52] += luu[6];
+  Quu[53] += luu[7];
+  Quu[65] += luu[8];
+  Quu[78] += luu[9];
+  Quu[79] += luu[10];
+  Quu[80] += luu[11];
+  Quu[91] += luu[12];
+  Quu[92] += luu[13];
+  Quu[104] += luu[14];
+  Quu[117] += luu[15];
+  Quu[130] += luu[16];
+  Quu[143] += luu[17];
   for (int c = 0; c < 12; ++c)
     for (int r = c + 1; r < 12; ++r) Quu[c + 12 * r] = Quu[r + 12 * c];
   return 0;

@@ -15,18 +15,18 @@
 /* work layout (doubles, from w): room for the derivatives' own work (CasADi's bound), their outputs, then V,
  * M = V A, MT = M', VB = V B */
 enum {
-  LX = 192,
-  LU = 216,
-  A_NZ = 232,
-  B_NZ = 328,
-  LXX = 368,
-  LUU = 408,
-  LUX = 432,
-  V_FULL = 440,
-  M_VA = 1016,
-  MT_VA = 1592,
-  V_B = 2168,
-  SZ_W = 2456
+  LX = 384,
+  LU = 408,
+  A_NZ = 424,
+  B_NZ = 520,
+  LXX = 560,
+  LUU = 664,
+  LUX = 688,
+  V_FULL = 696,
+  M_VA = 1272,
+  MT_VA = 1848,
+  V_B = 2424,
+  SZ_W = 2712
 };
 
 /* 4 x 4 tiles of 24 x 24 column-major blocks. tile_transpose: d = s'. tile_symmetric: the diagonal tile d from
@@ -82,7 +82,7 @@ static inline void symmetric_from_lower(const double* s, double* d) {
   }
 }
 
-static const int in_sp[9][3] = {{24, 1, 1}, {24, 1, 1}, {48, 1, 1}, {25, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {24, 1, 1}, {24, 24, 1}};
+static const int in_sp[9][3] = {{24, 1, 1}, {24, 1, 1}, {84, 1, 1}, {28, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {24, 1, 1}, {24, 24, 1}};
 static const int out_sp[4][3] = {{24, 1, 1}, {24, 24, 1}, {28, 12, 1}, {12, 12, 1}};
 
 int go2_q_function_0111(const double** arg, double** res, int* iw, double* w, int mem) {
@@ -202,38 +202,107 @@ int go2_q_function_0111(const double** arg, double** res, int* iw, double* w, in
   for (i = 20; i < 24; ++i) Qxx[i + 528] = MT[i + 144] * a[81] + MT[i + 168] * a[82] + MT[i + 192] * a[83] + MT[i + 528] * a[84];
   for (i = 20; i < 24; ++i) Qxx[i + 552] = MT[i + 144] * a[85] + MT[i + 168] * a[86] + MT[i + 192] * a[87] + MT[i + 552] * a[88];
   Qxx[0] += lxx[0];
-  Qxx[25] += lxx[1];
-  Qxx[50] += lxx[2];
-  Qxx[75] += lxx[3];
-  Qxx[87] += lxx[4];
-  Qxx[90] += lxx[5];
-  Qxx[93] += lxx[6];
-  Qxx[100] += lxx[7];
-  Qxx[112] += lxx[8];
-  Qxx[115] += lxx[9];
-  Qxx[118] += lxx[10];
-  Qxx[125] += lxx[11];
-  Qxx[137] += lxx[12];
-  Qxx[140] += lxx[13];
-  Qxx[143] += lxx[14];
-  Qxx[150] += lxx[15];
-  Qxx[175] += lxx[16];
-  Qxx[200] += lxx[17];
-  Qxx[225] += lxx[18];
-  Qxx[250] += lxx[19];
-  Qxx[275] += lxx[20];
-  Qxx[300] += lxx[21];
-  Qxx[325] += lxx[22];
-  Qxx[350] += lxx[23];
-  Qxx[375] += lxx[24];
-  Qxx[400] += lxx[25];
-  Qxx[425] += lxx[26];
-  Qxx[450] += lxx[27];
-  Qxx[475] += lxx[28];
-  Qxx[500] += lxx[29];
-  Qxx[525] += lxx[30];
-  Qxx[550] += lxx[31];
-  Qxx[575] += lxx[32];
+  Qxx[1] += lxx[1];
+  Qxx[2] += lxx[2];
+  Qxx[3] += lxx[3];
+  Qxx[4] += lxx[4];
+  Qxx[5] += lxx[5];
+  Qxx[15] += lxx[6];
+  Qxx[16] += lxx[7];
+  Qxx[17] += lxx[8];
+  Qxx[18] += lxx[9];
+  Qxx[19] += lxx[10];
+  Qxx[20] += lxx[11];
+  Qxx[21] += lxx[12];
+  Qxx[22] += lxx[13];
+  Qxx[23] += lxx[14];
+  Qxx[25] += lxx[15];
+  Qxx[26] += lxx[16];
+  Qxx[27] += lxx[17];
+  Qxx[28] += lxx[18];
+  Qxx[29] += lxx[19];
+  Qxx[39] += lxx[20];
+  Qxx[40] += lxx[21];
+  Qxx[41] += lxx[22];
+  Qxx[42] += lxx[23];
+  Qxx[43] += lxx[24];
+  Qxx[44] += lxx[25];
+  Qxx[45] += lxx[26];
+  Qxx[46] += lxx[27];
+  Qxx[47] += lxx[28];
+  Qxx[50] += lxx[29];
+  Qxx[51] += lxx[30];
+  Qxx[52] += lxx[31];
+  Qxx[53] += lxx[32];
+  Qxx[63] += lxx[33];
+  Qxx[64] += lxx[34];
+  Qxx[65] += lxx[35];
+  Qxx[66] += lxx[36];
+  Qxx[67] += lxx[37];
+  Qxx[68] += lxx[38];
+  Qxx[69] += lxx[39];
+  Qxx[70] += lxx[40];
+  Qxx[71] += lxx[41];
+  Qxx[75] += lxx[42];
+  Qxx[76] += lxx[43];
+  Qxx[77] += lxx[44];
+  Qxx[87] += lxx[45];
+  Qxx[88] += lxx[46];
+  Qxx[89] += lxx[47];
+  Qxx[90] += lxx[48];
+  Qxx[91] += lxx[49];
+  Qxx[92] += lxx[50];
+  Qxx[93] += lxx[51];
+  Qxx[94] += lxx[52];
+  Qxx[95] += lxx[53];
+  Qxx[100] += lxx[54];
+  Qxx[101] += lxx[55];
+  Qxx[111] += lxx[56];
+  Qxx[112] += lxx[57];
+  Qxx[113] += lxx[58];
+  Qxx[114] += lxx[59];
+  Qxx[115] += lxx[60];
+  Qxx[116] += lxx[61];
+  Qxx[117] += lxx[62];
+  Qxx[118] += lxx[63];
+  Qxx[119] += lxx[64];
+  Qxx[125] += lxx[65];
+  Qxx[135] += lxx[66];
+  Qxx[136] += lxx[67];
+  Qxx[137] += lxx[68];
+  Qxx[138] += lxx[69];
+  Qxx[139] += lxx[70];
+  Qxx[140] += lxx[71];
+  Qxx[141] += lxx[72];
+  Qxx[142] += lxx[73];
+  Qxx[143] += lxx[74];
+  Qxx[150] += lxx[75];
+  Qxx[175] += lxx[76];
+  Qxx[200] += lxx[77];
+  Qxx[225] += lxx[78];
+  Qxx[250] += lxx[79];
+  Qxx[275] += lxx[80];
+  Qxx[300] += lxx[81];
+  Qxx[325] += lxx[82];
+  Qxx[350] += lxx[83];
+  Qxx[375] += lxx[84];
+  Qxx[376] += lxx[85];
+  Qxx[377] += lxx[86];
+  Qxx[400] += lxx[87];
+  Qxx[401] += lxx[88];
+  Qxx[425] += lxx[89];
+  Qxx[450] += lxx[90];
+  Qxx[451] += lxx[91];
+  Qxx[452] += lxx[92];
+  Qxx[475] += lxx[93];
+  Qxx[476] += lxx[94];
+  Qxx[500] += lxx[95];
+  Qxx[525] += lxx[96];
+  Qxx[526] += lxx[97];
+  Qxx[527] += lxx[98];
+  Qxx[550] += lxx[99];
+  Qxx[551] += lxx[100];
+  Qxx[575] += lxx[101];
   symmetric_from_lower(Qxx, Qxx);
   /* R: per kept control a, [Qux_a = lux_a + B_a'M ; Qu_a = lu_a + B_a'vx ; 0 0 0]; and VB = V B */
   for (i = 0; i < 24; ++i) R[i + 0] = MT[i + 288] * b[0];
@@ -391,20 +460,23 @@ int go2_q_function_0111(const double** arg, double** res, int* iw, double* w, in
   Quu[13] += luu[1];
   Quu[26] += luu[2];
   Quu[39] += luu[3];
-  Quu[41] += luu[4];
-  Quu[52] += luu[5];
-  Quu[53] += luu[6];
-  Quu[65] += luu[7];
-  Quu[78] += luu[8];
-  Quu[80] += luu[9];
-  Quu[91] += luu[10];
-  Quu[92] += luu[11];
-  Quu[104] += luu[12];
-  Quu[117] += luu[13];
-  Quu[119] += luu[14];
-  Quu[130] += luu[15];
-  Quu[131] += luu[16];
-  Quu[143] += luu[17];
+  Quu[40] += luu[4];
+  Quu[41] += luu[5];
+  Quu[52] += luu[6];
+  Quu[53] += luu[7];
+  Quu[65] += luu[8];
+  Quu[78] += luu[9];
+  Quu[79] += luu[10];
+  Quu[80] += luu[11];
+  Quu[91] += luu[12];
+  Quu[92] += luu[13];
+  Quu[104] += luu[14];
+  Quu[117] += luu[15];
+  Quu[118] += luu[16];
+  Quu[119] += luu[17];
+  Quu[130] += luu[18];
+  Quu[131] += luu[19];
+  Quu[143] += luu[20];
   for (int c = 0; c < 12; ++c)
     for (int r = c + 1; r < 12; ++r) Quu[c + 12 * r] = Quu[r + 12 * c];
   return 0;

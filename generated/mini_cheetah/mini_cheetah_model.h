@@ -15,6 +15,8 @@
 #include "mini_cheetah_grf_constraints.h"
 #include "mini_cheetah_grf_barrier.h"
 #include "mini_cheetah_grf_barrier_leg.h"
+#include "mini_cheetah_limb_constraints.h"
+#include "mini_cheetah_stance_torque_map.h"
 #include "mini_cheetah_grf_reference.h"
 #include "mini_cheetah_foot_positions.h"
 #include "mini_cheetah_leg_kinematics.h"

@@ -15,18 +15,18 @@
 /* work layout (doubles, from w): room for the derivatives' own work (CasADi's bound), their outputs, then V,
  * M = V A, MT = M', VB = V B */
 enum {
-  LX = 120,
-  LU = 144,
-  A_NZ = 160,
-  B_NZ = 232,
-  LXX = 256,
-  LUU = 288,
-  LUX = 304,
-  V_FULL = 312,
-  M_VA = 888,
-  MT_VA = 1464,
-  V_B = 2040,
-  SZ_W = 2328
+  LX = 200,
+  LU = 224,
+  A_NZ = 240,
+  B_NZ = 312,
+  LXX = 336,
+  LUU = 400,
+  LUX = 416,
+  V_FULL = 424,
+  M_VA = 1000,
+  MT_VA = 1576,
+  V_B = 2152,
+  SZ_W = 2440
 };
 
 /* 4 x 4 tiles of 24 x 24 column-major blocks. tile_transpose: d = s'. tile_symmetric: the diagonal tile d from
@@ -82,7 +82,7 @@ static inline void symmetric_from_lower(const double* s, double* d) {
   }
 }
 
-static const int in_sp[9][3] = {{24, 1, 1}, {24, 1, 1}, {48, 1, 1}, {25, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {24, 1, 1}, {24, 24, 1}};
+static const int in_sp[9][3] = {{24, 1, 1}, {24, 1, 1}, {84, 1, 1}, {28, 1, 1}, {1, 1, 1}, {1, 1, 1}, {1, 1, 1}, {24, 1, 1}, {24, 24, 1}};
 static const int out_sp[4][3] = {{24, 1, 1}, {24, 24, 1}, {28, 12, 1}, {12, 12, 1}};
 
 int mini_cheetah_q_function_0001(const double** arg, double** res, int* iw, double* w, int mem) {
@@ -202,32 +202,65 @@ int mini_cheetah_q_function_0001(const double** arg, double** res, int* iw, doub
   for (i = 20; i < 24; ++i) Qxx[i + 528] = MT[i + 144] * a[63] + MT[i + 168] * a[64] + MT[i + 192] * a[65] + MT[i + 528] * a[66];
   for (i = 20; i < 24; ++i) Qxx[i + 552] = MT[i + 144] * a[67] + MT[i + 168] * a[68] + MT[i + 192] * a[69] + MT[i + 552] * a[70];
   Qxx[0] += lxx[0];
-  Qxx[25] += lxx[1];
-  Qxx[50] += lxx[2];
-  Qxx[75] += lxx[3];
-  Qxx[93] += lxx[4];
-  Qxx[100] += lxx[5];
-  Qxx[118] += lxx[6];
-  Qxx[125] += lxx[7];
-  Qxx[143] += lxx[8];
-  Qxx[150] += lxx[9];
-  Qxx[175] += lxx[10];
-  Qxx[200] += lxx[11];
-  Qxx[225] += lxx[12];
-  Qxx[250] += lxx[13];
-  Qxx[275] += lxx[14];
-  Qxx[300] += lxx[15];
-  Qxx[325] += lxx[16];
-  Qxx[350] += lxx[17];
-  Qxx[375] += lxx[18];
-  Qxx[400] += lxx[19];
-  Qxx[425] += lxx[20];
-  Qxx[450] += lxx[21];
-  Qxx[475] += lxx[22];
-  Qxx[500] += lxx[23];
-  Qxx[525] += lxx[24];
-  Qxx[550] += lxx[25];
-  Qxx[575] += lxx[26];
+  Qxx[1] += lxx[1];
+  Qxx[2] += lxx[2];
+  Qxx[3] += lxx[3];
+  Qxx[4] += lxx[4];
+  Qxx[5] += lxx[5];
+  Qxx[21] += lxx[6];
+  Qxx[22] += lxx[7];
+  Qxx[23] += lxx[8];
+  Qxx[25] += lxx[9];
+  Qxx[26] += lxx[10];
+  Qxx[27] += lxx[11];
+  Qxx[28] += lxx[12];
+  Qxx[29] += lxx[13];
+  Qxx[45] += lxx[14];
+  Qxx[46] += lxx[15];
+  Qxx[47] += lxx[16];
+  Qxx[50] += lxx[17];
+  Qxx[51] += lxx[18];
+  Qxx[52] += lxx[19];
+  Qxx[53] += lxx[20];
+  Qxx[69] += lxx[21];
+  Qxx[70] += lxx[22];
+  Qxx[71] += lxx[23];
+  Qxx[75] += lxx[24];
+  Qxx[76] += lxx[25];
+  Qxx[77] += lxx[26];
+  Qxx[93] += lxx[27];
+  Qxx[94] += lxx[28];
+  Qxx[95] += lxx[29];
+  Qxx[100] += lxx[30];
+  Qxx[101] += lxx[31];
+  Qxx[117] += lxx[32];
+  Qxx[118] += lxx[33];
+  Qxx[119] += lxx[34];
+  Qxx[125] += lxx[35];
+  Qxx[141] += lxx[36];
+  Qxx[142] += lxx[37];
+  Qxx[143] += lxx[38];
+  Qxx[150] += lxx[39];
+  Qxx[175] += lxx[40];
+  Qxx[200] += lxx[41];
+  Qxx[225] += lxx[42];
+  Qxx[250] += lxx[43];
+  Qxx[275] += lxx[44];
+  Qxx[300] += lxx[45];
+  Qxx[325] += lxx[46];
+  Qxx[350] += lxx[47];
+  Qxx[375] += lxx[48];
+  Qxx[400] += lxx[49];
+  Qxx[425] += lxx[50];
+  Qxx[450] += lxx[51];
+  Qxx[475] += lxx[52];
+  Qxx[500] += lxx[53];
+  Qxx[525] += lxx[54];
+  Qxx[526] += lxx[55];
+  Qxx[527] += lxx[56];
+  Qxx[550] += lxx[57];
+  Qxx[551] += lxx[58];
+  Qxx[575] += lxx[59];
   symmetric_from_lower(Qxx, Qxx);
   /* R: per kept control a, [Qux_a = lux_a + B_a'M ; Qu_a = lu_a + B_a'vx ; 0 0 0]; and VB = V B */
   for (i = 0; i < 24; ++i) R[i + 0] = MT[i + 288] * b[0];
@@ -391,10 +424,11 @@ int mini_cheetah_q_function_0001(const double** arg, double** res, int* iw, doub
   Quu[91] += luu[7];
   Quu[104] += luu[8];
   Quu[117] += luu[9];
-  Quu[119] += luu[10];
-  Quu[130] += luu[11];
-  Quu[131] += luu[12];
-  Quu[143] += luu[13];
+  Quu[118] += luu[10];
+  Quu[119] += luu[11];
+  Quu[130] += luu[12];
+  Quu[131] += luu[13];
+  Quu[143] += luu[14];
   for (int c = 0; c < 12; ++c)
     for (int r = c + 1; r < 12; ++r) Quu[c + 12 * r] = Quu[r + 12 * c];
   return 0;

@@ -15,6 +15,8 @@
 #include "solo12_grf_constraints.h"
 #include "solo12_grf_barrier.h"
 #include "solo12_grf_barrier_leg.h"
+#include "solo12_limb_constraints.h"
+#include "solo12_stance_torque_map.h"
 #include "solo12_grf_reference.h"
 #include "solo12_foot_positions.h"
 #include "solo12_leg_kinematics.h"

@@ -69,8 +69,8 @@ CASADI_SYMBOL_EXPORT int solo12_q_derivatives_0000_casadi_int_size(void) { retur
 CASADI_SYMBOL_EXPORT int solo12_q_derivatives_0000_casadi_real_size(void) { return (int) sizeof(casadi_real); }
 
 static const casadi_int casadi_s0[3] = {24, 1, 1};
-static const casadi_int casadi_s1[3] = {48, 1, 1};
-static const casadi_int casadi_s2[3] = {25, 1, 1};
+static const casadi_int casadi_s1[3] = {84, 1, 1};
+static const casadi_int casadi_s2[3] = {28, 1, 1};
 static const casadi_int casadi_s3[3] = {1, 1, 1};
 static const casadi_int casadi_s4[3] = {12, 1, 1};
 static const casadi_int casadi_s5[71] = 
@@ -107,7 +107,7 @@ static const casadi_int casadi_s9[27] =
   0, 0, 0, 0, 0, 0, 0, 0,
   0, 0, 0};
 
-/* solo12_q_derivatives_0000:(x[24],u[24],ref[48],w[25],dt,eps,delta)->(lx[24],lu[12],A[24x24,44nz],B[24x12,12nz],lxx[24x24,24nz],luu[12x12,12nz],lux[12x24,0nz]) */
+/* solo12_q_derivatives_0000:(x[24],u[24],ref[84],w[28],dt,eps,delta)->(lx[24],lu[12],A[24x24,44nz],B[24x12,12nz],lxx[24x24,24nz],luu[12x12,12nz],lux[12x24,0nz]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;

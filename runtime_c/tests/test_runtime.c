@@ -58,8 +58,12 @@ static void call(const hkd_model* m, int id, const double** in, double** out) {
   }
 }
 
-/* The weights of this test: the authors' table, in the layout of hkd_model.h (HKD_W_*, HKD_WT_*). */
+/* The weights of this test: the authors' table, in the layout of hkd_model.h (HKD_W_*, HKD_WT_*), and the leg-limit
+ * barrier off (weight 0, fractions 1: ours, not the authors'). */
 static void weights(double* w, double* wt) {
+  memset(w, 0, sizeof(double) * HKD_NW);
+  memset(wt, 0, sizeof(double) * HKD_NWT);
+  w[HKD_W_TORQUE_FRACTION] = w[HKD_W_REACH_FRACTION] = wt[HKD_WT_REACH_FRACTION] = 1.0;
   const double qb[12] = {5, 4, 1, 1, 1, 30, 0.2, 0.2, 0.2, 4, 1, 0.5};
   const double qbt[12] = {2, 1, 1, 1, 1, 20, 0.3, 0.3, 0.3, 1, 3, 1};
   const double qf[3] = {60, 20, 0}, qft[3] = {1200, 400, 0};

@@ -1,0 +1,134 @@
+"""The jump grid of issue 16: each jump motion with one of its targets changed at a time, in the closed loop.
+
+A cell changes the motion's first flight (its time, with the distance kept, or its apex) or the plant (a trunk
+payload of 10 % of the robot's mass), everything else as shipped. ``python -m sim.jump_grid`` runs every cell on
+A1 and Mini Cheetah and writes build/jump_grid/grid.{md,json}: whether it fell, the peak CoM height, the distance
+and time of the flight against what the motion asks, the lowest CoM height after landing (as a fraction of the
+standing height) and the landing's peak GRF against what the legs' torque limits hold (:func:`landing_capacity`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from codegen.robot import RobotDescription, load_robot
+
+from .closed_loop import SimOptions, run
+from .gaits import Motion, Segment, gait_composer, load_motion
+from .kinematics import LegKinematics
+from .plant import Plant
+from .report import machine_description
+
+JUMPS = {"a1": ("leap", "run_jump_run"), "mini_cheetah": ("leap_low", "run_jump_run_low")}
+OUT = Path("build/jump_grid")
+
+
+@dataclass(frozen=True)
+class Cell:
+    name: str
+    flight_time: float = 0.0  # s added to the first flight (its distance kept)
+    apex_factor: float = 1.0  # the first flight's apex above standing, scaled
+    payload: float = 0.0  # trunk payload as a fraction of the robot's mass
+
+
+GRID = (Cell("as shipped"), Cell("flight -0.04 s", flight_time=-0.04), Cell("flight -0.02 s", flight_time=-0.02),
+        Cell("flight +0.02 s", flight_time=0.02), Cell("flight +0.04 s", flight_time=0.04),
+        Cell("apex -20 %", apex_factor=0.8), Cell("apex -10 %", apex_factor=0.9),
+        Cell("apex +10 %", apex_factor=1.1), Cell("apex +20 %", apex_factor=1.2),
+        Cell("payload +10 %", payload=0.1))
+
+
+def _fields(s: Segment) -> dict:
+    if s.gait == "flight":
+        return {"gait": s.gait, "duration": s.duration, "distance": s.distance, "vy": s.vy, "yaw_rate": s.yaw_rate}
+    return {"gait": s.gait, "duration": s.duration, "height_offset": s.height_offset, "vx": s.vx, "vy": s.vy,
+            "yaw_rate": s.yaw_rate}
+
+
+def variant(motion: Motion, cell: Cell) -> Motion:
+    """The motion with the cell's change to its first flight."""
+    segments = [_fields(s) for s in motion.segments]
+    i = next(k for k, s in enumerate(motion.segments) if s.gait == "flight")
+    flight = motion.segments[i]
+    if cell.flight_time:
+        segments[i]["duration"] = flight.duration + cell.flight_time
+    elif cell.apex_factor != 1.0:
+        del segments[i]["duration"]
+        segments[i]["apex"] = flight.apex * cell.apex_factor
+    return gait_composer(segments, name=f"{motion.name} ({cell.name})")
+
+
+def landing_capacity(robot: RobotDescription, height_offset: float) -> float:
+    """The vertical GRF (N) the four legs hold within their torque limits with the CoM at ``height_offset`` above
+    standing and each foot under its standing position: sum over legs of min_i tau_max_i / |(J^T e_z)_i|."""
+    kin = LegKinematics(robot)
+    foot, _ = kin.chain(robot.q_default)
+    target = foot - np.array([0.0, 0.0, height_offset])
+    q, _, _ = kin.inverse(target)
+    _, J = kin.chain(q)
+    lever = np.abs(J[:, 2, :])  # d foot_z / d q: the torque per newton of vertical force
+    return float(np.sum(np.min(robot.tau_max / np.maximum(lever, 1e-9), axis=1)))
+
+
+def run_cell(robot_name: str, motion_name: str, cell: Cell) -> dict:
+    robot = load_robot(robot_name)
+    motion = variant(load_motion(motion_name), cell)
+    plant = Plant(payload_mass=cell.payload * robot.mass)
+    r = run(SimOptions(robot=robot_name, motion=motion, plant=plant, seed=0))
+    m = r.metrics
+    flight = next(s for s in motion.segments if s.gait == "flight")
+    first = max(m["flights"], key=lambda f: f["flight_time"]) if m["flights"] else None
+    low = first["landing_min_height"] if first else None
+    standing = robot.standing_com_height
+    return {"robot": robot_name, "motion": motion_name, "cell": cell.name, "fell": m["fell"],
+            "asked": {"apex": standing + flight.apex, "distance": flight.distance, "flight_time": flight.duration},
+            "peak_height": first["peak_height"] if first else None,
+            "distance": first["distance"] if first else None,
+            "flight_time": first["flight_time"] if first else None,
+            "landing_min_fraction": low / standing if low is not None else None,
+            "landing_peak_grf": first["landing_force_N"] if first else None,
+            "grf_capacity": landing_capacity(robot, (low - standing) if low is not None else 0.0)}
+
+
+def markdown(rows: list[dict]) -> str:
+    head = ("| robot | motion | change | result | peak (asked) m | distance (asked) m | flight (asked) s "
+            "| landing min / standing | landing peak GRF / capacity N |\n|---|---|---|---|---|---|---|---|---|\n")
+
+    def f(v, fmt):
+        return "—" if v is None else format(v, fmt)
+    lines = []
+    for r in rows:
+        a = r["asked"]
+        lines.append(f"| {r['robot']} | {r['motion']} | {r['cell']} | {'**falls**' if r['fell'] else 'lands'} "
+                     f"| {f(r['peak_height'], '.2f')} ({a['apex']:.2f}) | {f(r['distance'], '.2f')} "
+                     f"({a['distance']:.2f}) | {f(r['flight_time'], '.2f')} ({a['flight_time']:.2f}) "
+                     f"| {f(r['landing_min_fraction'], '.2f')} | {f(r['landing_peak_grf'], '.0f')} / "
+                     f"{r['grf_capacity']:.0f} |")
+    return head + "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m sim.jump_grid", description=__doc__.splitlines()[0])
+    ap.add_argument("--robot", action="append", choices=sorted(JUMPS), help="default: both")
+    ap.add_argument("--out", type=Path, default=OUT)
+    args = ap.parse_args(argv)
+    jobs = [(r, mo, c) for r in (args.robot or sorted(JUMPS)) for mo in JUMPS[r] for c in GRID]
+    rows = [run_cell(*job) for job in tqdm(jobs, desc="jump grid")]
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "grid.json").write_text(json.dumps({"machine": machine_description(), "rows": rows}, indent=1))
+    text = markdown(rows)
+    (args.out / "grid.md").write_text(text)
+    print(text)
+    falls = sum(r["fell"] for r in rows)
+    print(f"{falls} of {len(rows)} cells fell; wrote {args.out}/grid.md and grid.json")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

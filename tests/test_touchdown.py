@@ -1,0 +1,151 @@
+"""Jumps as physics: the ballistics of a flight segment, the motion file's jump fields, the push-flight-landing
+reference, and the motion clock that re-times a flight from the measured state and the sensed touchdown."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from codegen.robot import load_robot
+from hkd.abi import GRAVITY
+from sim.ballistics import TOUCHDOWN_OFFSET, apex_height, flight_time, remaining_flight_time, takeoff_velocity
+from sim.gaits import MotionFileError, gait_composer, load_motion
+from sim.jumps import jump_accelerations, jump_profile, lowest_offset
+from sim.touchdown import MAX_LATE, MotionClock
+
+DT = 0.002
+
+
+def _jump(flight: dict, push_height: float = 0.05):
+    return gait_composer([{"gait": "stand", "duration": 0.3, "height_offset": -0.05},
+                          {"gait": "jump", "duration": 0.3, "height_offset": push_height},
+                          {"gait": "flight", **flight},
+                          {"gait": "jump", "duration": 0.3},
+                          {"gait": "stand", "duration": 0.5}])
+
+
+def test_ballistics_round_trip():
+    for apex, h_to in ((0.27, 0.07), (0.1, 0.0), (0.5, 0.1)):
+        T = flight_time(apex, h_to)
+        v0 = takeoff_velocity(T, h_to)
+        # the free fall from (h_to, v0) peaks at the apex and comes down to the touchdown height after T
+        assert apex_height(T, h_to) == pytest.approx(apex, abs=1e-12)
+        assert h_to + v0 ** 2 / (2 * GRAVITY) == pytest.approx(apex, abs=1e-12)
+        assert h_to + v0 * T - 0.5 * GRAVITY * T ** 2 == pytest.approx(TOUCHDOWN_OFFSET, abs=1e-12)
+        assert remaining_flight_time(h_to, v0, TOUCHDOWN_OFFSET) == pytest.approx(T, abs=1e-12)
+
+
+def test_flight_fields_resolve_by_ballistics():
+    m = _jump({"apex": 0.25, "distance": 0.6})
+    f = m.segments[2]
+    assert f.duration == pytest.approx(flight_time(0.25, 0.05))
+    assert f.vx == pytest.approx(0.6 / f.duration)
+    assert f.height_offset == 0.05  # the take-off height
+    g = _jump({"duration": 0.3}).segments[2]
+    assert g.apex == pytest.approx(apex_height(0.3, 0.05)) and g.distance == 0.0
+    # the shipped motions state their intent: the leap asks 0.27 m over standing and 0.6 m far
+    leap = next(s for s in load_motion("leap").segments if s.gait == "flight")
+    assert (leap.apex, leap.distance) == (0.27, 0.6)
+
+
+@pytest.mark.parametrize("segments,message", [
+    ([{"gait": "stand", "duration": 0.3}, {"gait": "flight", "apex": 0.2, "duration": 0.3}], "not both"),
+    ([{"gait": "jump", "duration": 0.3, "vx": 1.0}, {"gait": "flight", "apex": 0.2}], "ramps to the flight's"),
+    ([{"gait": "jump", "duration": 0.3}, {"gait": "flight", "apex": 0.2, "height_offset": 0.1}], "ballistic"),
+    ([{"gait": "flight", "apex": 0.2}], "segment before it"),
+    ([{"gait": "jump", "duration": 0.3, "height_offset": 0.1}, {"gait": "flight", "apex": 0.05}], "above"),
+    ([{"gait": "jump", "duration": 0.3, "height_offset": 0.1}, {"gait": "flight", "duration": 0.05}], "a drop"),
+    ([{"gait": "jump", "duration": 0.3}, {"gait": "flight", "apex": 0.2, "distance": 1, "vx": 2}], "'distance'"),
+    ([{"gait": "trot", "duration": 0.3, "apex": 0.2}], "belongs to a flight"),
+    ([{"gait": "jump", "duration": 0.3}, {"gait": "flight"}], "'apex'"),
+])
+def test_bad_jump_fields_name_the_problem(segments, message):
+    with pytest.raises(MotionFileError, match=message):
+        gait_composer(segments, source="jump.toml")
+
+
+def test_profile_pushes_to_the_takeoff_velocity_and_lands_gently():
+    robot = load_robot("a1")
+    m = _jump({"apex": 0.25, "distance": 0.6})
+    f = m.segments[2]
+    dt = 0.01
+    t = np.arange(0.0, m.duration, dt)
+    _, seg = m.indices(0.0, len(t), dt)
+    cmd = m.commands()[seg]
+    lowest = lowest_offset(robot.standing_com_height)
+    dz, vz, vx, jumping = jump_profile(m, t, seg, cmd[:, 3], cmd[:, 0], lowest, dt)
+    v0 = takeoff_velocity(f.duration, f.height_offset)
+    takeoff = int(round(m.starts[2] / dt))
+    assert vz[takeoff - 1] == pytest.approx(v0) and dz[takeoff] == pytest.approx(f.height_offset)
+    assert vx[takeoff - 1] == pytest.approx(f.vx)
+    assert lowest - 1e-9 <= dz.min() < lowest + 1e-3  # the landing's lowest point, no lower
+    assert jumping[takeoff - 5: takeoff + 5].all() and not jumping[: int(0.3 / dt)].any()
+    # the GRF reference's acceleration integrates to the velocity reference over each step (explicit Euler)
+    az, ax = jump_accelerations(m, t, seg, cmd[:, 3], cmd[:, 0], lowest, dt)
+    k = np.arange(int(0.3 / dt), takeoff - 1)
+    np.testing.assert_allclose(vz[k] + dt * az[k], vz[k + 1], atol=1e-9)
+
+
+def _ballistic(t_takeoff: float, z0: float, v0: float, t: float) -> np.ndarray:
+    body = np.zeros(12)
+    tau = t - t_takeoff
+    body[5], body[11] = z0 + v0 * tau - 0.5 * GRAVITY * tau ** 2, v0 - GRAVITY * tau
+    return body
+
+
+@pytest.mark.parametrize("speed_factor", [0.9, 1.1])
+def test_flight_end_follows_the_measured_state(speed_factor):
+    """A take-off slower (faster) than planned lands earlier (later): the clock ends the scheduled flight within a
+    tick of the real time the CoM comes down to the touchdown height."""
+    robot = load_robot("a1")
+    m = _jump({"duration": 0.3})
+    clock = MotionClock(m, robot)
+    f, start = m.segments[2], m.starts[2]
+    h0 = robot.standing_com_height
+    z0, v0 = h0 + f.height_offset, speed_factor * takeoff_velocity(f.duration, f.height_offset)
+    t_land = start + remaining_flight_time(z0, v0, h0 + TOUCHDOWN_OFFSET)
+    t = DT
+    while t < t_land - DT / 2:
+        body = _ballistic(start, z0, v0, t) if t >= start else np.zeros(12)
+        clock.update(t, DT, body, np.zeros(4) if t > start else np.ones(4))
+        t += DT
+    end = start + f.duration
+    assert abs(clock.time - end) < 2 * DT, (clock.time, end, t_land)
+    assert abs(t_land - end) > 0.01  # the schedule alone would have been wrong by more than 5 ticks
+
+
+def test_early_touchdown_starts_the_landing():
+    robot = load_robot("a1")
+    m = _jump({"duration": 0.3})
+    clock = MotionClock(m, robot, time=m.starts[2] + 0.2)
+    falling = np.zeros(12)
+    falling[5], falling[11] = 0.4, -1.0
+    t_motion = clock.update(1.0, DT, falling, np.array([1, 0, 0, 0]))
+    assert t_motion >= m.starts[3] and clock.events[-1][1] == "early touchdown"
+    assert m.contact(t_motion + 1e-9).all()
+
+
+def test_touchdown_at_takeoff_is_not_a_landing():
+    robot = load_robot("a1")
+    m = _jump({"duration": 0.3})
+    clock = MotionClock(m, robot, time=m.starts[2] + 0.004)
+    rising = np.zeros(12)
+    rising[5], rising[11] = 0.3, 1.2
+    t_motion = clock.update(1.0, DT, rising, np.ones(4))  # the feet still touch as the legs lift
+    assert t_motion < m.starts[3] and not clock.events
+
+
+def test_late_touchdown_holds_the_landing_at_most_max_late():
+    robot = load_robot("a1")
+    m = _jump({"duration": 0.3})
+    clock = MotionClock(m, robot, time=m.starts[3] - DT / 2)
+    falling = np.zeros(12)
+    falling[5], falling[11] = 0.3, -1.5
+    held = 0
+    for k in range(200):
+        before = clock.time
+        clock.update(1.0 + k * DT, DT, falling, np.zeros(4))
+        held += clock.time - before < DT / 2
+    assert clock.events[0][1] == "late touchdown"
+    assert held == pytest.approx(MAX_LATE / DT, abs=2)
+    assert clock.time > m.starts[3] + 0.1  # and then the motion goes on
