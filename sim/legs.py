@@ -104,7 +104,8 @@ class LegController:
         """Joint torques (12,) for the measurement ``m`` and its scheduled contact.
 
         lam: the controller's world GRFs (12,); targets: swing touchdown targets (4, 3); swing_times: (4,) swing
-        duration of a leg that lifts off now. In a flight phase (no leg scheduled in stance), a leg that touches the
+        duration of a leg that lifts off now. A flight segment's touchdown re-times the schedule (sim/touchdown.py);
+        inside it, and in the short flights of periodic gaits and hops, a leg that touches the
         ground in the second half of its swing -- an early landing -- holds its joint angles with the landing PD
         until the schedule switches it to stance, so the body does not drop onto limp legs."""
         t, R, xb, q, dq, feet, contact, touching = m.t, m.R, m.body, m.q, m.dq, m.feet, m.contact, m.touching
