@@ -159,7 +159,7 @@ class Motion:
         return g.stance_time if 0.0 < g.duty < 1.0 else 0.2
 
 
-def ballistic_flight(d: dict, before: Segment | None, where: str) -> dict:
+def ballistic_flight(d: dict, before: Segment | None, where: str, before_where: str = "the segment before") -> dict:
     """A flight segment's fields resolved by ballistics (sim/ballistics.py: the CoM is in free fall): it takes off
     at the height of the segment before it (the push), h_to, and touches down at the standing height. The user
     gives ``apex`` (T follows) or ``duration`` (the apex follows), and ``distance`` (vx = distance / T) or ``vx``."""
@@ -170,8 +170,8 @@ def ballistic_flight(d: dict, before: Segment | None, where: str) -> dict:
                               f"from the take-off; give 'apex' or 'duration'")
     h_to = before.height_offset
     if before.vx != 0.0 and before.gait in ("jump", "stand"):
-        raise MotionFileError(f"{where}: the push before a flight ramps to the flight's speed; give the speed in the "
-                              f"flight ('distance' or 'vx'), not in the push (vx = {before.vx:g})")
+        raise MotionFileError(f"{before_where}: field 'vx' = {before.vx:g}: the push before a flight ramps to the "
+                              f"flight's speed; give the speed in the flight ('distance' or 'vx'), not in the push")
     if d.get("apex") is not None:
         if "duration" in d:
             raise MotionFileError(f"{where}: give the flight's 'apex' or its 'duration', not both: each fixes the "
@@ -237,7 +237,7 @@ def gait_composer(segments, name: str = "motion", source: str = "<segments>") ->
             if d.get(key) is not None and not low <= d[key] <= high:
                 raise MotionFileError(f"{source}: segment {i}: field {key!r} must be in [{low}, {high}], got {d[key]}")
         if d["gait"] == "flight" and not (isinstance(s, Segment) and s.apex is not None):  # not yet resolved
-            d = ballistic_flight(d, out[-1] if out else None, f"{source}: segment {i}")
+            d = ballistic_flight(d, out[-1] if out else None, f"{source}: segment {i}", f"{source}: segment {i - 1}")
         out.append(Segment(**d))
     total = sum(seg.duration for seg in out)
     if total > MAX_MOTION_DURATION:
