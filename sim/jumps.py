@@ -32,7 +32,8 @@ from .gaits import Motion, Segment
 
 Array = NDArray[np.float64]
 MIN_STROKE = 0.02  # s: shortest push stroke or landing deceleration (a step of the height reference otherwise)
-LOWEST_FRACTION = 0.78  # a landing reference stays above this fraction of the standing CoM height (measured: 0.70-0.99 in the jump grid)
+# a landing reference stays above this fraction of the standing CoM height (measured: 0.697-0.99 in the jump grid)
+LOWEST_FRACTION = 0.78
 
 
 def _stroke(tau: Array, duration: float, dz: float, v_end: float, hold: float) -> tuple[Array, Array]:

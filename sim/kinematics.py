@@ -64,7 +64,8 @@ class LegKinematics:
         J = np.stack([_cross(world_axes[i][..., 0], foot - joints[i]) for i in range(3)], axis=-1)
         return foot, J
 
-    def inverse(self, target: Array, q0: Array | None = None, iterations: int = IK_ITERATIONS) -> tuple[Array, Array, Array]:
+    def inverse(self, target: Array, q0: Array | None = None,
+                iterations: int = IK_ITERATIONS) -> tuple[Array, Array, Array]:
         """Joint angles (..., 4, 3) that put each foot at ``target`` (..., 4, 3; relative to its abad joint, body
         axes), by damped Newton steps from q0 (default: the standing pose, which keeps the standing knee branch),
         the angles before the last step and the Jacobians (..., 4, 3, 3) there (one chain evaluation per step)."""

@@ -2,7 +2,8 @@
 
 Every leap cell must land, on both robots, with the CoM above 69 % of the standing height after the landing (the
 target is 70 %; A1's flight +0.04 s cell reached 0.698 on 2026-12-16) and within 6 cm of the apex it asks.
-The run-jump-run cells are not there yet (issue 16's target is 0 falls): their test holds the number of falls to what it was when the grid was first run, so that it can only get better."""
+The run-jump-run cells are not there yet (issue 16's target is 0 falls): their test holds the number of falls to
+what it was when the grid was first run, so that it can only get better."""
 
 from __future__ import annotations
 
