@@ -12,11 +12,16 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hkd.model import CompiledModel
 from codegen.model import NLEG, NX, build_functions, y_slice
+from codegen.reference_ocp import standing_state
+from hkd.abi import REF
+from hkd.model import CompiledModel
 from codegen.robot import RobotDescription, load_robot
 from conftest import ROBOTS, source_urdf
+from sim.gaits import load_motion
+from sim.kinematics import LegKinematics
 from sim.mujoco_robot import MujocoRobot
+from sim.reference import ReferenceGenerator
 from sim.rotations import euler_to_rotation
 
 N_POSES = 100
@@ -218,3 +223,34 @@ def test_knee_straight_is_the_longest_leg(name):
         assert lower[j, 2] <= leg.q_default[2] <= upper[j, 2]
         edge = upper[j, 2] if side < 0 else lower[j, 2]
         assert side * (edge - q0) >= KNEE_BRANCH_MARGIN - 1e-12, (leg.name, edge, q0)
+
+
+# ---- the numpy leg kinematics of the reference generator (sim/kinematics.py) ----------------------------------------
+@pytest.mark.parametrize("name", ROBOTS)
+def test_numpy_leg_chain_and_inverse_match_the_generated_kinematics(name):
+    rb, lk = robot(name), LegKinematics(robot(name))
+    rng = np.random.default_rng(11)
+    q = rb.q_default + rng.uniform(-0.4, 0.4, (N_POSES, 4, 3))
+    foot, J = lk.chain(q)
+    for k in range(0, N_POSES, 10):
+        p_hip, Jg = compiled(name).fn["leg_kinematics"](q[k].ravel())
+        Jg = np.asarray(Jg).reshape(3, 12, order="F")
+        np.testing.assert_allclose(foot[k], np.asarray(p_hip).reshape(4, 3), atol=1e-12)
+        np.testing.assert_allclose(J[k], np.stack([Jg[:, 3 * j:3 * j + 3] for j in range(4)]), atol=1e-12)
+    # inverse from the standing pose: back to the foot positions of poses near it (the standing knee branch)
+    near = rb.q_default + rng.uniform(-0.25, 0.25, (N_POSES, 4, 3))
+    target, _ = lk.chain(near)
+    q_ik, _, _ = lk.inverse(target)
+    np.testing.assert_allclose(lk.chain(q_ik)[0], target, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["a1", "mini_cheetah"])
+def test_reference_torque_maps_are_the_generated_map(name):
+    """The reference generator's torque maps (numpy) equal the generated stance_torque_map at its joint angles."""
+    gen = ReferenceGenerator(robot(name), load_motion("trot"), compiled(name))
+    x = standing_state(robot(name))
+    for t in (0.0, 0.31, 0.62):  # a cold start, then warm starts inside the trot
+        _, refs = gen(t, x)
+        for k in (0, 17, 50):
+            (want,) = compiled(name).fn["stance_torque_map"](refs[k, REF.body.slice][0:3], gen.q_map[k].ravel())
+            np.testing.assert_allclose(refs[k, REF.torque_map.slice], np.asarray(want).ravel(), atol=1e-12)
