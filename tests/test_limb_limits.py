@@ -14,6 +14,7 @@ from codegen.layout import REFERENCE, TERMINAL_WEIGHTS as WT, WEIGHTS
 from codegen.reference_ocp import (OCPSettings, _functions, default_weights, make_reference, solve_reference,
                                    standing_schedule, standing_state)
 from codegen.robot import load_robot
+from hkd.model import CompiledModel
 from hkd.solver import MPC
 
 N = 20
@@ -94,3 +95,26 @@ def test_ddp_finds_the_limited_optimum_that_ipopt_finds(kind):
     assert 0.97 < ratio_ddp <= 1.0, ratio_ddp
     # and the limit changed the plan: the free optimum used 25 % more
     assert used / limit > 1.24
+
+
+def test_a_zero_weight_switches_the_limits_off_exactly():
+    """Weight 0 gives 0 even where the rows overflow (fractions of 0, forces of 1e150): the runtime accepts such
+    weights, and 0 * inf would be NaN."""
+    robot = load_robot("a1")
+    x0 = standing_state(robot)
+    w, _ = default_weights()
+    w[WEIGHTS.grf.slice] = 1e-3
+    refs = make_reference(robot, x0, standing_schedule(1), OCPSettings(N=1, w=w))
+    f = CompiledModel("a1").fn["running_cost"]
+    u = np.zeros(24)
+    u[0:12] = 1e150  # the cost itself stays finite (|u|^2 = 1e300); the limit rows overflow to inf
+    s = np.ones(4)
+    off = _with_limits(w, "torque", 0.0, 0.0)
+    off[WEIGHTS.reach_fraction.offset] = 0.0
+    l_off = f(x0, u, s, refs[0], off, 0.01)[0]
+    no_limits = w.copy()
+    no_limits[WEIGHTS.limb_barrier.offset] = 0.0
+    assert np.isfinite(l_off).all() and np.array_equal(l_off, f(x0, u, s, refs[0], no_limits, 0.01)[0])
+    on = off.copy()
+    on[WEIGHTS.limb_barrier.offset] = LIMIT_WEIGHT
+    assert not np.isfinite(f(x0, u, s, refs[0], on, 0.01)[0]).all()  # the rows do overflow: the test can fail
