@@ -87,6 +87,11 @@ def relaxed_log_barrier(g, delta):
     return ca.if_else(g > delta, inner, outer)
 
 
+def weighted(weight, cost):
+    """weight * cost, and exactly 0 for a weight of 0, even where the cost overflows (0 * inf is NaN)."""
+    return ca.if_else(weight > 0, weight * cost, 0)
+
+
 @dataclass(frozen=True)
 class HKDModel:
     """Symbolic building blocks for one robot; all CasADi SX expressions of fresh symbols."""
@@ -220,8 +225,7 @@ class HKDModel:
         for j in range(NLEG):
             g = self.limb_constraints(j, x, u, ref, w)
             total += s[j] * sum(relaxed_log_barrier(g[i], LIMB_BARRIER_DELTA) for i in range(g.numel()))
-        weight = w[WEIGHTS.limb_barrier.offset]
-        return ca.if_else(weight > 0, weight * total, 0)  # a weight of 0 gives 0, even where the rows overflow
+        return weighted(w[WEIGHTS.limb_barrier.offset], total)
 
     def terminal_cost(self, x, s, ref, w):
         """Paper eq. (10) terminal cost: body tracking and foot regularisation, no GRF term; plus the reach rows of
@@ -230,13 +234,12 @@ class HKDModel:
         qb, qj, qf = w[WT.body.slice], w[WT.joint.slice], w[WT.foothold.slice]
         c = ca.sum1(qb * (x[0:NB] - ref[REFERENCE.body.slice]) ** 2)
         frac_r = ca.fmax(w[WT.reach_fraction.offset], MIN_LIMIT_FRACTION)
+        weight = w[WT.limb_barrier.offset]
         for j in range(NLEG):
             y = x[y_slice(j)]
             c += (1 - s[j]) * ca.sum1(qj * (y - ref[REFERENCE.joint.leg(j)]) ** 2)
             c += s[j] * ca.sum1(qf * ((y - x[POS]) - ref[REFERENCE.foothold.leg(j)]) ** 2)
-            g = self.reach_constraint(j, x, frac_r)
-            weight = w[WT.limb_barrier.offset]
-            c += s[j] * ca.if_else(weight > 0, weight * relaxed_log_barrier(g, LIMB_BARRIER_DELTA), 0)
+            c += s[j] * weighted(weight, relaxed_log_barrier(self.reach_constraint(j, x, frac_r), LIMB_BARRIER_DELTA))
         return c
 
     # ---- Q-function of one DDP step, paper Sec. V-A -------------------------------------------------------------

@@ -31,7 +31,8 @@ Objective (eqs. 8a, 10) -- the barrier is part of the objective, scaled by dt li
 
 Reference (``ref_k``, 84) = [x_B ref (12), swing joint ref (12), stance foothold ref as p_f - p (12), GRF ref (12),
 stance torque maps (36)] and weights ``w`` (28) = [Qb, QJ, Qf, R_lambda, R_J, w_inactive, limb barrier weight,
-torque fraction, reach fraction], ``w_terminal`` (18) = [Qb, QJ, Qf]; see docs/conventions.md. The running cost
+torque fraction, reach fraction], ``w_terminal`` (20) = [Qb, QJ, Qf, limb barrier weight, reach fraction]; see
+docs/conventions.md. The running cost
 includes the leg-limit barrier (codegen/model.py, limb_barrier); ``hard_limits`` replaces it by the constraints
 themselves (limb_constraints >= 0 on every stance leg), the optimum the relaxed barrier approximates.
 

@@ -204,7 +204,7 @@ def gait_composer(segments, name: str = "motion", source: str = "<segments>") ->
         raise MotionFileError(f"{source}: {len(segments)} segments; at most {MAX_SEGMENTS}")
     for i, s in enumerate(segments):
         if isinstance(s, Segment):
-            d = s.__dict__.copy()
+            d = {k: v for k, v in s.__dict__.items() if v is not None}  # a non-flight's apex, distance: unset
         elif isinstance(s, dict):
             d = dict(s)
         else:

@@ -36,6 +36,18 @@ MIN_STROKE = 0.02  # s: shortest push stroke or landing deceleration (a step of 
 LOWEST_FRACTION = 0.78
 
 
+def _smoothstep(tau: Array, duration: float) -> tuple[Array, Array]:
+    """The rest-to-rest cubic from 0 to 1 over ``duration`` and its rate, at the times ``tau`` (held outside)."""
+    r = np.clip(tau / duration, 0.0, 1.0)
+    return r * r * (3 - 2 * r), 6 * r * (1 - r) / duration
+
+
+def _brake(tau: Array, h: float, v: float, stop: float) -> tuple[Array, Array]:
+    """(z, vz) of a constant deceleration from height h falling at v to rest after ``stop`` (held after)."""
+    a, tc = v / stop, np.minimum(tau, stop)
+    return h - v * tc + 0.5 * a * tc ** 2, -v + a * tc
+
+
 def _stroke(tau: Array, duration: float, dz: float, v_end: float, hold: float) -> tuple[Array, Array]:
     """(z - z_end, vz) at the segment times ``tau`` of a constant-acceleration stroke from rest that rises dz and
     leaves the ground at v_end when the segment (of ``duration``) ends. The stroke reaches v_end ``hold`` before
@@ -64,8 +76,7 @@ def _push(tau: Array, duration: float, h_start: float, h_to: float, v0: float, l
     t_dip = max(t_stroke, 0.0)
     if h_low >= h_start or t_dip < MIN_STROKE:
         return h_to + z_up, w_up
-    r = np.clip(tau / t_dip, 0.0, 1.0)
-    smooth, dsmooth = r * r * (3 - 2 * r), 6 * r * (1 - r) / t_dip  # rest-to-rest cubic
+    smooth, dsmooth = _smoothstep(tau, t_dip)
     dip = tau < t_dip
     return (np.where(dip, h_start + (h_low - h_start) * smooth, h_to + z_up),
             np.where(dip, (h_low - h_start) * dsmooth, w_up))
@@ -83,12 +94,11 @@ def _rebound(tau: Array, s: Segment, landed: Segment, next_flight: Segment, lowe
     h_low = (h_in / v_in + h_out / v_out - 0.5 * s.duration) / (1.0 / v_in + 1.0 / v_out)
     h_low = min(max(h_low, lowest), h_in, h_out)
     t_down = max(2.0 * (h_in - h_low) / v_in, MIN_STROKE)
-    a_down = v_in / t_down
-    td = np.minimum(tau, t_down)
+    down_z, down_w = _brake(tau, h_in, v_in, t_down)
     up_z, up_w = _stroke(tau, s.duration, h_out - h_low, v_out, hold)
     down = tau < t_down
-    z = np.where(down, h_in - v_in * td + 0.5 * a_down * td ** 2, h_out + up_z)
-    w = np.where(down, -v_in + a_down * td, up_w)
+    z = np.where(down, down_z, h_out + up_z)
+    w = np.where(down, down_w, up_w)
     v = np.where(down, landed.vx, next_flight.vx)
     return z, w, v
 
@@ -100,15 +110,12 @@ def _landing(tau: Array, s: Segment, landed: Segment, lowest: float) -> tuple[Ar
     h_to = TOUCHDOWN_OFFSET
     h_low = min(lowest, h_to, s.height_offset)
     stop = float(np.clip(2.0 * (h_to - h_low) / v0, MIN_STROKE, s.duration)) if v0 > 0 else MIN_STROKE
-    a = v0 / stop
-    tc = np.minimum(tau, stop)
-    rest = max(s.duration - stop, MIN_STROKE)
-    r = np.clip((tau - stop) / rest, 0.0, 1.0)
-    smooth, dsmooth = r * r * (3 - 2 * r), 6 * r * (1 - r) / rest  # rest-to-rest cubic
+    down_z, down_w = _brake(tau, h_to, v0, stop)
+    smooth, dsmooth = _smoothstep(tau - stop, max(s.duration - stop, MIN_STROKE))
     down = tau < stop
-    z = np.where(down, h_to - v0 * tc + 0.5 * a * tc ** 2, h_low + (s.height_offset - h_low) * smooth)
-    w = np.where(down, -v0 + a * tc, (s.height_offset - h_low) * dsmooth)
-    v = landed.vx + (s.vx - landed.vx) * (tc / stop)
+    z = np.where(down, down_z, h_low + (s.height_offset - h_low) * smooth)
+    w = np.where(down, down_w, (s.height_offset - h_low) * dsmooth)
+    v = landed.vx + (s.vx - landed.vx) * (np.minimum(tau, stop) / stop)
     return z, w, v
 
 
@@ -155,11 +162,11 @@ def jump_profile(motion: Motion, t: Array, seg: NDArray[np.int_], dz: Array, vx:
 
 
 def jump_accelerations(motion: Motion, t: Array, seg: NDArray[np.int_], dz: Array, vx: Array, lowest: float,
-                       dt: float) -> tuple[Array, Array]:
+                       dt: float, at_t: tuple | None = None) -> tuple[Array, Array]:
     """(vertical, forward) accelerations of the profile over each MPC step [t, t + dt], zero outside the jumps:
     (v(t + dt) - v(t)) / dt, the force per mass the plan's explicit-Euler step needs to follow the velocity
     reference. (The acceleration at t alone missed the part of a stroke that starts inside a step: the plans took
-    off ~0.1 m/s short.)"""
-    _, vz0, vx0, jumping = jump_profile(motion, t, seg, dz, vx, lowest, dt)
+    off ~0.1 m/s short.) ``at_t``: :func:`jump_profile` at t with the same arguments, if the caller has it."""
+    _, vz0, vx0, jumping = at_t if at_t is not None else jump_profile(motion, t, seg, dz, vx, lowest, dt)
     _, vz1, vx1, _ = jump_profile(motion, t + dt, seg, dz, vx, lowest, dt)
     return np.where(jumping, (vz1 - vz0) / dt, 0.0), np.where(jumping, (vx1 - vx0) / dt, 0.0)

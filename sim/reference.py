@@ -74,6 +74,7 @@ class ReferenceGenerator:
         self._p_cmd: Array | None = None
         self._t_cmd = 0.0
         self._commands = self.motion.commands()  # (segments, 4) vx, vy, yaw_rate, height_offset
+        self.lowest = lowest_offset(self.height0)  # the landing's lowest height offset (sim/jumps.py)
         self.kinematics = LegKinematics(self.robot)
         self._q_stance: Array | None = None  # (N+1, 4, 3) the last replan's stance joint angles
         self.q_map: Array | None = None  # (N+1, 4, 3) the angles of the last torque maps
@@ -86,10 +87,7 @@ class ReferenceGenerator:
             self._p_cmd, self._t_cmd = p_meas.copy(), t0
         steps = int(round((t0 - self._t_cmd) / self.dt))
         if steps > 0:  # the velocities of body(): the commands, and around a flight the jump's (sim/jumps.py)
-            _, idx = self.motion.indices(self._t_cmd, steps, self.dt)
-            cmd = self._commands[idx]
-            _, _, vx, _ = jump_profile(self.motion, self._t_cmd + self.dt * np.arange(steps), idx, cmd[:, 3],
-                                       cmd[:, 0], lowest_offset(self.height0), self.dt)
+            _, cmd, (_, _, vx, _) = self._profile(self._t_cmd, steps)
             v = np.stack([vx, cmd[:, 1], np.zeros(steps)], axis=1) @ rot_z(float(x[2])).T
             self._p_cmd = self._p_cmd + self.dt * v[:, 0:2].sum(axis=0)
         self._t_cmd = t0
@@ -100,14 +98,19 @@ class ReferenceGenerator:
         self._p_cmd = p_meas + lead
         return self._p_cmd.copy()
 
-    def body(self, t0: float, x: Array) -> Array:
-        """(N+1, 12) body reference [theta, p, omega, v] of the nodes t0 + k dt (vectorised over the nodes)."""
-        n = self.N + 1
+    def _profile(self, t0: float, n: int) -> tuple[NDArray[np.int_], Array, tuple]:
+        """(segment of each step, its commands (n, 4), :func:`jump_profile` at the n node times t0 + k dt)."""
         _, idx = self.motion.indices(t0, n, self.dt)
         cmd = self._commands[idx]
+        return idx, cmd, jump_profile(self.motion, t0 + self.dt * np.arange(n), idx, cmd[:, 3], cmd[:, 0],
+                                      self.lowest, self.dt)
+
+    def body(self, t0: float, x: Array, horizon: tuple | None = None) -> Array:
+        """(N+1, 12) body reference [theta, p, omega, v] of the nodes t0 + k dt (vectorised over the nodes);
+        ``horizon``: :meth:`_profile` of those nodes, if the caller has it."""
+        n = self.N + 1
+        _, cmd, (dz, vz, vx, jumping) = horizon if horizon is not None else self._profile(t0, n)
         vy, wz = cmd[:, 1], cmd[:, 2]
-        dz, vz, vx, jumping = jump_profile(self.motion, t0 + self.dt * np.arange(n), idx, cmd[:, 3], cmd[:, 0],
-                                           lowest_offset(self.height0), self.dt)
         dz = self._integrated(dz, vz, jumping)
         yaw = float(x[2]) + self.dt * np.concatenate([[0.0], np.cumsum(wz[:-1])])
         c, s_ = np.cos(yaw), np.sin(yaw)
@@ -132,11 +135,12 @@ class ReferenceGenerator:
         return dz
 
     def __call__(self, t0: float, x: Array) -> tuple[NDArray[np.int_], Array]:
-        """(contacts (N+1, 4), refs (N+1, 48)) for the horizon starting at t0 from the measured state x (24,)."""
+        """(contacts (N+1, 4), refs (N+1, NREF)) for the horizon starting at t0 from the measured state x (24,)."""
         x = np.asarray(x, dtype=float)
         c = self.motion.schedule(t0, self.N + 1, self.dt)
         refs = np.zeros((self.N + 1, NREF))
-        body = self.body(t0, x)
+        horizon = self._profile(t0, self.N + 1)
+        body = self.body(t0, x, horizon)
         refs[:, REF.body.slice] = body
         refs[:, REF.joint.slice] = self.robot.q_default.reshape(-1)
         r = self.robot.foot_radius
@@ -160,10 +164,9 @@ class ReferenceGenerator:
                 refs[k:end, cols] = foot - body[k:end, 3:6]
         # eq. (4), m g over the stance legs, plus in a jump the force its reference accelerates with (sim/jumps.py)
         n = np.maximum(c.sum(axis=1), 1)
-        _, idx = self.motion.indices(t0, self.N + 1, self.dt)
-        cmd = self._commands[idx]
+        idx, cmd, at_t = horizon
         az, ax = jump_accelerations(self.motion, t0 + self.dt * np.arange(self.N + 1), idx, cmd[:, 3], cmd[:, 0],
-                                    lowest_offset(self.height0), self.dt)
+                                    self.lowest, self.dt, at_t)
         yaw = body[:, 2]
         force = self.robot.mass * np.stack([np.cos(yaw) * ax, np.sin(yaw) * ax, GRAVITY + az], axis=1)
         for j in range(NLEG):

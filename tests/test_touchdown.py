@@ -9,7 +9,7 @@ import pytest
 from codegen.robot import load_robot
 from hkd.abi import GRAVITY
 from sim.ballistics import TOUCHDOWN_OFFSET, apex_height, flight_time, remaining_flight_time, takeoff_velocity
-from sim.gaits import MotionFileError, gait_composer, load_motion
+from sim.gaits import MotionFileError, Segment, gait_composer, load_motion
 from sim.jumps import jump_accelerations, jump_profile, lowest_offset
 from sim.touchdown import MAX_LATE, MotionClock
 
@@ -43,6 +43,10 @@ def test_flight_fields_resolve_by_ballistics():
     assert f.height_offset == 0.05  # the take-off height
     g = _jump({"duration": 0.3}).segments[2]
     assert g.apex == pytest.approx(apex_height(0.3, 0.05)) and g.distance == 0.0
+    # Segment objects compose too: a motion's own (resolved) segments give it again, an unresolved flight resolves
+    assert gait_composer(list(m.segments)).segments == m.segments
+    plain = gait_composer([Segment("jump", 0.3, height_offset=0.05), Segment("flight", 0.3)]).segments[1]
+    assert plain.apex == pytest.approx(apex_height(0.3, 0.05))
     # the shipped motions state their intent: the leap asks 0.27 m over standing and 0.6 m far
     leap = next(s for s in load_motion("leap").segments if s.gait == "flight")
     assert (leap.apex, leap.distance) == (0.27, 0.6)
