@@ -1,7 +1,7 @@
 """The C ABI the Python binding needs, described once and emitted as ``generated/hkd_abi.json``.
 
 It holds the model's sizes and vector layouts (from :mod:`codegen.layout`), the runtime's status names and the
-fields of the structs that cross the boundary (``runtime_c/include/hkd_mpc.h``, ``generated/hkd_model.h``), in
+fields of the structs that cross the boundary (``runtime_c/include/hkd_mpc.h``, ``runtime_c/include/hkd_controller.h``, ``generated/hkd_model.h``), in
 declaration order with their C types. :mod:`hkd.abi` builds its ctypes structures from the file, and
 ``tests/test_abi.py`` compiles a program against the C headers that checks every size, offset and status value.
 """
@@ -18,6 +18,7 @@ STATUS_NAMES = (
     "SUCCESS", "MAX_ITERATIONS", "ERR_NULL_ARGUMENT", "ERR_INVALID_SETTINGS", "ERR_BUFFER_TOO_SMALL",
     "ERR_OUT_OF_MEMORY", "ERR_MODEL_MISMATCH", "ERR_BAD_SCHEDULE", "ERR_NONFINITE_INPUT", "ERR_NOT_INITIALIZED",
     "ERR_BAD_TIME", "ERR_MODEL_EVAL", "ERR_REGULARIZATION", "ERR_DIVERGED", "ERR_INVALID_MODEL", "ERR_BAD_WEIGHTS",
+    "ERR_BAD_MOTION",
 )
 USABLE_STATUSES = ("SUCCESS", "MAX_ITERATIONS")  # the statuses that publish a plan
 
@@ -52,6 +53,17 @@ STRUCTS = {
     "hkd_plan": _fields(
         "int N; double dt; double t0; const int* contacts; const double* X; const double* U; const double* K; "
         "const double* k_ff; const double* lambda_td; const double* Vx0"),
+    # The controller around the solver (runtime_c/include/hkd_controller.h).
+    "hkd_segment": _fields(
+        "int kind; int contact[4]; double period; double duty; double offsets[4]; double duration; "
+        "double height_offset; double vx; double vy; double yaw_rate; double apex; double distance"),
+    "hkd_controller_config": _fields(
+        "double swing_height; double kp_joint[3]; double kd_joint[3]; double kd_stance_joint[3]; "
+        "double kp_landing[3]; double kd_landing[3]; double ik_lower[12]; double ik_upper[12]; int use_ddp_gain; "
+        "double ground"),
+    "hkd_leg_sensors": _fields(
+        "double t; double body[12]; double R[9]; double feet[12]; double q[12]; double dq[12]; int contact[4]; "
+        "int touching[4]"),
     # The constants of a generated model (its dispatch table follows them and is not read from Python).
     "hkd_model_constants": _fields(
         "const char* name; double mass; double inertia[9]; double com_in_trunk[3]; double hip_positions[12]; "

@@ -56,7 +56,7 @@ def _signature(f: ca.Function) -> tuple[list[tuple[str, str]], list[tuple[str, s
 def render_interface(functions: dict[str, ca.Function]) -> str:
     return _lookup().get_template("hkd_model.h.mako").render(
         nx=hkd.NX, nu=hkd.NU, nb=hkd.NB, nleg=hkd.NLEG, nref=hkd.NREF, nw=hkd.NW, nwt=hkd.NWT, ngrf=hkd.NGRF,
-        nmode=hkd.NMODE, nkept=hkd.NKEPT, qrow=hkd.QROW, layouts=LAYOUTS,
+        nmode=hkd.NMODE, nkept=hkd.NKEPT, qrow=hkd.QROW, gravity=repr(hkd.GRAVITY), layouts=LAYOUTS,
         functions=list(functions), signatures={k: _signature(f) for k, f in functions.items()})
 
 

@@ -26,6 +26,7 @@ extern "C" {
 #define HKD_NMODE 16     /* contact modes: leg j in stance when bit j is set */
 #define HKD_NKEPT 12     /* controls a mode keeps: per leg its GRF in stance, its joint velocities in swing */
 #define HKD_QROW 28      /* rows of q_function's R block: [Qux_a (24); Qu_a; 0 ...] per kept control a */
+#define HKD_GRAVITY 9.81  /* m/s^2, the model's gravity */
 
 /* Offsets of the segments of x, u, ref (per node), w and w_terminal (codegen/layout.py). A per-leg segment holds
  * 3 entries per leg, leg j from offset + 3 j. */

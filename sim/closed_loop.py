@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import time
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -27,6 +27,7 @@ from .estimation import ESTIMATORS, GroundTruth, KalmanEstimator
 from .gaits import Motion, load_motion
 from .touchdown import MotionClock, sensed_contact
 from .cmpc import ConvexMPC
+from .controller_c import LegControllerC, PlanFollowerC, make_controller
 from .hkd_mpc import HKDMPC
 from .legs import LegController
 from .metrics import Run, metrics
@@ -74,6 +75,9 @@ class SimOptions:
     swing_state: str = "plan"  # MPC state of swing legs: "plan" (the previous plan's joints) or "measured"
     config: ControllerConfig | None = None
     controller: str = "hkd"  # "hkd" (HKD-MPC, the paper's) or "cmpc" (the convex MPC baseline on OSQP)
+    # "c": the leg controller and HKD-MPC's plan follower run in C (runtime_c/include/hkd_controller.h); "python":
+    # their Python implementations (sim/legs.py, sim/hkd_mpc.py), the C one's test oracles
+    implementation: str = "c"
     plant: Plant = field(default_factory=Plant)  # how the simulated robot differs from the model (sim/plant.py)
     frame_callback: object = None  # called as f(t, mjModel, mjData) at 30 Hz (video, viewer)
     progress: object = None  # called as f(dt_sim) after every MPC period
@@ -128,6 +132,7 @@ def cmpc_controller(robot: RobotDescription, cfg: ControllerConfig, reference: R
 
 
 CONTROLLERS = {"hkd": hkd_controller, "cmpc": cmpc_controller}
+IMPLEMENTATIONS = ("c", "python")
 
 
 class ClosedLoop:
@@ -136,6 +141,8 @@ class ClosedLoop:
     def __init__(self, opts: SimOptions, robot: RobotDescription | None = None, controller_factory=None):
         if opts.estimator not in ESTIMATORS:
             raise ValueError(f"estimator must be one of {ESTIMATORS}, got {opts.estimator!r}")
+        if opts.implementation not in IMPLEMENTATIONS:
+            raise ValueError(f"implementation must be one of {IMPLEMENTATIONS}, got {opts.implementation!r}")
         if controller_factory is None and opts.controller not in CONTROLLERS:
             raise ValueError(f"controller must be one of {sorted(CONTROLLERS)}, got {opts.controller!r}")
         controller_factory = controller_factory or CONTROLLERS[opts.controller]
@@ -165,7 +172,7 @@ class ClosedLoop:
         self.clock = MotionClock(self.motion, self.robot)  # motion time, re-timed at touchdowns (sim/touchdown.py)
         self.reference = ReferenceGenerator(self.robot, self.motion, self.model, N=cfg.N, dt=cfg.dt)
         self.controller: Controller = controller_factory(self.robot, cfg, self.reference, opts)
-        self.legs = LegController(self.robot, self.model, cfg)
+        self.legs = self._leg_controller(opts)
 
         # start standing at the nominal pose, feet on the ground
         mj.set_pose(np.zeros(3), [0.0, 0.0, self.robot.standing_com_height], self.robot.q_default.reshape(12),
@@ -191,6 +198,16 @@ class ClosedLoop:
         self.n_delay = int(round(opts.plant.latency / cfg.leg_dt))
         self.delayed: deque[Measurement] = deque(maxlen=self.n_delay + 1)  # the last ones, for the plant's latency
         self.failing_for = 0.0  # s of consecutive failed replans
+
+    def _leg_controller(self, opts: SimOptions):
+        """The leg controller; with the C implementation also HKD-MPC's plan follower, on one C controller."""
+        if opts.implementation == "python":
+            return LegController(self.robot, self.model, self.cfg)
+        use_gain = self.cfg.use_ddp_gain if opts.use_ddp_gain is None else opts.use_ddp_gain
+        c = make_controller(self.robot, replace(self.cfg, use_ddp_gain=use_gain), self.motion)
+        if isinstance(self.controller, HKDMPC):
+            self.controller.follower = PlanFollowerC(c)
+        return LegControllerC(c)
 
     def measure(self, t: float) -> Measurement:
         """What the controller sees at motion time t (the clock's, sim/touchdown.py): the estimate (or ground truth)

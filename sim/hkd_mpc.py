@@ -46,6 +46,7 @@ class HKDMPC:
         self.plan: Plan | None = None
         self._candidate: Plan | None = None
         self._touchdowns: np.ndarray | None = None
+        self.follower = None  # sim/controller_c.py, PlanFollowerC: stance forces and swing targets from C
 
     @property
     def has_plan(self) -> bool:
@@ -85,9 +86,13 @@ class HKDMPC:
         if self._candidate is not None:
             self.plan, self._candidate = self._candidate, None
             self._touchdowns = next_touchdowns(self.plan)
+            if self.follower is not None:
+                self.follower.publish(self.plan)
 
     def stance_forces(self, t: float, body: np.ndarray) -> np.ndarray:
         """lambda = lambda* + K_lambda,B (x_B - x*_B) (eq. 5): the planned GRF with the DDP gain on the body."""
+        if self.follower is not None:
+            return self.follower.stance_forces(t, body)
         k = self._node(t)
         grf = U.grf.slice
         lam = self.plan.U[k, grf].copy()
@@ -98,6 +103,8 @@ class HKDMPC:
     def swing_targets(self, t: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The plan's foothold (its post-reset state) at each leg's next touchdown inside the horizon; beyond the
         horizon, the Raibert foothold of the hip at the end of the horizon."""
+        if self.follower is not None:
+            return self.follower.swing_targets(t, x)
         plan, node = self.plan, self._node(t)
         N = plan.U.shape[0]
         targets, remaining = np.zeros((NLEG, 3)), np.zeros(NLEG)

@@ -1,5 +1,5 @@
 """generated/hkd_abi.json (read by the Python binding) against the C definitions it describes: a program compiled
-against runtime_c/include/hkd_mpc.h and generated/hkd_model.h prints every struct size and field offset, every
+against runtime_c/include/hkd_controller.h (with hkd_mpc.h) and generated/hkd_model.h prints every struct size and field offset, every
 status value and every layout offset, and they must equal what hkd.abi built from the file."""
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ _LAYOUTS = {"x": abi.X, "u": abi.U, "ref": abi.REF, "w": abi.W, "w_terminal": ab
 
 
 def _program() -> str:
-    lines = ["#include <stddef.h>", "#include <stdio.h>", '#include "hkd_mpc.h"', "int main(void) {"]
+    lines = ["#include <stddef.h>", "#include <stdio.h>", '#include "hkd_controller.h"', "int main(void) {"]
     for name, fields in abi._ABI["structs"].items():
         c_name = abi.STRUCT_PREFIX_OF.get(name, name)
         if name not in abi.STRUCT_PREFIX_OF:

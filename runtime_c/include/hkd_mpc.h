@@ -54,6 +54,8 @@ typedef enum hkd_status {
                                  given state is beyond settings.state_bound) */
   HKD_ERR_INVALID_MODEL,      /* the model table is inconsistent (an output pattern larger than 24x24, ...) */
   HKD_ERR_BAD_WEIGHTS,        /* a running or terminal weight is negative (NaN or Inf: HKD_ERR_NONFINITE_INPUT) */
+  HKD_ERR_BAD_MOTION,         /* hkd_controller (hkd_controller.h): a segment's kind, contact flag, period, duty or
+                                 duration out of range, or no segment */
   HKD_STATUS_COUNT
 } hkd_status;
 

@@ -25,6 +25,7 @@ static const char* const status_text[HKD_STATUS_COUNT] = {
     [HKD_ERR_DIVERGED] = "rollout diverged (non-finite or beyond the state bound)",
     [HKD_ERR_INVALID_MODEL] = "inconsistent model table (function count, output count or output pattern)",
     [HKD_ERR_BAD_WEIGHTS] = "a running or terminal weight is negative",
+    [HKD_ERR_BAD_MOTION] = "a motion segment is out of range (kind, contact flag, period, duty or duration)",
 };
 
 const char* hkd_status_message(int status) {
@@ -300,7 +301,7 @@ static void sanitize_controls(hkd_mpc* mpc) {
  * b = (0, 0, m g, 0, 0, 0). A plain eq. (4) guess pitches the body over when the footholds are not centred on the
  * CoM, and DDP's first rollout then starts far away (A1: into a worse local minimum). */
 static void balanced_grf_guess(hkd_mpc* mpc) {
-  const double r = mpc->model->foot_radius, mg = mpc->model->mass * 9.81;
+  const double r = mpc->model->foot_radius, mg = mpc->model->mass * HKD_GRAVITY;
   for (int k = 0; k < mpc->N; ++k) {
     const int* c = mpc->contacts + NL * k;
     const double* ref = mpc->refs + HKD_NREF * k;

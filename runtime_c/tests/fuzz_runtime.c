@@ -91,7 +91,7 @@ static const char* const status_names[] = {
     [HKD_ERR_NOT_INITIALIZED] = "ERR_NOT_INITIALIZED", [HKD_ERR_BAD_TIME] = "ERR_BAD_TIME",
     [HKD_ERR_MODEL_EVAL] = "ERR_MODEL_EVAL", [HKD_ERR_REGULARIZATION] = "ERR_REGULARIZATION",
     [HKD_ERR_DIVERGED] = "ERR_DIVERGED", [HKD_ERR_INVALID_MODEL] = "ERR_INVALID_MODEL",
-    [HKD_ERR_BAD_WEIGHTS] = "ERR_BAD_WEIGHTS"};
+    [HKD_ERR_BAD_WEIGHTS] = "ERR_BAD_WEIGHTS", [HKD_ERR_BAD_MOTION] = "ERR_BAD_MOTION"};
 typedef char check_status_names[(sizeof status_names / sizeof status_names[0] == HKD_STATUS_COUNT) ? 1 : -1];
 
 static int valid_status(int st) { return st >= 0 && st < HKD_STATUS_COUNT; }

@@ -1,0 +1,174 @@
+"""Binding (ctypes) of the C controller around the solver (``runtime_c/include/hkd_controller.h``): the gait
+schedule of a motion, the plan follower (eq. 5 stance forces, swing targets) and the leg controller.
+
+``Controller("a1", segments, config)`` loads ``build/a1/liba1_hkd.so`` and creates one controller; segments and
+config are the ctypes mirrors of ``hkd_segment`` and ``hkd_controller_config`` (:mod:`hkd.abi`; sim/controller_c.py
+builds them from a motion and sim/controller.toml). Errors of the C calls raise :class:`ControllerError` with the
+status name; the controller is then unchanged, as in C.
+"""
+
+from __future__ import annotations
+
+import ctypes as C
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .abi import NLEG, NU, NX, STRUCTS, status_name
+from .paths import shared_library
+
+Array = NDArray[np.float64]
+Segment = STRUCTS["hkd_segment"]
+Config = STRUCTS["hkd_controller_config"]
+Sensors = STRUCTS["hkd_leg_sensors"]
+_Plan = STRUCTS["hkd_plan"]
+SEGMENT_KINDS = {"periodic": 0, "fixed": 1, "flight": 2}  # hkd_segment_kind
+
+_dp = C.POINTER(C.c_double)
+_ip = C.POINTER(C.c_int)
+
+
+class ControllerError(RuntimeError):
+    """A C controller call returned an error status (the status name is in the message)."""
+
+
+def _view(struct, field: str) -> np.ndarray:
+    """A numpy view of an array field of a ctypes struct (writes go to the struct)."""
+    return np.ctypeslib.as_array(getattr(struct, field))
+
+
+class CPlan:
+    """A solver plan (:class:`hkd.solver.Plan`) as the C follower reads it: contiguous arrays and an ``hkd_plan``
+    pointing to them, K back in the C layout (column-major per step)."""
+
+    def __init__(self, plan) -> None:
+        N = plan.U.shape[0]
+        self.contacts = np.ascontiguousarray(plan.contacts, dtype=np.intc)
+        self.X = np.ascontiguousarray(plan.X, dtype=float)
+        self.U = np.ascontiguousarray(plan.U, dtype=float)
+        self.K = np.ascontiguousarray(np.asarray(plan.K, dtype=float).transpose(0, 2, 1)).reshape(N, NU * NX)
+        self.struct = _Plan(N=N, dt=plan.dt, t0=plan.t0, contacts=self.contacts.ctypes.data_as(_ip),
+                            X=self.X.ctypes.data_as(_dp), U=self.U.ctypes.data_as(_dp), K=self.K.ctypes.data_as(_dp))
+
+
+class Controller:
+    """One C controller (``hkd_controller``) for one robot and one motion."""
+
+    def __init__(self, robot: str, segments: Sequence, config=None, library: Path | None = None):
+        self.robot = robot
+        lib = self._lib = C.CDLL(str(shared_library(robot, library)))
+        getattr(lib, f"{robot}_model").restype = C.c_void_p
+        self._model = C.c_void_p(getattr(lib, f"{robot}_model")())
+        lib.hkd_status_message.restype = C.c_char_p
+        lib.hkd_controller_config_default.argtypes = [C.c_void_p, C.POINTER(Config)]
+        lib.hkd_controller_new.argtypes = [C.c_void_p, C.POINTER(Config), C.POINTER(Segment), C.c_int,
+                                           C.POINTER(C.c_void_p)]
+        lib.hkd_controller_free.argtypes = [C.c_void_p]
+        lib.hkd_controller_contact.argtypes = [C.c_void_p, C.c_void_p, C.c_double, _ip]
+        lib.hkd_controller_schedule.argtypes = [C.c_void_p, C.c_void_p, C.c_double, C.c_int, C.c_double, _ip]
+        lib.hkd_controller_stance_time.argtypes = [C.c_void_p, C.c_double]
+        lib.hkd_controller_stance_time.restype = C.c_double
+        lib.hkd_controller_segment_index.argtypes = [C.c_void_p, C.c_double]
+        lib.hkd_controller_nominal_footholds.argtypes = [C.c_void_p]
+        lib.hkd_controller_nominal_footholds.restype = _dp
+        lib.hkd_controller_stance_forces.argtypes = [C.c_void_p, C.c_void_p, C.POINTER(_Plan), C.c_double, _dp, _dp]
+        lib.hkd_controller_swing_targets.argtypes = [C.c_void_p, C.c_void_p, C.POINTER(_Plan), C.c_double, _dp, _dp,
+                                                     _dp]
+        lib.hkd_controller_leg_torques.argtypes = [C.c_void_p, C.c_void_p, C.POINTER(Sensors), _dp, _dp, _dp, _dp]
+        lib.hkd_controller_reset_legs.argtypes = [C.c_void_p]
+        if config is None:
+            config = self.default_config()
+        self.config = config
+        seg_array = (Segment * len(segments))(*segments)
+        self._ctrl = C.c_void_p()
+        self._check(lib.hkd_controller_new(self._model, C.byref(config), seg_array, len(segments),
+                                           C.byref(self._ctrl)), "hkd_controller_new")
+        # reused buffers of the hot-loop calls
+        self.sensors = Sensors()
+        self._sensor_views = {f: _view(self.sensors, f) for f in ("body", "R", "feet", "q", "dq", "contact",
+                                                                  "touching")}
+        self._tau, self._lam, self._targets, self._remaining = np.zeros(12), np.zeros(12), np.zeros(12), np.zeros(4)
+        self._in = {k: np.zeros(n) for k, n in (("lam", 12), ("targets", 12), ("swing", 4), ("body", 12), ("x", NX))}
+
+    def default_config(self):
+        cfg = Config()
+        self._lib.hkd_controller_config_default(self._model, C.byref(cfg))
+        return cfg
+
+    def _check(self, status: int, what: str) -> None:
+        if status != 0:
+            raise ControllerError(f"{what}: {status_name(status)}: "
+                                  f"{self._lib.hkd_status_message(status).decode()}")
+
+    def __del__(self) -> None:
+        ctrl = getattr(self, "_ctrl", None)
+        if ctrl:
+            self._lib.hkd_controller_free(ctrl)
+            self._ctrl = None
+
+    # --- gait schedule ---------------------------------------------------------------------------------------
+    def contact(self, t: float) -> NDArray[np.int_]:
+        out = np.zeros(NLEG, dtype=np.intc)
+        self._check(self._lib.hkd_controller_contact(self._model, self._ctrl, t, out.ctypes.data_as(_ip)), "contact")
+        return out.astype(int)
+
+    def schedule(self, t0: float, n_nodes: int, dt: float) -> NDArray[np.int_]:
+        out = np.zeros((n_nodes, NLEG), dtype=np.intc)
+        self._check(self._lib.hkd_controller_schedule(self._model, self._ctrl, t0, n_nodes, dt,
+                                                      out.ctypes.data_as(_ip)), "schedule")
+        return out.astype(int)
+
+    def stance_time(self, t: float) -> float:
+        return float(self._lib.hkd_controller_stance_time(self._ctrl, t))
+
+    def segment_index(self, t: float) -> int:
+        return int(self._lib.hkd_controller_segment_index(self._ctrl, t))
+
+    @property
+    def nominal_footholds(self) -> Array:
+        p = self._lib.hkd_controller_nominal_footholds(self._ctrl)
+        return np.ctypeslib.as_array(p, shape=(12,)).reshape(NLEG, 3).copy()
+
+    # --- plan follower ---------------------------------------------------------------------------------------
+    def stance_forces(self, plan: CPlan, t: float, body: Array) -> Array:
+        b = self._in["body"]
+        b[:] = body
+        self._check(self._lib.hkd_controller_stance_forces(self._model, self._ctrl, C.byref(plan.struct), t,
+                                                           b.ctypes.data_as(_dp), self._lam.ctypes.data_as(_dp)),
+                    "stance_forces")
+        return self._lam.copy()
+
+    def swing_targets(self, plan: CPlan, t: float, x: Array) -> tuple[Array, Array]:
+        xv = self._in["x"]
+        xv[:] = x
+        self._check(self._lib.hkd_controller_swing_targets(
+            self._model, self._ctrl, C.byref(plan.struct), t, xv.ctypes.data_as(_dp),
+            self._targets.ctypes.data_as(_dp), self._remaining.ctypes.data_as(_dp)), "swing_targets")
+        return self._targets.reshape(NLEG, 3).copy(), self._remaining.copy()
+
+    # --- leg controller --------------------------------------------------------------------------------------
+    def leg_torques(self, t: float, body: Array, R: Array, feet: Array, q: Array, dq: Array, contact, touching,
+                    lam: Array, targets: Array, swing_times: Array) -> Array:
+        """Joint torques (12,); R is the (3, 3) world-from-body rotation, feet (4, 3)."""
+        s, v = self.sensors, self._sensor_views
+        s.t = t
+        v["body"][:] = body
+        v["R"][:] = np.asarray(R).ravel(order="F")
+        v["feet"][:] = np.asarray(feet).ravel()
+        v["q"][:] = q
+        v["dq"][:] = dq
+        v["contact"][:] = contact
+        v["touching"][:] = touching
+        ins = self._in
+        ins["lam"][:] = lam
+        ins["targets"][:] = np.asarray(targets).ravel()
+        ins["swing"][:] = swing_times
+        self._check(self._lib.hkd_controller_leg_torques(
+            self._model, self._ctrl, C.byref(s), ins["lam"].ctypes.data_as(_dp), ins["targets"].ctypes.data_as(_dp),
+            ins["swing"].ctypes.data_as(_dp), self._tau.ctypes.data_as(_dp)), "leg_torques")
+        return self._tau.copy()
+
+    def reset_legs(self) -> None:
+        self._lib.hkd_controller_reset_legs(self._ctrl)

@@ -1,0 +1,143 @@
+/* hkd_controller.h: the controller of paper Fig. 3 around the HS-DDP solver, in C: the gait schedule of a motion,
+ * the plan follower (stance forces of eq. 5, swing touchdown targets) and the 500 Hz leg controller (Sec. III-B).
+ *
+ * Same conventions as hkd_mpc.h: every call takes the generated model (`const hkd_model*`) and the controller data
+ * (`hkd_controller*`); memory is sized once by hkd_controller_create (hkd_controller_new: one malloc); no call
+ * allocates, prints or exits; errors are hkd_status codes and leave the controller as it was. Leg order FR, FL, RR,
+ * RL; matrices column-major; world frame z up.
+ *
+ * Not in C yet (issue 17): the reference generator, the touchdown clock, the state estimator, hkd_controller_step
+ * and the two-thread mode. sim/ drives these pieces from Python and keeps the Python implementations as their test
+ * oracles (tests/test_controller_c.py).
+ */
+#ifndef HKD_CONTROLLER_H
+#define HKD_CONTROLLER_H
+
+#include <stddef.h>
+
+#include "hkd_mpc.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* --- defaults (the reference robot of sim/controller.toml, Unitree A1; sim/config.py scales them per robot) ----- */
+#define HKD_DEFAULT_SWING_HEIGHT 0.08   /* m, apex of the swing Bezier above the higher of liftoff and touchdown */
+#define HKD_DEFAULT_KP_JOINT 30.0       /* swing joint PD, N m / rad */
+#define HKD_DEFAULT_KD_JOINT 1.0        /* N m s / rad */
+#define HKD_DEFAULT_KD_STANCE_JOINT 0.0 /* stance joint damping, N m s / rad */
+#define HKD_DEFAULT_KP_LANDING 45.0     /* early landing: hold the joints at first contact, N m / rad */
+#define HKD_DEFAULT_KD_LANDING 1.5      /* N m s / rad */
+#define HKD_DEFAULT_USE_DDP_GAIN 1      /* stance forces with the DDP gain on the body state, eq. (5) */
+#define HKD_DEFAULT_CONTROLLER_GROUND 0.0 /* m, flat ground height */
+
+/* Numerical constants of the leg controller (the same as sim/legs.py's). */
+#define HKD_RATE_DAMPING 0.01           /* m/rad: damped foot-velocity-to-joint-rate solve near the straight leg */
+#define HKD_IK_DAMPING 1e-6             /* m^2: damped Newton step of the swing inverse kinematics */
+#define HKD_MIN_SWING_TIME 0.02         /* s: shortest swing the Bezier is stretched over */
+#define HKD_EARLY_LANDING_PHASE 0.5     /* a swing foot touching down after this fraction of its swing has landed */
+#define HKD_DEFAULT_STANCE_TIME 0.2     /* s: Raibert stance time of a gait without one (stand, flight) */
+#define HKD_TIME_SLACK 1e-9             /* s: a segment begins at its start time up to this */
+#define HKD_PHASE_SLACK 1e-9            /* phase-based contact: stance while phase < duty - this */
+#define HKD_MAX_SEGMENTS 10000          /* most segments of one motion */
+
+/* One segment of a motion (sim/gaits.py, Segment and its Gait): laid end to end from t = 0, the last continuing
+ * after its end. A flight's apex and distance are resolved (ballistics) before it reaches C. */
+typedef enum hkd_segment_kind {
+  HKD_SEGMENT_PERIODIC = 0, /* phase-based gait: leg j in stance while ((t - t_phase) / period + offset_j) mod 1 <
+                               duty (duty >= 1: all stance, duty <= 0: all swing) */
+  HKD_SEGMENT_FIXED = 1,    /* fixed contact for the whole segment (jump push, diagonal hops) */
+  HKD_SEGMENT_FLIGHT = 2    /* all four legs in the air */
+} hkd_segment_kind;
+
+typedef struct hkd_segment {
+  int kind;                 /* hkd_segment_kind */
+  int contact[4];           /* HKD_SEGMENT_FIXED: the contact flags (0/1) */
+  double period, duty;      /* HKD_SEGMENT_PERIODIC: s (> 0), stance fraction */
+  double offsets[4];        /* HKD_SEGMENT_PERIODIC: phase offset of each leg */
+  double duration;          /* s, > 0 */
+  double height_offset;     /* CoM height relative to standing, m */
+  double vx, vy, yaw_rate;  /* commanded velocities (body heading), m/s, rad/s */
+  double apex, distance;    /* HKD_SEGMENT_FLIGHT: CoM apex over standing, horizontal travel, m (0 otherwise) */
+} hkd_segment;
+
+/* The controller's configuration; hkd_controller_config_default fills it for a model. */
+typedef struct hkd_controller_config {
+  double swing_height;      /* m (HKD_DEFAULT_SWING_HEIGHT) */
+  double kp_joint[3], kd_joint[3];   /* swing joint PD per joint (abad, hip, knee) */
+  double kd_stance_joint[3];         /* stance joint damping */
+  double kp_landing[3], kd_landing[3]; /* early-landing hold */
+  double ik_lower[12], ik_upper[12]; /* (4x3) joint limits of the swing IK: the model's, with the knee kept on its
+                                        standing side of straight (sim/legs.py, knee_branch_limits) */
+  int use_ddp_gain;         /* 0/1 (HKD_DEFAULT_USE_DDP_GAIN) */
+  double ground;            /* m (HKD_DEFAULT_CONTROLLER_GROUND) */
+} hkd_controller_config;
+
+/* What the leg controller reads at one tick. */
+typedef struct hkd_leg_sensors {
+  double t;                 /* motion time, s */
+  double body[12];          /* state estimate [theta, p, omega (body), v] */
+  double R[9];              /* world-from-body rotation of the estimate, column-major */
+  double feet[12];          /* (4x3) foot-sphere centres, world */
+  double q[12], dq[12];     /* joint angles, rates */
+  int contact[4];           /* scheduled contact (0/1) */
+  int touching[4];          /* sensed contact (0/1) after the last physics step */
+} hkd_leg_sensors;
+
+typedef struct hkd_controller hkd_controller;
+
+/* Defaults for `model`: the HKD_DEFAULT_* gains and the model's joint limits as the IK limits. */
+HKD_API void hkd_controller_config_default(const hkd_model* model, hkd_controller_config* config);
+/* Bytes for one controller with a motion of n_segments (0 if the arguments are invalid). */
+HKD_API size_t hkd_controller_memory_size(const hkd_model* model, const hkd_controller_config* config,
+                                          int n_segments);
+/* Lay a controller out in a caller buffer (any address); the segments are checked and copied:
+ * HKD_ERR_BAD_MOTION names nothing but refuses a kind, flag, period or duration out of range. */
+HKD_API hkd_status hkd_controller_create(const hkd_model* model, const hkd_controller_config* config,
+                                         const hkd_segment* segments, int n_segments, void* buffer, size_t size,
+                                         hkd_controller** out);
+HKD_API hkd_status hkd_controller_new(const hkd_model* model, const hkd_controller_config* config,
+                                      const hkd_segment* segments, int n_segments, hkd_controller** out);
+HKD_API void hkd_controller_free(hkd_controller* controller);
+
+/* --- gait schedule (sim/gaits.py, Motion) ------------------------------------------------------------------------ */
+/* Index of the segment active at motion time t (the first before 0, the last after the end). */
+HKD_API int hkd_controller_segment_index(const hkd_controller* controller, double t);
+/* Scheduled contact (4 flags) at time t. */
+HKD_API hkd_status hkd_controller_contact(const hkd_model* model, const hkd_controller* controller, double t,
+                                          int* contact);
+/* contacts: n_nodes x 4 flags of the steps t0 + k dt, each sampled at its middle. */
+HKD_API hkd_status hkd_controller_schedule(const hkd_model* model, const hkd_controller* controller, double t0,
+                                           int n_nodes, double dt, int* contacts);
+/* Nominal stance time (s) of the gait at t, for the Raibert foothold. */
+HKD_API double hkd_controller_stance_time(const hkd_controller* controller, double t);
+/* (4x3) the foot-sphere centres of the standing pose relative to the CoM, centred under it (the reference's
+ * nominal footholds). */
+HKD_API const double* hkd_controller_nominal_footholds(const hkd_controller* controller);
+
+/* --- plan follower (sim/hkd_mpc.py) ------------------------------------------------------------------------------ */
+/* lambda (12, world) = lambda* + K_lambda,B (x_B - x*_B) (eq. 5) at the plan's node of time t; without the gain
+ * when config.use_ddp_gain is 0. body: the body estimate (12). */
+HKD_API hkd_status hkd_controller_stance_forces(const hkd_model* model, const hkd_controller* controller,
+                                                const hkd_plan* plan, double t, const double* body, double* lambda);
+/* targets (4x3): each leg's foothold at its next touchdown inside the plan (the post-reset state), beyond it the
+ * Raibert foothold of its hip at the horizon's end; remaining (4): s until that touchdown. x: the HKD state (24). */
+HKD_API hkd_status hkd_controller_swing_targets(const hkd_model* model, const hkd_controller* controller,
+                                                const hkd_plan* plan, double t, const double* x, double* targets,
+                                                double* remaining);
+
+/* --- leg controller (sim/legs.py, Sec. III-B) -------------------------------------------------------------------- */
+/* Joint torques tau (12) at one leg tick: stance tau = -J^T R^T lambda - kd dq; swing: a cubic Bezier from the
+ * liftoff point to targets (4x3) over swing_times (4, the duration of a swing that starts now), IK through the
+ * generated leg_kinematics and joint PD; an early landing holds its joints; clipped to the model's torque limits.
+ * Keeps each swing's state; on an error tau and that state are untouched. */
+HKD_API hkd_status hkd_controller_leg_torques(const hkd_model* model, hkd_controller* controller,
+                                              const hkd_leg_sensors* sensors, const double* lambda,
+                                              const double* targets, const double* swing_times, double* tau);
+/* Forget the swing states (every leg in stance, as at create). */
+HKD_API void hkd_controller_reset_legs(hkd_controller* controller);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* HKD_CONTROLLER_H */

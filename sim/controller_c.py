@@ -1,0 +1,80 @@
+"""The C controller (runtime_c/include/hkd_controller.h, binding :mod:`hkd.controller`) in the closed loop.
+
+:func:`motion_segments` and :func:`controller_config` hand a motion and the scaled ``sim/controller.toml`` to C;
+:class:`LegControllerC` is the loop's leg controller and :class:`PlanFollowerC` the stance forces and swing targets
+of an HKD-MPC plan, with the interfaces of their Python oracles (sim/legs.py, sim/hkd_mpc.py), which
+tests/test_controller_c.py compares them with on recorded inputs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from codegen.robot import RobotDescription
+from hkd.controller import SEGMENT_KINDS, Config, Controller, CPlan, Segment
+
+from .config import ControllerConfig
+from .controller import Measurement
+from .gaits import GAITS, Motion
+from .legs import knee_branch_limits
+
+
+def motion_segments(motion: Motion) -> list:
+    """The motion's segments as ``hkd_segment`` structs (flights already resolved by ballistics)."""
+    out = []
+    for s in motion.segments:
+        g = GAITS[s.gait]
+        seg = Segment(duration=s.duration, height_offset=s.height_offset, vx=s.vx, vy=s.vy, yaw_rate=s.yaw_rate,
+                      apex=s.apex or 0.0, distance=s.distance or 0.0)
+        if s.gait == "flight":
+            seg.kind = SEGMENT_KINDS["flight"]
+        elif g.fixed is not None:
+            seg.kind = SEGMENT_KINDS["fixed"]
+            seg.contact[:] = g.fixed
+        else:
+            seg.kind, seg.period, seg.duty = SEGMENT_KINDS["periodic"], g.period, g.duty
+            seg.offsets[:] = g.offsets
+        out.append(seg)
+    return out
+
+
+def controller_config(robot: RobotDescription, cfg: ControllerConfig, ground: float = 0.0) -> Config:
+    """``hkd_controller_config`` from the configuration scaled for the robot (ControllerConfig.scaled_for)."""
+    lower, upper = knee_branch_limits(robot)
+    c = Config(swing_height=cfg.swing_height, use_ddp_gain=int(cfg.use_ddp_gain), ground=ground)
+    for field in ("kp_joint", "kd_joint", "kd_stance_joint", "kp_landing", "kd_landing"):
+        getattr(c, field)[:] = getattr(cfg, field)
+    c.ik_lower[:], c.ik_upper[:] = lower.ravel(), upper.ravel()
+    return c
+
+
+def make_controller(robot: RobotDescription, cfg: ControllerConfig, motion: Motion) -> Controller:
+    return Controller(robot.name, motion_segments(motion), controller_config(robot, cfg))
+
+
+class LegControllerC:
+    """sim.legs.LegController's interface on the C leg controller."""
+
+    def __init__(self, controller: Controller):
+        self.c = controller
+
+    def torques(self, m: Measurement, lam: np.ndarray, targets: np.ndarray, swing_times: np.ndarray) -> np.ndarray:
+        return self.c.leg_torques(m.t, m.body, m.R, m.feet, m.q, m.dq, m.contact, m.touching, lam, targets,
+                                  swing_times)
+
+
+class PlanFollowerC:
+    """The stance forces (eq. 5) and swing targets of a published plan, from C."""
+
+    def __init__(self, controller: Controller):
+        self.c = controller
+        self.plan: CPlan | None = None
+
+    def publish(self, plan) -> None:
+        self.plan = CPlan(plan)
+
+    def stance_forces(self, t: float, body: np.ndarray) -> np.ndarray:
+        return self.c.stance_forces(self.plan, t, body)
+
+    def swing_targets(self, t: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self.c.swing_targets(self.plan, t, x)

@@ -1,0 +1,156 @@
+"""The C controller (runtime_c/include/hkd_controller.h) against its Python oracles.
+
+- the gait schedule (contact at a time, the horizon's schedule, stance time) and the nominal footholds against
+  sim/gaits.py and sim/reference.py, on every motion file;
+- in closed loop, every motion on A1 and the Mini Cheetah: a Python-implementation run (sim/legs.py, sim/hkd_mpc.py)
+  with a C controller beside it fed the same inputs each tick, so the C stance forces, swing targets and joint
+  torques are compared on the loop's own recorded inputs (to 1e-9);
+- bad inputs: an error status, the outputs and the swing state untouched.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hkd.controller import ControllerError
+from hkd.model import CompiledModel
+from sim.closed_loop import ClosedLoop, SimOptions
+from sim.config import load_config
+from sim.controller_c import LegControllerC, PlanFollowerC, make_controller, motion_segments
+from sim.gaits import list_motions, load_motion
+from sim.reference import nominal_footholds
+
+from codegen.robot import load_robot as load_robot_cached
+
+TOLERANCE = 1e-9
+
+
+@pytest.fixture(scope="module")
+def a1():
+    return load_robot_cached("a1")
+
+
+@pytest.mark.parametrize("name", list_motions())
+def test_schedule_equals_the_python_gait_composer(a1, name):
+    motion = load_motion(name)
+    c = make_controller(a1, load_config().scaled_for(a1), motion)
+    rng = np.random.default_rng(0)
+    times = np.concatenate([rng.uniform(-0.1, motion.duration + 0.5, 300), np.asarray(motion.starts)])
+    for t in times:
+        assert c.segment_index(t) == motion.index(t), t
+        assert np.array_equal(c.contact(t + 1e-9), motion.contact(t + 1e-9)), t
+        assert c.stance_time(t) == pytest.approx(motion.stance_time(t), abs=0.0), t
+    for t0 in times[:60]:
+        assert np.array_equal(c.schedule(t0, 51, 0.01), motion.schedule(t0, 51, 0.01)), t0
+
+
+@pytest.mark.parametrize("robot", ["a1", "mini_cheetah", "solo12"])
+def test_nominal_footholds_equal_the_reference_generators(robot):
+    desc = load_robot_cached(robot)
+    c = make_controller(desc, load_config().scaled_for(desc), load_motion("trot"))
+    assert np.allclose(c.nominal_footholds, nominal_footholds(CompiledModel(robot)), atol=1e-14, rtol=0)
+
+
+class Shadow:
+    """A C controller beside a Python-implementation loop, fed the loop's inputs; the largest differences."""
+
+    def __init__(self, loop: ClosedLoop):
+        c = make_controller(loop.robot, loop.cfg, loop.motion)
+        self.legs, self.follower = LegControllerC(c), PlanFollowerC(c)
+        self.worst = {"lambda": 0.0, "targets": 0.0, "remaining": 0.0, "tau": 0.0}
+        self.ticks = {"swing": 0, "stance": 0}
+        mpc, legs = loop.controller, loop.legs
+        publish, forces, targets, torques = mpc.publish, mpc.stance_forces, mpc.swing_targets, legs.torques
+
+        def shadow_publish():
+            publish()
+            if mpc.plan is not None:
+                self.follower.publish(mpc.plan)
+
+        def shadow_forces(t, body):
+            out = forces(t, body)
+            self._diff("lambda", out, self.follower.stance_forces(t, body))
+            return out
+
+        def shadow_targets(t, x):
+            out = targets(t, x)
+            c_out = self.follower.swing_targets(t, x)
+            self._diff("targets", out[0], c_out[0])
+            self._diff("remaining", out[1], c_out[1])
+            return out
+
+        def shadow_torques(m, lam, tg, swing_times):
+            out = torques(m, lam, tg, swing_times)
+            self._diff("tau", out, self.legs.torques(m, lam, tg, swing_times))
+            self.ticks["swing" if not m.contact.all() else "stance"] += 1
+            return out
+
+        mpc.publish, mpc.stance_forces, mpc.swing_targets, legs.torques = (shadow_publish, shadow_forces,
+                                                                           shadow_targets, shadow_torques)
+
+    def _diff(self, key, a, b):
+        self.worst[key] = max(self.worst[key], float(np.max(np.abs(np.asarray(a) - np.asarray(b)))))
+
+
+# every motion with a swing on both robots (the Mini Cheetah's jumps are the _low versions)
+LOOP_CASES = [(r, m) for r in ("a1", "mini_cheetah") for m in list_motions()
+              if m != "stand" and not (r == "mini_cheetah" and m in ("leap", "run_jump_run"))]
+
+
+@pytest.mark.parametrize("robot,name", LOOP_CASES)
+def test_c_controller_equals_the_python_one_on_the_loops_inputs(robot, name):
+    motion = load_motion(name)
+    loop = ClosedLoop(SimOptions(robot=robot, motion=motion, implementation="python",
+                                 duration=min(motion.duration, 3.5)))
+    shadow = Shadow(loop)
+    run = loop.run()
+    assert shadow.ticks["swing"] > 100, shadow.ticks  # the swing code ran
+    assert max(shadow.worst.values()) <= TOLERANCE, (shadow.worst, run.fell_at)
+
+
+def test_the_c_run_is_the_python_run(a1):
+    """The loop's default (C) gives the same run as the Python implementation until rounding differences grow:
+    the first 0.5 s of a trot agree to 1e-6 in the body state."""
+    runs = [ClosedLoop(SimOptions(robot="a1", motion="trot", duration=0.5, implementation=impl), robot=a1).run()
+            for impl in ("c", "python")]
+    assert np.max(np.abs(runs[0].x - runs[1].x)) < 1e-6
+
+
+def test_bad_inputs_return_a_status_and_change_nothing(a1):
+    motion = load_motion("trot")
+    c = make_controller(a1, load_config().scaled_for(a1), motion)
+    legs = LegControllerC(c)
+    q = a1.q_default.reshape(12)
+    args = dict(t=0.3, body=np.r_[0, 0, 0, 0, 0, 0.27, np.zeros(6)], R=np.eye(3), feet=np.zeros((4, 3)), q=q,
+                dq=np.zeros(12), contact=np.array([1, 0, 0, 1]), touching=np.zeros(4, int), lam=np.zeros(12),
+                targets=np.zeros((4, 3)), swing_times=np.full(4, 0.2))
+    good = c.leg_torques(**args)
+    bad = dict(args, q=np.r_[q[:11], np.nan])
+    with pytest.raises(ControllerError, match="ERR_NONFINITE_INPUT"):
+        c.leg_torques(**bad)
+    with pytest.raises(ControllerError, match="ERR_BAD_SCHEDULE"):
+        c.leg_torques(**dict(args, contact=np.array([1, 0, 2, 1])))
+    # the failed calls left the swing state as it was: the next good tick continues the same swing
+    fresh = make_controller(a1, load_config().scaled_for(a1), motion)
+    fresh.leg_torques(**args)
+    assert np.array_equal(c.leg_torques(**dict(args, t=0.302)), fresh.leg_torques(**dict(args, t=0.302)))
+    assert np.all(np.isfinite(good))
+    with pytest.raises(ControllerError, match="ERR_NONFINITE_INPUT"):
+        c.contact(float("nan"))
+    assert legs.c is c
+
+
+def test_bad_motion_segments_are_refused(a1):
+    from hkd.controller import Controller
+    cfg = make_controller(a1, load_config().scaled_for(a1), load_motion("trot")).config
+    segments = motion_segments(load_motion("leap"))
+    segments[1].duration = -0.1
+    with pytest.raises(ControllerError, match="ERR_BAD_MOTION"):
+        Controller("a1", segments, cfg)
+    segments = motion_segments(load_motion("leap"))
+    segments[0].kind = 7
+    with pytest.raises(ControllerError, match="ERR_BAD_MOTION"):
+        Controller("a1", segments, cfg)
+    with pytest.raises(ControllerError, match="ERR_BAD_MOTION"):
+        Controller("a1", [], cfg)
