@@ -113,6 +113,12 @@ $(1)_ASAN_OBJS := $$(patsubst generated/%.c,build/asan/%.o,$$($(2)_GEN_SRCS) $$(
 build/asan/$(1)/test_runtime: runtime_c/tests/test_runtime.c $$(RT_SRCS) $$(RT_HDRS) $$($(1)_ASAN_OBJS)
 	@mkdir -p $$(dir $$@)
 	$$(CC) $$(ASAN_CFLAGS) -O1 $$(RT_INCLUDES) -DHKD_MODEL_FN=$(1)_model $$< $$(RT_SRCS) $$($(1)_ASAN_OBJS) -lm -o $$@
+build/$(1)/test_controller: runtime_c/tests/test_controller.c build/$(1)/lib$(1)_hkd.a build/libhkd_runtime.a
+	$$(CC) $$(TOOLS_CFLAGS) $$(RT_INCLUDES) -DHKD_MODEL_FN=$(1)_model $$< build/$(1)/lib$(1)_hkd.a \
+	  build/libhkd_runtime.a -lm -o $$@
+build/asan/$(1)/test_controller: runtime_c/tests/test_controller.c $$(RT_SRCS) $$(RT_HDRS) $$($(1)_ASAN_OBJS)
+	@mkdir -p $$(dir $$@)
+	$$(CC) $$(ASAN_CFLAGS) -O1 $$(RT_INCLUDES) -DHKD_MODEL_FN=$(1)_model $$< $$(RT_SRCS) $$($(1)_ASAN_OBJS) -lm -o $$@
 build/$(1)/bench_model: bench/c/bench_model.c build/$(1)/lib$(1)_hkd.a
 	$$(CC) $$(TOOLS_CFLAGS) $$(INCLUDES) -DHKD_MODEL_FN=$(1)_model $$< build/$(1)/lib$(1)_hkd.a -lm -o $$@
 endef
@@ -131,11 +137,12 @@ build/test_runtime_all: runtime_c/tests/test_runtime.c build/libhkd_runtime.a $(
 	$(CC) $(TOOLS_CFLAGS) $(RT_INCLUDES) -D'HKD_MODEL_LIST=$(foreach r,$(ROBOTS),X($(r)_model))' $< \
 	  $(foreach r,$(ROBOTS),build/$(r)/lib$(r)_hkd.a) build/libhkd_runtime.a -lm -o $@
 
-test-c: $(foreach r,$(ROBOT),build/$(r)/test_runtime) build/test_runtime_all
-	@for r in $(ROBOT); do build/$$r/test_runtime || exit 1; done
+test-c: $(foreach r,$(ROBOT),build/$(r)/test_runtime build/$(r)/test_controller) build/test_runtime_all
+	@for r in $(ROBOT); do build/$$r/test_runtime && build/$$r/test_controller || exit 1; done
 	@build/test_runtime_all
-test-asan: $(foreach r,$(ROBOT),build/asan/$(r)/test_runtime)
-	@for r in $(ROBOT); do ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 build/asan/$$r/test_runtime || exit 1; done
+test-asan: $(foreach r,$(ROBOT),build/asan/$(r)/test_runtime build/asan/$(r)/test_controller)
+	@for r in $(ROBOT); do for t in test_runtime test_controller; do ASAN_OPTIONS=detect_leaks=1 \
+	  UBSAN_OPTIONS=print_stacktrace=1 build/asan/$$r/$$t || exit 1; done; done
 
 # Seeded random-input driver (runtime_c/tests/fuzz_runtime.c): the runtime under ASan + UBSan (plus float-to-int
 # overflow checks) with the A1 model; `build/asan/fuzz_runtime SEED 1 I` replays input I alone.
@@ -150,7 +157,8 @@ fuzz: build/asan/fuzz_runtime
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 build/asan/fuzz_runtime $(FUZZ_SEED) $(FUZZ_INPUTS)
 
 # Builds on both cores first (the generated per-mode functions take about a minute), then tests one at a time.
-TEST_BINS := $(foreach r,$(ROBOT),build/$(r)/test_runtime build/asan/$(r)/test_runtime) build/test_runtime_all
+TEST_BINS := $(foreach r,$(ROBOT),build/$(r)/test_runtime build/asan/$(r)/test_runtime build/$(r)/test_controller \
+  build/asan/$(r)/test_controller) build/test_runtime_all
 test: $(STAMP)
 	$(MAKE) --no-print-directory -j2 all $(TEST_BINS)
 	$(MAKE) --no-print-directory test-c test-asan fuzz example FUZZ_INPUTS=$(FUZZ_CI_INPUTS)

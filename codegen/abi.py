@@ -60,7 +60,7 @@ STRUCTS = {
     "hkd_controller_config": _fields(
         "double swing_height; double kp_joint[3]; double kd_joint[3]; double kd_stance_joint[3]; "
         "double kp_landing[3]; double kd_landing[3]; double ik_lower[12]; double ik_upper[12]; int use_ddp_gain; "
-        "double ground"),
+        "double ground; int N; double dt; double max_lead; int raibert_feedback"),
     "hkd_leg_sensors": _fields(
         "double t; double body[12]; double R[9]; double feet[12]; double q[12]; double dq[12]; int contact[4]; "
         "int touching[4]"),

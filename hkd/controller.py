@@ -1,5 +1,6 @@
 """Binding (ctypes) of the C controller around the solver (``runtime_c/include/hkd_controller.h``): the gait
-schedule of a motion, the plan follower (eq. 5 stance forces, swing targets) and the leg controller.
+schedule of a motion, the reference generator, the plan follower (eq. 5 stance forces, swing targets) and the leg
+controller.
 
 ``Controller("a1", segments, config)`` loads ``build/a1/liba1_hkd.so`` and creates one controller; segments and
 config are the ctypes mirrors of ``hkd_segment`` and ``hkd_controller_config`` (:mod:`hkd.abi`; sim/controller_c.py
@@ -16,7 +17,7 @@ from typing import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from .abi import NLEG, NU, NX, STRUCTS, status_name
+from .abi import NLEG, NREF, NU, NX, STRUCTS, status_name
 from .paths import shared_library
 
 Array = NDArray[np.float64]
@@ -78,6 +79,8 @@ class Controller:
                                                      _dp]
         lib.hkd_controller_leg_torques.argtypes = [C.c_void_p, C.c_void_p, C.POINTER(Sensors), _dp, _dp, _dp, _dp]
         lib.hkd_controller_reset_legs.argtypes = [C.c_void_p]
+        lib.hkd_controller_reset_references.argtypes = [C.c_void_p]
+        lib.hkd_controller_references.argtypes = [C.c_void_p, C.c_void_p, C.c_double, _dp, _ip, _dp]
         if config is None:
             config = self.default_config()
         self.config = config
@@ -91,6 +94,9 @@ class Controller:
                                                                   "touching")}
         self._tau, self._lam, self._targets, self._remaining = np.zeros(12), np.zeros(12), np.zeros(12), np.zeros(4)
         self._in = {k: np.zeros(n) for k, n in (("lam", 12), ("targets", 12), ("swing", 4), ("body", 12), ("x", NX))}
+        self.N = int(config.N)
+        self._contacts = np.zeros((self.N + 1, NLEG), dtype=np.intc)
+        self._refs = np.zeros((self.N + 1, NREF))
 
     def default_config(self):
         cfg = Config()
@@ -130,6 +136,19 @@ class Controller:
     def nominal_footholds(self) -> Array:
         p = self._lib.hkd_controller_nominal_footholds(self._ctrl)
         return np.ctypeslib.as_array(p, shape=(12,)).reshape(NLEG, 3).copy()
+
+    # --- reference generator -------------------------------------------------------------------------------
+    def references(self, t0: float, x: Array) -> tuple[NDArray[np.int_], Array]:
+        """(contacts (N+1, 4), refs (N+1, NREF)) of the horizon from t0 for the measured HKD state x (24,)."""
+        xv = self._in["x"]
+        xv[:] = x
+        self._check(self._lib.hkd_controller_references(self._model, self._ctrl, t0, xv.ctypes.data_as(_dp),
+                                                        self._contacts.ctypes.data_as(_ip),
+                                                        self._refs.ctypes.data_as(_dp)), "references")
+        return self._contacts.astype(int), self._refs.copy()
+
+    def reset_references(self) -> None:
+        self._lib.hkd_controller_reset_references(self._ctrl)
 
     # --- plan follower ---------------------------------------------------------------------------------------
     def stance_forces(self, plan: CPlan, t: float, body: Array) -> Array:

@@ -27,7 +27,7 @@ from .estimation import ESTIMATORS, GroundTruth, KalmanEstimator
 from .gaits import Motion, load_motion
 from .touchdown import MotionClock, sensed_contact
 from .cmpc import ConvexMPC
-from .controller_c import LegControllerC, PlanFollowerC, make_controller
+from .controller_c import LegControllerC, PlanFollowerC, ReferenceGeneratorC, make_controller
 from .hkd_mpc import HKDMPC
 from .legs import LegController
 from .metrics import Run, metrics
@@ -75,8 +75,8 @@ class SimOptions:
     swing_state: str = "plan"  # MPC state of swing legs: "plan" (the previous plan's joints) or "measured"
     config: ControllerConfig | None = None
     controller: str = "hkd"  # "hkd" (HKD-MPC, the paper's) or "cmpc" (the convex MPC baseline on OSQP)
-    # "c": the leg controller and HKD-MPC's plan follower run in C (runtime_c/include/hkd_controller.h); "python":
-    # their Python implementations (sim/legs.py, sim/hkd_mpc.py), the C one's test oracles
+    # "c": the reference generator, the leg controller and HKD-MPC's plan follower run in C
+    # (runtime_c/include/hkd_controller.h); "python": their Python implementations, the C one's test oracles
     implementation: str = "c"
     plant: Plant = field(default_factory=Plant)  # how the simulated robot differs from the model (sim/plant.py)
     frame_callback: object = None  # called as f(t, mjModel, mjData) at 30 Hz (video, viewer)
@@ -200,13 +200,15 @@ class ClosedLoop:
         self.failing_for = 0.0  # s of consecutive failed replans
 
     def _leg_controller(self, opts: SimOptions):
-        """The leg controller; with the C implementation also HKD-MPC's plan follower, on one C controller."""
+        """The leg controller; with the C implementation on one C controller, which also generates the references
+        and follows HKD-MPC's plan."""
         if opts.implementation == "python":
             return LegController(self.robot, self.model, self.cfg)
         use_gain = self.cfg.use_ddp_gain if opts.use_ddp_gain is None else opts.use_ddp_gain
         c = make_controller(self.robot, replace(self.cfg, use_ddp_gain=use_gain), self.motion)
         if isinstance(self.controller, HKDMPC):
             self.controller.follower = PlanFollowerC(c)
+        self.reference = ReferenceGeneratorC(c, self.reference)
         return LegControllerC(c)
 
     def measure(self, t: float) -> Measurement:

@@ -1,9 +1,10 @@
 """The C controller (runtime_c/include/hkd_controller.h, binding :mod:`hkd.controller`) in the closed loop.
 
 :func:`motion_segments` and :func:`controller_config` hand a motion and the scaled ``sim/controller.toml`` to C;
-:class:`LegControllerC` is the loop's leg controller and :class:`PlanFollowerC` the stance forces and swing targets
-of an HKD-MPC plan, with the interfaces of their Python oracles (sim/legs.py, sim/hkd_mpc.py), which
-tests/test_controller_c.py compares them with on recorded inputs.
+:class:`ReferenceGeneratorC` is the loop's reference generator, :class:`LegControllerC` its leg controller and
+:class:`PlanFollowerC` the stance forces and swing targets of an HKD-MPC plan, each with the interface of its Python
+oracle (sim/reference.py, sim/legs.py, sim/hkd_mpc.py), which tests/test_controller_c.py compares them with on the
+loop's inputs.
 """
 
 from __future__ import annotations
@@ -17,6 +18,9 @@ from .config import ControllerConfig
 from .controller import Measurement
 from .gaits import GAITS, Motion
 from .legs import knee_branch_limits
+from .reference import ReferenceGenerator
+
+MAX_LEAD = ReferenceGenerator.max_lead  # m, the Python reference generator's
 
 
 def motion_segments(motion: Motion) -> list:
@@ -41,7 +45,8 @@ def motion_segments(motion: Motion) -> list:
 def controller_config(robot: RobotDescription, cfg: ControllerConfig, ground: float = 0.0) -> Config:
     """``hkd_controller_config`` from the configuration scaled for the robot (ControllerConfig.scaled_for)."""
     lower, upper = knee_branch_limits(robot)
-    c = Config(swing_height=cfg.swing_height, use_ddp_gain=int(cfg.use_ddp_gain), ground=ground)
+    c = Config(swing_height=cfg.swing_height, use_ddp_gain=int(cfg.use_ddp_gain), ground=ground, N=cfg.N, dt=cfg.dt,
+               max_lead=MAX_LEAD, raibert_feedback=1)
     for field in ("kp_joint", "kd_joint", "kd_stance_joint", "kp_landing", "kd_landing"):
         getattr(c, field)[:] = getattr(cfg, field)
     c.ik_lower[:], c.ik_upper[:] = lower.ravel(), upper.ravel()
@@ -50,6 +55,20 @@ def controller_config(robot: RobotDescription, cfg: ControllerConfig, ground: fl
 
 def make_controller(robot: RobotDescription, cfg: ControllerConfig, motion: Motion) -> Controller:
     return Controller(robot.name, motion_segments(motion), controller_config(robot, cfg))
+
+
+class ReferenceGeneratorC:
+    """sim.reference.ReferenceGenerator's interface with the horizon's references from C (touchdown_target, N, dt
+    and the rest from the Python generator it wraps, which the convex MPC reads)."""
+
+    def __init__(self, controller: Controller, python: ReferenceGenerator):
+        self.c, self.python = controller, python
+
+    def __call__(self, t0: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self.c.references(t0, x)
+
+    def __getattr__(self, name: str):
+        return getattr(self.python, name)
 
 
 class LegControllerC:

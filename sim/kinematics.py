@@ -17,6 +17,7 @@ from codegen.robot import RobotDescription
 Array = NDArray[np.float64]
 IK_ITERATIONS = 6  # Newton steps from the standing pose: below 1e-9 m on every robot of robots/ (test)
 IK_DAMPING = 1e-6  # damped least squares near the straight leg, m^2
+IK_MAX_STEP = 0.3  # rad: the largest change of a joint angle per Newton step (a trust region)
 
 
 def _cross_matrices(axes: Array) -> Array:
@@ -64,16 +65,23 @@ class LegKinematics:
         J = np.stack([_cross(world_axes[i][..., 0], foot - joints[i]) for i in range(3)], axis=-1)
         return foot, J
 
-    def inverse(self, target: Array, q0: Array | None = None,
-                iterations: int = IK_ITERATIONS) -> tuple[Array, Array, Array]:
+    def inverse(self, target: Array, q0: Array | None = None, iterations: int = IK_ITERATIONS,
+                limits: tuple[Array, Array] | None = None) -> tuple[Array, Array, Array]:
         """Joint angles (..., 4, 3) that put each foot at ``target`` (..., 4, 3; relative to its abad joint, body
         axes), by damped Newton steps from q0 (default: the standing pose, which keeps the standing knee branch),
-        the angles before the last step and the Jacobians (..., 4, 3, 3) there (one chain evaluation per step)."""
+        the angles before the last step and the Jacobians (..., 4, 3, 3) there (one chain evaluation per step).
+        Each step is scaled to at most IK_MAX_STEP per joint and clipped to ``limits`` ((lower, upper), (4, 3)).
+        Without them a target out of reach, warm-started step after step, walked the angles off by tens of radians
+        or bounced between the limits, chaotically (rounding decided where)."""
         q = np.broadcast_to(self.robot.q_default, target.shape).copy() if q0 is None else np.array(q0, dtype=float)
         q_before, J = q.copy(), np.zeros(target.shape + (3,))
         for _ in range(iterations):
             foot, J = self.chain(q)
             q_before = q.copy()
             JT = np.swapaxes(J, -1, -2)
-            q += np.linalg.solve(JT @ J + IK_DAMPING * np.eye(3), JT @ (target - foot)[..., None])[..., 0]
+            step = np.linalg.solve(JT @ J + IK_DAMPING * np.eye(3), JT @ (target - foot)[..., None])[..., 0]
+            largest = np.max(np.abs(step), axis=-1, keepdims=True)
+            q += step * np.minimum(1.0, IK_MAX_STEP / np.maximum(largest, 1e-300))
+            if limits is not None:
+                np.clip(q, limits[0], limits[1], out=q)
         return q, q_before, J

@@ -21,6 +21,7 @@ from hkd.model import CompiledModel
 
 from .config import ControllerConfig
 from .controller import Measurement
+from .kinematics import IK_DAMPING, IK_MAX_STEP
 
 
 def bezier_swing(p0: np.ndarray, p1: np.ndarray, s: float, height: float, duration: float):
@@ -145,7 +146,9 @@ class LegController:
             Js = Jk[idx]  # (n, 3, 3), damped least squares for all swing legs in one batched solve
             JT = Js.transpose(0, 2, 1)
             err = np.stack([r_des[j] - pk[j] for j in swing])[:, :, None]
-            step = np.linalg.solve(JT @ Js + 1e-6 * np.eye(3), JT @ err)[:, :, 0]
+            step = np.linalg.solve(JT @ Js + IK_DAMPING * np.eye(3), JT @ err)[:, :, 0]
+            # trust region: a target that jumps (a replan in flight) asked for steps of 1 rad in one tick
+            step *= np.minimum(1.0, IK_MAX_STEP / np.maximum(np.abs(step).max(axis=1, keepdims=True), 1e-300))
             for i, j in enumerate(swing):
                 q_des[3 * j:3 * j + 3] += step[i]
         v_rel = np.stack([R.T @ (v_des[j] - xb[9:12]) for j in swing])[:, :, None]

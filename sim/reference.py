@@ -33,6 +33,7 @@ from hkd.model import CompiledModel
 from .gaits import Motion
 from .jumps import jump_accelerations, jump_profile, lowest_offset
 from .kinematics import IK_ITERATIONS, LegKinematics
+from .legs import knee_branch_limits
 from .rotations import rot_z
 
 Array = NDArray[np.float64]
@@ -76,6 +77,7 @@ class ReferenceGenerator:
         self._commands = self.motion.commands()  # (segments, 4) vx, vy, yaw_rate, height_offset
         self.lowest = lowest_offset(self.height0)  # the landing's lowest height offset (sim/jumps.py)
         self.kinematics = LegKinematics(self.robot)
+        self.ik_limits = knee_branch_limits(self.robot)  # the joint limits, the knee on its standing side
         self._q_stance: Array | None = None  # (N+1, 4, 3) the last replan's stance joint angles
         self.q_map: Array | None = None  # (N+1, 4, 3) the angles of the last torque maps
         self._t_stance = 0.0
@@ -178,8 +180,8 @@ class ReferenceGenerator:
         """(N+1, 36) per node and leg M_j = J_j(q)^T R^T, column-major, at the joint angles q that put the foot at
         its foothold reference (relative to the CoM reference, world axes) under the body reference (zero roll and
         pitch). The angles are warm-started from the last call shifted to t0 (one Newton step: between replans a
-        node's target moves by millimetres), from the standing pose the first time (IK_ITERATIONS steps); J is the
-        Jacobian before the last step. Swing legs get the map of their (nominal) foothold, which is not used."""
+        node's target moves by millimetres), from the standing pose the first time (IK_ITERATIONS steps), each step
+        clipped to the joint limits with the knee on its standing side; J is the Jacobian before the last step. Swing legs get the map of their (nominal) foothold, which is not used."""
         yaw = body[:, 2]
         c, s_ = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
         fx, fy = footholds[..., 0], footholds[..., 1]
@@ -189,7 +191,7 @@ class ReferenceGenerator:
             shift = min(int(round((t0 - self._t_stance) / self.dt)), self.N)
             q0 = np.concatenate([self._q_stance[shift:], np.repeat(self._q_stance[-1:], shift, axis=0)])
             iterations = 1
-        q, self.q_map, J = self.kinematics.inverse(local - self.robot.hip_positions, q0, iterations)
+        q, self.q_map, J = self.kinematics.inverse(local - self.robot.hip_positions, q0, iterations, self.ik_limits)
         self._q_stance, self._t_stance = q, t0  # J (N+1, 4, 3, 3) is at q_map, the angles before the last step
         Rz = np.zeros((len(yaw), 3, 3))
         Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1], Rz[:, 2, 2] = c[:, 0], -s_[:, 0], s_[:, 0], c[:, 0], 1.0

@@ -2,9 +2,9 @@
 
 - the gait schedule (contact at a time, the horizon's schedule, stance time) and the nominal footholds against
   sim/gaits.py and sim/reference.py, on every motion file;
-- in closed loop, every motion on A1 and the Mini Cheetah: a Python-implementation run (sim/legs.py, sim/hkd_mpc.py)
-  with a C controller beside it fed the same inputs each tick, so the C stance forces, swing targets and joint
-  torques are compared on the loop's own recorded inputs (to 1e-9);
+- in closed loop, every motion on A1 and the Mini Cheetah: a Python-implementation run (sim/reference.py,
+  sim/legs.py, sim/hkd_mpc.py) with a C controller beside it fed the same inputs each tick, so the C references,
+  stance forces, swing targets and joint torques are compared on the loop's own inputs (to 1e-9);
 - bad inputs: an error status, the outputs and the swing state untouched.
 """
 
@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from hkd.abi import REF
 from hkd.controller import ControllerError
 from hkd.model import CompiledModel
 from sim.closed_loop import ClosedLoop, SimOptions
@@ -52,13 +53,32 @@ def test_nominal_footholds_equal_the_reference_generators(robot):
     assert np.allclose(c.nominal_footholds, nominal_footholds(CompiledModel(robot)), atol=1e-14, rtol=0)
 
 
+class ShadowReference:
+    """The Python reference generator's call, with the C one's on the same inputs compared."""
+
+    def __init__(self, python, controller, diff):
+        self.python, self.c, self.diff = python, controller, diff
+
+    def __call__(self, t0, x):
+        contacts, refs = self.python(t0, x)
+        c_contacts, c_refs = self.c.references(t0, x)
+        self.diff("contacts", contacts, c_contacts)
+        for seg in REF.segments:
+            self.diff(f"ref.{seg.name}", refs[:, seg.slice], c_refs[:, seg.slice])
+        return contacts, refs
+
+    def __getattr__(self, name):
+        return getattr(self.python, name)
+
+
 class Shadow:
     """A C controller beside a Python-implementation loop, fed the loop's inputs; the largest differences."""
 
     def __init__(self, loop: ClosedLoop):
         c = make_controller(loop.robot, loop.cfg, loop.motion)
         self.legs, self.follower = LegControllerC(c), PlanFollowerC(c)
-        self.worst = {"lambda": 0.0, "targets": 0.0, "remaining": 0.0, "tau": 0.0}
+        self.worst = {"lambda": 0.0, "targets": 0.0, "remaining": 0.0, "tau": 0.0, "contacts": 0.0,
+                      **{f"ref.{seg.name}": 0.0 for seg in REF.segments}}
         self.ticks = {"swing": 0, "stance": 0}
         mpc, legs = loop.controller, loop.legs
         publish, forces, targets, torques = mpc.publish, mpc.stance_forces, mpc.swing_targets, legs.torques
@@ -88,6 +108,7 @@ class Shadow:
 
         mpc.publish, mpc.stance_forces, mpc.swing_targets, legs.torques = (shadow_publish, shadow_forces,
                                                                            shadow_targets, shadow_torques)
+        loop.reference = ShadowReference(loop.reference, c, self._diff)
 
     def _diff(self, key, a, b):
         self.worst[key] = max(self.worst[key], float(np.max(np.abs(np.asarray(a) - np.asarray(b)))))

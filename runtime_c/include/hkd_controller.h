@@ -1,13 +1,13 @@
 /* hkd_controller.h: the controller of paper Fig. 3 around the HS-DDP solver, in C: the gait schedule of a motion,
- * the plan follower (stance forces of eq. 5, swing touchdown targets) and the 500 Hz leg controller (Sec. III-B).
+ * the reference generator (Sec. III-A), the plan follower (stance forces of eq. 5, swing touchdown targets) and
+ * the 500 Hz leg controller (Sec. III-B).
  *
  * Same conventions as hkd_mpc.h: every call takes the generated model (`const hkd_model*`) and the controller data
  * (`hkd_controller*`); memory is sized once by hkd_controller_create (hkd_controller_new: one malloc); no call
  * allocates, prints or exits; errors are hkd_status codes and leave the controller as it was. Leg order FR, FL, RR,
  * RL; matrices column-major; world frame z up.
  *
- * Not in C yet (issue 17): the reference generator, the touchdown clock, the state estimator, hkd_controller_step
- * and the two-thread mode. sim/ drives these pieces from Python and keeps the Python implementations as their test
+ * Not in C yet (issue 17): the touchdown clock, the state estimator, hkd_controller_step and the two-thread mode. sim/ drives these pieces from Python and keeps the Python implementations as their test
  * oracles (tests/test_controller_c.py).
  */
 #ifndef HKD_CONTROLLER_H
@@ -30,6 +30,8 @@ extern "C" {
 #define HKD_DEFAULT_KD_LANDING 1.5      /* N m s / rad */
 #define HKD_DEFAULT_USE_DDP_GAIN 1      /* stance forces with the DDP gain on the body state, eq. (5) */
 #define HKD_DEFAULT_CONTROLLER_GROUND 0.0 /* m, flat ground height */
+#define HKD_DEFAULT_MAX_LEAD 0.1        /* m, largest lead of the commanded position over the measured one */
+#define HKD_DEFAULT_RAIBERT_FEEDBACK 1  /* the Raibert foothold's velocity-feedback term */
 
 /* Numerical constants of the leg controller (the same as sim/legs.py's). */
 #define HKD_RATE_DAMPING 0.01           /* m/rad: damped foot-velocity-to-joint-rate solve near the straight leg */
@@ -40,6 +42,12 @@ extern "C" {
 #define HKD_TIME_SLACK 1e-9             /* s: a segment begins at its start time up to this */
 #define HKD_PHASE_SLACK 1e-9            /* phase-based contact: stance while phase < duty - this */
 #define HKD_MAX_SEGMENTS 10000          /* most segments of one motion */
+/* Jumps (sim/jumps.py, sim/ballistics.py) */
+#define HKD_LOWEST_FRACTION 0.78        /* a landing reference stays above this fraction of the standing height */
+#define HKD_MIN_STROKE 0.02             /* s: shortest push stroke or landing deceleration */
+#define HKD_TOUCHDOWN_OFFSET 0.0        /* m: a flight touches down at the standing CoM height */
+#define HKD_IK_ITERATIONS 6             /* Newton steps of the reference's first IK, from the standing pose */
+#define HKD_IK_MAX_STEP 0.3             /* rad: largest joint change per IK Newton step (a trust region) */
 
 /* One segment of a motion (sim/gaits.py, Segment and its Gait): laid end to end from t = 0, the last continuing
  * after its end. A flight's apex and distance are resolved (ballistics) before it reaches C. */
@@ -71,6 +79,10 @@ typedef struct hkd_controller_config {
                                         standing side of straight (sim/legs.py, knee_branch_limits) */
   int use_ddp_gain;         /* 0/1 (HKD_DEFAULT_USE_DDP_GAIN) */
   double ground;            /* m (HKD_DEFAULT_CONTROLLER_GROUND) */
+  int N;                    /* reference horizon steps, as the solver's (HKD_DEFAULT_N) */
+  double dt;                /* s, as the solver's (HKD_DEFAULT_DT) */
+  double max_lead;          /* m (HKD_DEFAULT_MAX_LEAD) */
+  int raibert_feedback;     /* 0/1 (HKD_DEFAULT_RAIBERT_FEEDBACK) */
 } hkd_controller_config;
 
 /* What the leg controller reads at one tick. */
@@ -126,6 +138,18 @@ HKD_API hkd_status hkd_controller_swing_targets(const hkd_model* model, const hk
                                                 const hkd_plan* plan, double t, const double* x, double* targets,
                                                 double* remaining);
 
+/* --- reference generator (sim/reference.py, Sec. III-A) -------------------------------------------------------- */
+/* The horizon from t0 for the measured HKD state x (24): contacts (N+1) x 4 and refs (N+1) x HKD_NREF:
+ * - body: per segment its height and velocities, except around a flight, whose push, ballistic arc and landing
+ *   follow from physics (sim/jumps.py), the height integrated as the plan's explicit Euler step does; yaw from the
+ *   measured one; x, y from the commanded position (at most max_lead ahead of the measured one);
+ * - swing joints at the standing pose; stance footholds from the Raibert heuristic (a stance leg keeps its foot);
+ * - GRFs: eq. (4) plus in a jump the force its reference accelerates with;
+ * - stance torque maps J^T R^T at the IK of each foothold (warm-started from the last call).
+ * Call once per replan in time order; an earlier t0 restarts the commanded position and the IK. */
+HKD_API hkd_status hkd_controller_references(const hkd_model* model, hkd_controller* controller, double t0,
+                                             const double* x, int* contacts, double* refs);
+
 /* --- leg controller (sim/legs.py, Sec. III-B) -------------------------------------------------------------------- */
 /* Joint torques tau (12) at one leg tick: stance tau = -J^T R^T lambda - kd dq; swing: a cubic Bezier from the
  * liftoff point to targets (4x3) over swing_times (4, the duration of a swing that starts now), IK through the
@@ -136,6 +160,8 @@ HKD_API hkd_status hkd_controller_leg_torques(const hkd_model* model, hkd_contro
                                               const double* targets, const double* swing_times, double* tau);
 /* Forget the swing states (every leg in stance, as at create). */
 HKD_API void hkd_controller_reset_legs(hkd_controller* controller);
+/* Forget the reference's commanded position and IK warm start (as at create). */
+HKD_API void hkd_controller_reset_references(hkd_controller* controller);
 
 #ifdef __cplusplus
 }

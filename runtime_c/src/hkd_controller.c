@@ -25,6 +25,10 @@ void hkd_controller_config_default(const hkd_model* model, hkd_controller_config
   }
   config->use_ddp_gain = HKD_DEFAULT_USE_DDP_GAIN;
   config->ground = HKD_DEFAULT_CONTROLLER_GROUND;
+  config->N = HKD_DEFAULT_N;
+  config->dt = HKD_DEFAULT_DT;
+  config->max_lead = HKD_DEFAULT_MAX_LEAD;
+  config->raibert_feedback = HKD_DEFAULT_RAIBERT_FEEDBACK;
 }
 
 static int nonnegative_finite(const double* v, int n) {
@@ -39,6 +43,9 @@ static int config_valid(const hkd_controller_config* c) {
       !nonnegative_finite(c->kp_landing, 3) || !nonnegative_finite(c->kd_landing, 3) || !isfinite(c->ground))
     return 0;
   if (c->use_ddp_gain != 0 && c->use_ddp_gain != 1) return 0;
+  if (c->raibert_feedback != 0 && c->raibert_feedback != 1) return 0;
+  if (c->N < 1 || c->N > HKD_MAX_HORIZON || !(isfinite(c->dt) && c->dt > 0.0 && c->dt <= HKD_MAX_DT)) return 0;
+  if (!nonnegative_finite(&c->max_lead, 1)) return 0;
   for (int i = 0; i < 12; ++i)
     if (!(isfinite(c->ik_lower[i]) && isfinite(c->ik_upper[i]) && c->ik_lower[i] <= c->ik_upper[i])) return 0;
   return 1;
@@ -59,17 +66,30 @@ static int segment_valid(const hkd_segment* s) {
   }
 }
 
-/* The block: the struct, then segments, starts, phase_starts and the CasADi work arrays, each 64-byte aligned. */
+/* The block: the struct, then segments, starts, phase_starts, the reference's arrays and the CasADi work arrays,
+ * each 64-byte aligned. */
 typedef struct layout {
-  size_t segments, starts, phase_starts, arg, res, iwork, work, total;
+  size_t segments, starts, phase_starts, q_stance, dz, vz, vx, body, q_work, q_before, J_work, jumping, node_segment;
+  size_t arg, res, iwork, work, total;
 } layout;
 
-static layout plan_layout(const hkd_model* m, int n) {
+static layout plan_layout(const hkd_model* m, int n, int N) {
   layout l;
+  const size_t nodes = (size_t)N + 1, d = sizeof(double);
   l.segments = round_up(sizeof(hkd_controller));
   l.starts = l.segments + round_up(sizeof(hkd_segment) * (size_t)n);
-  l.phase_starts = l.starts + round_up(sizeof(double) * (size_t)n);
-  l.arg = l.phase_starts + round_up(sizeof(double) * (size_t)n);
+  l.phase_starts = l.starts + round_up(d * (size_t)n);
+  l.q_stance = l.phase_starts + round_up(d * (size_t)n);
+  l.dz = l.q_stance + round_up(d * 12 * nodes);
+  l.vz = l.dz + round_up(d * nodes);
+  l.vx = l.vz + round_up(d * nodes);
+  l.body = l.vx + round_up(d * nodes);
+  l.q_work = l.body + round_up(d * HKD_NB * nodes);
+  l.q_before = l.q_work + round_up(d * 12 * nodes);
+  l.J_work = l.q_before + round_up(d * 12 * nodes);
+  l.jumping = l.J_work + round_up(d * 36 * nodes);
+  l.node_segment = l.jumping + round_up(sizeof(int) * nodes);
+  l.arg = l.node_segment + round_up(sizeof(int) * nodes);
   l.res = l.arg + round_up(sizeof(double*) * (size_t)(m->max_sz_arg + 1));
   l.iwork = l.res + round_up(sizeof(double*) * (size_t)(m->max_sz_res + 1));
   l.work = l.iwork + round_up(sizeof(int) * (size_t)(m->max_sz_iw + 1));
@@ -87,7 +107,7 @@ size_t hkd_controller_memory_size(const hkd_model* model, const hkd_controller_c
   if (!model || !config || !config_valid(config) || !model_usable(model) || n_segments < 1 ||
       n_segments > HKD_MAX_SEGMENTS)
     return 0;
-  return plan_layout(model, n_segments).total;
+  return plan_layout(model, n_segments, config->N).total;
 }
 
 int hkd_controller_eval(const hkd_controller* c, hkd_function_id id, const double* const* in, double* const* out) {
@@ -129,7 +149,7 @@ hkd_status hkd_controller_create(const hkd_model* model, const hkd_controller_co
   if (n_segments < 1 || n_segments > HKD_MAX_SEGMENTS) return HKD_ERR_BAD_MOTION;
   for (int i = 0; i < n_segments; ++i)
     if (!segment_valid(&segments[i])) return HKD_ERR_BAD_MOTION;
-  const layout l = plan_layout(model, n_segments);
+  const layout l = plan_layout(model, n_segments, config->N);
   if (size < l.total) return HKD_ERR_BUFFER_TOO_SMALL;
   char* base = (char*)(((uintptr_t)buffer + ALIGN - 1) / ALIGN * ALIGN);
   memset(base, 0, l.total - ALIGN);
@@ -140,6 +160,16 @@ hkd_status hkd_controller_create(const hkd_model* model, const hkd_controller_co
   c->segments = (hkd_segment*)(base + l.segments);
   c->starts = (double*)(base + l.starts);
   c->phase_starts = (double*)(base + l.phase_starts);
+  c->q_stance = (double*)(base + l.q_stance);
+  c->dz = (double*)(base + l.dz);
+  c->vz = (double*)(base + l.vz);
+  c->vx = (double*)(base + l.vx);
+  c->body = (double*)(base + l.body);
+  c->q_work = (double*)(base + l.q_work);
+  c->q_before = (double*)(base + l.q_before);
+  c->J_work = (double*)(base + l.J_work);
+  c->jumping = (int*)(base + l.jumping);
+  c->node_segment = (int*)(base + l.node_segment);
   c->casadi_arg = (const double**)(base + l.arg);
   c->casadi_res = (double**)(base + l.res);
   c->casadi_iwork = (int*)(base + l.iwork);
@@ -156,6 +186,10 @@ hkd_status hkd_controller_create(const hkd_model* model, const hkd_controller_co
   if (st != HKD_SUCCESS) return st;
   *out = c;
   return HKD_SUCCESS;
+}
+
+void hkd_controller_reset_references(hkd_controller* controller) {
+  if (controller) memset(&controller->reference, 0, sizeof controller->reference);
 }
 
 void hkd_controller_reset_legs(hkd_controller* controller) {

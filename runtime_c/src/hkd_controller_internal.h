@@ -23,6 +23,14 @@ typedef struct hkd_leg_state {
   int was_stance[HKD_NLEG];
 } hkd_leg_state;
 
+/* What the reference generator carries from replan to replan. */
+typedef struct hkd_reference_state {
+  int has_command;       /* p_command holds the commanded position at t_command */
+  double p_command[2], t_command;
+  int has_stance_ik;     /* q_stance holds the IK angles of the horizon at t_stance */
+  double t_stance;
+} hkd_reference_state;
+
 struct hkd_controller {
   const hkd_model* model;
   hkd_controller_config config;
@@ -32,6 +40,11 @@ struct hkd_controller {
   double* phase_starts;  /* n_segments: phase origin of a periodic gait (the previous segment's if it continues) */
   double nominal[12];    /* (4x3) nominal footholds relative to the CoM */
   hkd_leg_state legs;
+  hkd_reference_state reference;
+  double* q_stance;      /* (N+1) x 12: the last horizon's IK angles (the next one's warm start) */
+  /* reference scratch, (N+1) rows each */
+  double *dz, *vz, *vx, *body, *q_work, *q_before, *J_work;
+  int *jumping, *node_segment;
   /* calls of the generated functions */
   const double** casadi_arg;
   double** casadi_res;
@@ -40,8 +53,32 @@ struct hkd_controller {
   void* owned;           /* set by hkd_controller_new */
 };
 
+/* hkd_jumps.c: one node of the jump profile (sim/jumps.py, jump_profile) at time t in segment i, whose push keeps
+ * its take-off velocity for `hold` s: the height offset, vertical and forward velocity; returns 1 when the node is
+ * part of a jump (else the outputs are the segment's commands and 0). lowest: the landing's lowest offset. */
+int hkd_jump_profile(const hkd_controller* c, double t, int i, double lowest, double hold, double* dz, double* vz,
+                     double* vx);
+/* vz0 of a flight of `duration` from the offset `takeoff` that touches down at HKD_TOUCHDOWN_OFFSET. */
+double hkd_takeoff_velocity(double duration, double takeoff);
+
+/* x = (J^T J + damping I)^-1 J^T r for a 3x3 J (column-major) (hkd_legs.c). */
+void hkd_damped_solve(const double* J, const double* r, double damping, double* x);
+
 /* Calls the model's generated function id (dense inputs and outputs); 0 on success. */
 int hkd_controller_eval(const hkd_controller* c, hkd_function_id id, const double* const* in, double* const* out);
+
+/* CoM height of the standing pose: the trunk's standing height plus the CoM's offset in the trunk frame. */
+static inline double hkd_standing_com_height(const hkd_model* m) { return m->standing_height + m->com_in_trunk[2]; }
+
+static inline double hkd_clip(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+/* Scale a joint step (3) to at most `largest` rad per joint (the IKs' trust region). */
+static inline void hkd_trust_region(double* step, double largest) {
+  double m = 0.0;
+  for (int a = 0; a < 3; ++a) m = fabs(step[a]) > m ? fabs(step[a]) : m;
+  if (m > largest)
+    for (int a = 0; a < 3; ++a) step[a] *= largest / m;
+}
 
 /* 1 if all n values are finite. */
 static inline int hkd_all_finite(const double* v, int n) {

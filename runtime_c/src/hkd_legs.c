@@ -11,7 +11,7 @@ static void rotate_back(const double* R, const double* v, double* y) {
 }
 
 /* x = (J^T J + damping I)^-1 J^T r for a 3x3 J (column-major), by Cholesky of the SPD normal matrix. */
-static void damped_solve(const double* J, const double* r, double damping, double* x) {
+void hkd_damped_solve(const double* J, const double* r, double damping, double* x) {
   double A[9], b[3];
   for (int i = 0; i < 3; ++i) {
     b[i] = J[3 * i] * r[0] + J[3 * i + 1] * r[1] + J[3 * i + 2] * r[2];
@@ -31,7 +31,6 @@ static void damped_solve(const double* J, const double* r, double damping, doubl
   x[0] = (y0 - l10 * x[1] - l20 * x[2]) / l00;
 }
 
-static double clip(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
 /* The foot of every leg relative to its abad joint, body axes (12), and the Jacobians J (4 x 3x3 column-major:
  * J[9 j + r + 3 i] = d p_j,r / d q_j,i), through the generated leg_kinematics. */
@@ -119,7 +118,7 @@ hkd_status hkd_controller_swing_targets(const hkd_model* model, const hkd_contro
  * (p0, p0, p1, p1); vertically two cubic halves up to `height` above the higher end point at s = 1/2. */
 static void bezier_swing(const double* p0, const double* p1, double s, double height, double duration, double* pos,
                          double* vel) {
-  s = clip(s, 0.0, 1.0);
+  s = hkd_clip(s, 0.0, 1.0);
   const double b = 3 * s * s - 2 * s * s * s, db = (6 * s - 6 * s * s) / duration;
   for (int a = 0; a < 3; ++a) {
     pos[a] = p0[a] + (p1[a] - p0[a]) * b;
@@ -221,21 +220,22 @@ hkd_status hkd_controller_leg_torques(const hkd_model* model, hkd_controller* co
       for (int a = 0; a < 3; ++a) d[a] = p_des[3 * j + a] - m->body[HKD_X_POSITION + a];
       rotate_back(m->R, d, r);
       for (int a = 0; a < 3; ++a) r[a] -= model->hip_positions[3 * j + a] + pk[3 * j + a];
-      damped_solve(Jk + 9 * j, r, HKD_IK_DAMPING, step);
+      hkd_damped_solve(Jk + 9 * j, r, HKD_IK_DAMPING, step);
+      hkd_trust_region(step, HKD_IK_MAX_STEP); /* a target that jumps asked for 1 rad in one tick */
       /* desired joint rates from the foot velocity relative to the body (angular motion neglected), damped: near
        * the straight leg an undamped solve asks for huge rates */
       for (int a = 0; a < 3; ++a) d[a] = v_des[3 * j + a] - m->body[HKD_X_VELOCITY + a];
       rotate_back(m->R, d, v);
-      damped_solve(J + 9 * j, v, HKD_RATE_DAMPING * HKD_RATE_DAMPING, dq_des);
+      hkd_damped_solve(J + 9 * j, v, HKD_RATE_DAMPING * HKD_RATE_DAMPING, dq_des);
       hkd_swing* sw = &st.swing[j];
       for (int i = 0; i < 3; ++i) {
         const int n = 3 * j + i;
-        sw->q_des[i] = clip(q_des[n] + step[i], cfg->ik_lower[n], cfg->ik_upper[n]);
+        sw->q_des[i] = hkd_clip(q_des[n] + step[i], cfg->ik_lower[n], cfg->ik_upper[n]);
         out[n] = cfg->kp_joint[i] * (sw->q_des[i] - m->q[n]) + cfg->kd_joint[i] * (dq_des[i] - m->dq[n]);
       }
     }
   }
-  for (int n = 0; n < 12; ++n) tau[n] = clip(out[n], -model->tau_max[n], model->tau_max[n]);
+  for (int n = 0; n < 12; ++n) tau[n] = hkd_clip(out[n], -model->tau_max[n], model->tau_max[n]);
   controller->legs = st;
   return HKD_SUCCESS;
 }

@@ -532,6 +532,12 @@ hkd_status hkd_mpc_replan(const hkd_model* model, hkd_mpc* mpc, const double* x,
   if (!mpc->settings.use_feedback_warm_start) memset(mpc->K, 0, sizeof(double) * (size_t)N * NUX);
   /* keep the shifted nominal as the reference of the feedback rollout */
   st = hkd_rollout(mpc, &mpc->candidate, &mpc->nominal, 0.0, 0);
+  if (st == HKD_ERR_DIVERGED && mpc->settings.use_feedback_warm_start) {
+    /* eq. (11)'s feedback from a state far off the plan (a take-off that pitched the body 0.5 rad) threw the rollout
+     * out of bounds: start from the plain shifted controls instead; the sweep computes new gains anyway */
+    memset(mpc->K, 0, sizeof(double) * (size_t)N * NUX);
+    st = hkd_rollout(mpc, &mpc->candidate, &mpc->nominal, 0.0, 0);
+  }
   if (st != HKD_SUCCESS) {
     fill_info(mpc, info, st, 0, 0, 0, t_start, 0, 0, 0);
     return st;
