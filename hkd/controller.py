@@ -1,5 +1,5 @@
 """Binding (ctypes) of the C controller around the solver (``runtime_c/include/hkd_controller.h``): the gait
-schedule of a motion, the reference generator, the plan follower (eq. 5 stance forces, swing targets) and the leg
+schedule of a motion, the touchdown clock, the reference generator, the plan follower (eq. 5 stance forces, swing targets) and the leg
 controller.
 
 ``Controller("a1", segments, config)`` loads ``build/a1/liba1_hkd.so`` and creates one controller; segments and
@@ -26,6 +26,7 @@ Config = STRUCTS["hkd_controller_config"]
 Sensors = STRUCTS["hkd_leg_sensors"]
 _Plan = STRUCTS["hkd_plan"]
 SEGMENT_KINDS = {"periodic": 0, "fixed": 1, "flight": 2}  # hkd_segment_kind
+EVENTS = (None, "early touchdown", "late touchdown")  # hkd_touchdown_event
 
 _dp = C.POINTER(C.c_double)
 _ip = C.POINTER(C.c_int)
@@ -80,6 +81,8 @@ class Controller:
         lib.hkd_controller_leg_torques.argtypes = [C.c_void_p, C.c_void_p, C.POINTER(Sensors), _dp, _dp, _dp, _dp]
         lib.hkd_controller_reset_legs.argtypes = [C.c_void_p]
         lib.hkd_controller_reset_references.argtypes = [C.c_void_p]
+        lib.hkd_controller_clock_update.argtypes = [C.c_void_p, C.c_void_p, C.c_double, _dp, _ip, _dp, _ip, _dp]
+        lib.hkd_controller_sensed_contact.argtypes = [C.c_void_p, _dp, _ip]
         lib.hkd_controller_references.argtypes = [C.c_void_p, C.c_void_p, C.c_double, _dp, _ip, _dp]
         if config is None:
             config = self.default_config()
@@ -95,6 +98,7 @@ class Controller:
         self._tau, self._lam, self._targets, self._remaining = np.zeros(12), np.zeros(12), np.zeros(12), np.zeros(4)
         self._in = {k: np.zeros(n) for k, n in (("lam", 12), ("targets", 12), ("swing", 4), ("body", 12), ("x", NX))}
         self.N = int(config.N)
+        self._touching = np.zeros(NLEG, dtype=np.intc)
         self._contacts = np.zeros((self.N + 1, NLEG), dtype=np.intc)
         self._refs = np.zeros((self.N + 1, NREF))
 
@@ -136,6 +140,25 @@ class Controller:
     def nominal_footholds(self) -> Array:
         p = self._lib.hkd_controller_nominal_footholds(self._ctrl)
         return np.ctypeslib.as_array(p, shape=(12,)).reshape(NLEG, 3).copy()
+
+    # --- touchdown events -----------------------------------------------------------------------------------
+    def clock_update(self, dt: float, body: Array, touching) -> tuple[float, int, float]:
+        """(motion time, event (EVENTS index), shift of the motion time by it (s)) after dt."""
+        b, tv = self._in["body"], self._touching
+        b[:] = body
+        tv[:] = touching
+        t, event, shift = C.c_double(), C.c_int(), C.c_double()
+        self._check(self._lib.hkd_controller_clock_update(self._model, self._ctrl, dt, b.ctypes.data_as(_dp),
+                                                          tv.ctypes.data_as(_ip), C.byref(t), C.byref(event),
+                                                          C.byref(shift)), "clock_update")
+        return t.value, event.value, shift.value
+
+    def sensed_contact(self, normal_force: Array) -> NDArray[np.int_]:
+        f = np.ascontiguousarray(normal_force, dtype=float)
+        out = np.zeros(NLEG, dtype=np.intc)
+        self._check(self._lib.hkd_controller_sensed_contact(self._model, f.ctypes.data_as(_dp),
+                                                            out.ctypes.data_as(_ip)), "sensed_contact")
+        return out.astype(int)
 
     # --- reference generator -------------------------------------------------------------------------------
     def references(self, t0: float, x: Array) -> tuple[NDArray[np.int_], Array]:

@@ -27,7 +27,7 @@ from .estimation import ESTIMATORS, GroundTruth, KalmanEstimator
 from .gaits import Motion, load_motion
 from .touchdown import MotionClock, sensed_contact
 from .cmpc import ConvexMPC
-from .controller_c import LegControllerC, PlanFollowerC, ReferenceGeneratorC, make_controller
+from .controller_c import LegControllerC, MotionClockC, PlanFollowerC, ReferenceGeneratorC, make_controller
 from .hkd_mpc import HKDMPC
 from .legs import LegController
 from .metrics import Run, metrics
@@ -75,7 +75,7 @@ class SimOptions:
     swing_state: str = "plan"  # MPC state of swing legs: "plan" (the previous plan's joints) or "measured"
     config: ControllerConfig | None = None
     controller: str = "hkd"  # "hkd" (HKD-MPC, the paper's) or "cmpc" (the convex MPC baseline on OSQP)
-    # "c": the reference generator, the leg controller and HKD-MPC's plan follower run in C
+    # "c": the touchdown clock, the reference generator, the leg controller and HKD-MPC's plan follower run in C
     # (runtime_c/include/hkd_controller.h); "python": their Python implementations, the C one's test oracles
     implementation: str = "c"
     plant: Plant = field(default_factory=Plant)  # how the simulated robot differs from the model (sim/plant.py)
@@ -199,6 +199,11 @@ class ClosedLoop:
         self.delayed: deque[Measurement] = deque(maxlen=self.n_delay + 1)  # the last ones, for the plant's latency
         self.failing_for = 0.0  # s of consecutive failed replans
 
+    def sensed_contact(self, normal_force: np.ndarray) -> np.ndarray:
+        if self.opts.implementation == "c":
+            return self.legs.c.sensed_contact(normal_force)
+        return sensed_contact(self.robot, normal_force)
+
     def _leg_controller(self, opts: SimOptions):
         """The leg controller; with the C implementation on one C controller, which also generates the references
         and follows HKD-MPC's plan."""
@@ -209,6 +214,7 @@ class ClosedLoop:
         if isinstance(self.controller, HKDMPC):
             self.controller.follower = PlanFollowerC(c)
         self.reference = ReferenceGeneratorC(c, self.reference)
+        self.clock = MotionClockC(c)
         return LegControllerC(c)
 
     def measure(self, t: float) -> Measurement:
@@ -284,7 +290,7 @@ class ClosedLoop:
                 self.last_frame = mj.data.time
                 cb(mj.data.time, mj.model, mj.data)
         reading = self.sensor.read()
-        self.touching = sensed_contact(self.robot, reading.normal_force)  # what a foot force sensor reports
+        self.touching = self.sensed_contact(reading.normal_force)  # what a foot force sensor reports
         self.truth_now = self.truth.body()
         v = self.truth_now[0][9:12]
         self.accel_world = (v - self.prev_v) / self.cfg.leg_dt

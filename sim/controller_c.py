@@ -1,9 +1,9 @@
 """The C controller (runtime_c/include/hkd_controller.h, binding :mod:`hkd.controller`) in the closed loop.
 
 :func:`motion_segments` and :func:`controller_config` hand a motion and the scaled ``sim/controller.toml`` to C;
-:class:`ReferenceGeneratorC` is the loop's reference generator, :class:`LegControllerC` its leg controller and
+:class:`MotionClockC` is the loop's touchdown clock, :class:`ReferenceGeneratorC` its reference generator, :class:`LegControllerC` its leg controller and
 :class:`PlanFollowerC` the stance forces and swing targets of an HKD-MPC plan, each with the interface of its Python
-oracle (sim/reference.py, sim/legs.py, sim/hkd_mpc.py), which tests/test_controller_c.py compares them with on the
+oracle (sim/touchdown.py, sim/reference.py, sim/legs.py, sim/hkd_mpc.py), which tests/test_controller_c.py compares them with on the
 loop's inputs.
 """
 
@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from codegen.robot import RobotDescription
-from hkd.controller import SEGMENT_KINDS, Config, Controller, CPlan, Segment
+from hkd.controller import EVENTS, SEGMENT_KINDS, Config, Controller, CPlan, Segment
 
 from .config import ControllerConfig
 from .controller import Measurement
@@ -55,6 +55,21 @@ def controller_config(robot: RobotDescription, cfg: ControllerConfig, ground: fl
 
 def make_controller(robot: RobotDescription, cfg: ControllerConfig, motion: Motion) -> Controller:
     return Controller(robot.name, motion_segments(motion), controller_config(robot, cfg))
+
+
+class MotionClockC:
+    """sim.touchdown.MotionClock's interface on the C clock (events kept here, as the Python clock keeps them)."""
+
+    def __init__(self, controller: Controller):
+        self.c = controller
+        self.time = 0.0
+        self.events: list[tuple[float, str, float]] = []
+
+    def update(self, t: float, dt: float, body: np.ndarray, contact: np.ndarray) -> float:
+        self.time, event, shift = self.c.clock_update(dt, body, contact)
+        if event:
+            self.events.append((t, EVENTS[event], shift))
+        return self.time
 
 
 class ReferenceGeneratorC:

@@ -2,9 +2,10 @@
 
 - the gait schedule (contact at a time, the horizon's schedule, stance time) and the nominal footholds against
   sim/gaits.py and sim/reference.py, on every motion file;
-- in closed loop, every motion on A1 and the Mini Cheetah: a Python-implementation run (sim/reference.py,
-  sim/legs.py, sim/hkd_mpc.py) with a C controller beside it fed the same inputs each tick, so the C references,
-  stance forces, swing targets and joint torques are compared on the loop's own inputs (to 1e-9);
+- in closed loop, every motion on A1 and the Mini Cheetah: a Python-implementation run (sim/touchdown.py,
+  sim/reference.py, sim/legs.py, sim/hkd_mpc.py) with a C controller beside it fed the same inputs each tick, so the
+  C motion time, sensed contact, references, stance forces, swing targets and joint torques are compared on the
+  loop's own inputs (to 1e-9);
 - bad inputs: an error status, the outputs and the swing state untouched.
 """
 
@@ -77,7 +78,8 @@ class Shadow:
     def __init__(self, loop: ClosedLoop):
         c = make_controller(loop.robot, loop.cfg, loop.motion)
         self.legs, self.follower = LegControllerC(c), PlanFollowerC(c)
-        self.worst = {"lambda": 0.0, "targets": 0.0, "remaining": 0.0, "tau": 0.0, "contacts": 0.0,
+        self.worst = {"lambda": 0.0, "targets": 0.0, "remaining": 0.0, "tau": 0.0, "contacts": 0.0, "clock": 0.0,
+                      "touching": 0.0,
                       **{f"ref.{seg.name}": 0.0 for seg in REF.segments}}
         self.ticks = {"swing": 0, "stance": 0}
         mpc, legs = loop.controller, loop.legs
@@ -109,6 +111,19 @@ class Shadow:
         mpc.publish, mpc.stance_forces, mpc.swing_targets, legs.torques = (shadow_publish, shadow_forces,
                                                                            shadow_targets, shadow_torques)
         loop.reference = ShadowReference(loop.reference, c, self._diff)
+        clock_update, sensed = loop.clock.update, loop.sensed_contact
+
+        def shadow_clock(t, dt, body, contact):
+            out = clock_update(t, dt, body, contact)
+            self._diff("clock", out, c.clock_update(dt, body, contact)[0])
+            return out
+
+        def shadow_sensed(normal_force):
+            out = sensed(normal_force)
+            self._diff("touching", out, c.sensed_contact(normal_force))
+            return out
+
+        loop.clock.update, loop.sensed_contact = shadow_clock, shadow_sensed
 
     def _diff(self, key, a, b):
         self.worst[key] = max(self.worst[key], float(np.max(np.abs(np.asarray(a) - np.asarray(b)))))

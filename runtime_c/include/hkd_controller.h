@@ -7,7 +7,7 @@
  * allocates, prints or exits; errors are hkd_status codes and leave the controller as it was. Leg order FR, FL, RR,
  * RL; matrices column-major; world frame z up.
  *
- * Not in C yet (issue 17): the touchdown clock, the state estimator, hkd_controller_step and the two-thread mode. sim/ drives these pieces from Python and keeps the Python implementations as their test
+ * Not in C yet (issue 17): the state estimator, hkd_controller_step and the two-thread mode. sim/ drives these pieces from Python and keeps the Python implementations as their test
  * oracles (tests/test_controller_c.py).
  */
 #ifndef HKD_CONTROLLER_H
@@ -48,6 +48,11 @@ extern "C" {
 #define HKD_TOUCHDOWN_OFFSET 0.0        /* m: a flight touches down at the standing CoM height */
 #define HKD_IK_ITERATIONS 6             /* Newton steps of the reference's first IK, from the standing pose */
 #define HKD_IK_MAX_STEP 0.3             /* rad: largest joint change per IK Newton step (a trust region) */
+/* Touchdown events (sim/touchdown.py) */
+#define HKD_CONTACT_FORCE_FRACTION 0.1  /* of m g / 4: a foot with more normal force bears load */
+#define HKD_MAX_LATE 0.1                /* s: the longest a landing waits for its touchdown */
+#define HKD_MAX_EARLY 0.15              /* s: a touchdown this much before the flight's end is a landing */
+#define HKD_MAX_RETIME 0.1              /* s: the largest shift of a flight's end by the ballistic estimate */
 
 /* One segment of a motion (sim/gaits.py, Segment and its Gait): laid end to end from t = 0, the last continuing
  * after its end. A flight's apex and distance are resolved (ballistics) before it reaches C. */
@@ -137,6 +142,23 @@ HKD_API hkd_status hkd_controller_stance_forces(const hkd_model* model, const hk
 HKD_API hkd_status hkd_controller_swing_targets(const hkd_model* model, const hkd_controller* controller,
                                                 const hkd_plan* plan, double t, const double* x, double* targets,
                                                 double* remaining);
+
+/* --- touchdown events (sim/touchdown.py): the motion's clock follows what the robot senses ----------------------- */
+typedef enum hkd_touchdown_event {
+  HKD_EVENT_NONE = 0,
+  HKD_EVENT_EARLY_TOUCHDOWN = 1, /* a foot bears load while the CoM falls in a flight: the landing starts now */
+  HKD_EVENT_LATE_TOUCHDOWN = 2   /* the landing is due but no foot bears load yet: the clock waits (<= MAX_LATE) */
+} hkd_touchdown_event;
+
+/* Advance the motion time by dt (s) with the measured body state (12) and sensed contact (4 flags): in a flight
+ * each tick re-times its end from the measured free fall (never backwards, at most HKD_MAX_RETIME each way); an
+ * early or late touchdown re-times the landing. Writes the new motion time, the event of this tick and its shift of
+ * the motion time (s). The clock starts at 0 at create. */
+HKD_API hkd_status hkd_controller_clock_update(const hkd_model* model, hkd_controller* controller, double dt,
+                                               const double* body, const int* touching, double* motion_time,
+                                               int* event, double* shift);
+/* 1 per foot whose normal force (4, N) exceeds HKD_CONTACT_FORCE_FRACTION of its share of m g (a force sensor). */
+HKD_API hkd_status hkd_controller_sensed_contact(const hkd_model* model, const double* normal_force, int* touching);
 
 /* --- reference generator (sim/reference.py, Sec. III-A) -------------------------------------------------------- */
 /* The horizon from t0 for the measured HKD state x (24): contacts (N+1) x 4 and refs (N+1) x HKD_NREF:

@@ -41,6 +41,8 @@ struct hkd_controller {
   double nominal[12];    /* (4x3) nominal footholds relative to the CoM */
   hkd_leg_state legs;
   hkd_reference_state reference;
+  double clock_time;     /* the motion time (sim/touchdown.py, MotionClock) */
+  double clock_waited;   /* s the current landing has waited for its touchdown */
   double* q_stance;      /* (N+1) x 12: the last horizon's IK angles (the next one's warm start) */
   /* reference scratch, (N+1) rows each */
   double *dz, *vz, *vx, *body, *q_work, *q_before, *J_work;
