@@ -35,6 +35,11 @@ def _fields(text: str) -> list[list[str]]:
     return out
 
 
+def _sized(text: str) -> str:
+    """The struct text with the model's sizes in place of NW and NWT."""
+    return text.replace("[NW]", f"[{hkd.NW}]").replace("[NWT]", f"[{hkd.NWT}]")
+
+
 STRUCTS = {
     "hkd_solver_variant": _fields("int eliminate_inactive; int sparse_kernels; int generated_q_function"),
     "hkd_settings": _fields(
@@ -57,10 +62,17 @@ STRUCTS = {
     "hkd_segment": _fields(
         "int kind; int contact[4]; double period; double duty; double offsets[4]; double duration; "
         "double height_offset; double vx; double vy; double yaw_rate; double apex; double distance"),
-    "hkd_controller_config": _fields(
+    "hkd_controller_config": _fields(_sized(
         "double swing_height; double kp_joint[3]; double kd_joint[3]; double kd_stance_joint[3]; "
         "double kp_landing[3]; double kd_landing[3]; double ik_lower[12]; double ik_upper[12]; int use_ddp_gain; "
-        "double ground; int N; double dt; double max_lead; int raibert_feedback"),
+        "double ground; int N; double dt; double max_lead; int raibert_feedback; double leg_dt; double w[NW]; "
+        "double w_terminal[NWT]")),
+    "hkd_sensors": _fields(
+        "double body[12]; double R[9]; double feet[12]; double q[12]; double dq[12]; double foot_force[4]"),
+    "hkd_commands": _fields(
+        "double tau[12]; double motion_time; int contact[4]; int touching[4]; int event; double event_shift; "
+        "int replanned; int solve_status; int iterations; double solve_time; double cost; double max_violation; "
+        "int failed_replans; double plan_age"),
     "hkd_leg_sensors": _fields(
         "double t; double body[12]; double R[9]; double feet[12]; double q[12]; double dq[12]; int contact[4]; "
         "int touching[4]"),

@@ -24,6 +24,8 @@ Array = NDArray[np.float64]
 Segment = STRUCTS["hkd_segment"]
 Config = STRUCTS["hkd_controller_config"]
 Sensors = STRUCTS["hkd_leg_sensors"]
+StepSensors = STRUCTS["hkd_sensors"]
+Commands = STRUCTS["hkd_commands"]
 _Plan = STRUCTS["hkd_plan"]
 SEGMENT_KINDS = {"periodic": 0, "fixed": 1, "flight": 2}  # hkd_segment_kind
 EVENTS = (None, "early touchdown", "late touchdown")  # hkd_touchdown_event
@@ -83,6 +85,11 @@ class Controller:
         lib.hkd_controller_reset_references.argtypes = [C.c_void_p]
         lib.hkd_controller_clock_update.argtypes = [C.c_void_p, C.c_void_p, C.c_double, _dp, _ip, _dp, _ip, _dp]
         lib.hkd_controller_sensed_contact.argtypes = [C.c_void_p, _dp, _ip]
+        lib.hkd_controller_step.argtypes = [C.c_void_p, C.c_void_p, C.c_void_p, C.POINTER(StepSensors),
+                                            C.POINTER(Commands)]
+        lib.hkd_controller_restart.argtypes = [C.c_void_p]
+        lib.hkd_controller_step_references.argtypes = [C.c_void_p]
+        lib.hkd_controller_step_references.restype = _dp
         lib.hkd_controller_references.argtypes = [C.c_void_p, C.c_void_p, C.c_double, _dp, _ip, _dp]
         if config is None:
             config = self.default_config()
@@ -98,6 +105,9 @@ class Controller:
         self._tau, self._lam, self._targets, self._remaining = np.zeros(12), np.zeros(12), np.zeros(12), np.zeros(4)
         self._in = {k: np.zeros(n) for k, n in (("lam", 12), ("targets", 12), ("swing", 4), ("body", 12), ("x", NX))}
         self.N = int(config.N)
+        self.step_sensors, self.commands = StepSensors(), Commands()
+        self.step_views = {f: _view(self.step_sensors, f) for f, _ in StepSensors._fields_}
+        self.command_views = {f: _view(self.commands, f) for f in ("tau", "contact", "touching")}
         self._touching = np.zeros(NLEG, dtype=np.intc)
         self._contacts = np.zeros((self.N + 1, NLEG), dtype=np.intc)
         self._refs = np.zeros((self.N + 1, NREF))
@@ -140,6 +150,25 @@ class Controller:
     def nominal_footholds(self) -> Array:
         p = self._lib.hkd_controller_nominal_footholds(self._ctrl)
         return np.ctypeslib.as_array(p, shape=(12,)).reshape(NLEG, 3).copy()
+
+    # --- the whole controller ------------------------------------------------------------------------------
+    def step(self, mpc) -> int:
+        """One leg tick of hkd_controller_step with the solver ``mpc`` (a :class:`hkd.solver.MPC` of the same
+        library) on ``step_views`` (write the sensors there first); the status (the commands are in
+        ``commands`` and ``command_views``). A status other than 0 is an input error or a failed first solve."""
+        return self._lib.hkd_controller_step(self._model, self._ctrl, mpc._mpc, C.byref(self.step_sensors),
+                                             C.byref(self.commands))
+
+    def step_references(self) -> Array:
+        """A view (N+1, NREF) of the references of the last replan of :meth:`step` (valid until the next)."""
+        p = self._lib.hkd_controller_step_references(self._ctrl)
+        return np.ctypeslib.as_array(p, shape=(self.N + 1, NREF))
+
+    def status_message(self, status: int) -> str:
+        return f"{status_name(status)}: {self._lib.hkd_status_message(status).decode()}"
+
+    def restart(self) -> None:
+        self._lib.hkd_controller_restart(self._ctrl)
 
     # --- touchdown events -----------------------------------------------------------------------------------
     def clock_update(self, dt: float, body: Array, touching) -> tuple[float, int, float]:

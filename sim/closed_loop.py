@@ -17,7 +17,8 @@ import mujoco
 import numpy as np
 
 from codegen.robot import RobotDescription, load_robot
-from hkd.abi import REF
+from hkd.abi import GRAVITY, REF, STATUS_NAMES, status_name
+from hkd.controller import EVENTS
 from hkd.model import CompiledModel
 
 from .config import ControllerConfig, load_config
@@ -39,6 +40,13 @@ from .rotations import euler_to_rotation
 
 SOLVER_FALL_S = 0.2  # s of consecutive failed replans that count as a fall (reason "solver")
 BODY_NOISE = np.array([2e-3] * 3 + [1e-3] * 3 + [0.01] * 3 + [0.01] * 3)  # plant.sensor_noise = 1, ground truth
+
+
+@dataclass(frozen=True)
+class StepTick:
+    """What :meth:`ClosedLoop.log` reads of a tick run by hkd_controller_step."""
+
+    contact: np.ndarray  # (4,) scheduled contact
 
 
 class StartError(RuntimeError):
@@ -75,8 +83,9 @@ class SimOptions:
     swing_state: str = "plan"  # MPC state of swing legs: "plan" (the previous plan's joints) or "measured"
     config: ControllerConfig | None = None
     controller: str = "hkd"  # "hkd" (HKD-MPC, the paper's) or "cmpc" (the convex MPC baseline on OSQP)
-    # "c": the touchdown clock, the reference generator, the leg controller and HKD-MPC's plan follower run in C
-    # (runtime_c/include/hkd_controller.h); "python": their Python implementations, the C one's test oracles
+    # "c": the controller in C (runtime_c/include/hkd_controller.h): one hkd_controller_step per tick where it applies
+    # (ClosedLoop.step_mode), else "c-parts"; "c-parts": its pieces (touchdown clock, reference generator, plan
+    # follower, leg controller) driven by this loop; "python": their Python implementations, the C one's oracles
     implementation: str = "c"
     plant: Plant = field(default_factory=Plant)  # how the simulated robot differs from the model (sim/plant.py)
     frame_callback: object = None  # called as f(t, mjModel, mjData) at 30 Hz (video, viewer)
@@ -132,7 +141,7 @@ def cmpc_controller(robot: RobotDescription, cfg: ControllerConfig, reference: R
 
 
 CONTROLLERS = {"hkd": hkd_controller, "cmpc": cmpc_controller}
-IMPLEMENTATIONS = ("c", "python")
+IMPLEMENTATIONS = ("c", "c-parts", "python")
 
 
 class ClosedLoop:
@@ -200,7 +209,7 @@ class ClosedLoop:
         self.failing_for = 0.0  # s of consecutive failed replans
 
     def sensed_contact(self, normal_force: np.ndarray) -> np.ndarray:
-        if self.opts.implementation == "c":
+        if self.opts.implementation != "python":
             return self.legs.c.sensed_contact(normal_force)
         return sensed_contact(self.robot, normal_force)
 
@@ -217,10 +226,8 @@ class ClosedLoop:
         self.clock = MotionClockC(c)
         return LegControllerC(c)
 
-    def measure(self, t: float) -> Measurement:
-        """What the controller sees at motion time t (the clock's, sim/touchdown.py): the estimate (or ground truth)
-        and the joint sensors, with the plant's sensor noise, as of the plant's latency ago."""
-        contact = self.motion.contact(t + 1e-9)
+    def _sense(self, contact: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(body, R, feet, q, dq): the estimate (or ground truth) and the joint sensors, with the sensor noise."""
         feet = self.mj.foot_positions()
         if self.estimator is None:
             body, R = self.truth_now  # the state after the last physics step: measured once per tick
@@ -234,6 +241,13 @@ class ClosedLoop:
             if self.estimator is None:
                 body = body + self.noise_rng.normal(0, noise, 12) * BODY_NOISE
                 R = euler_to_rotation(body[0:3])
+        return body, R, feet, q, dq
+
+    def measure(self, t: float) -> Measurement:
+        """What the controller sees at motion time t (the clock's, sim/touchdown.py): the estimate (or ground truth)
+        and the joint sensors, with the plant's sensor noise, as of the plant's latency ago."""
+        contact = self.motion.contact(t + 1e-9)
+        body, R, feet, q, dq = self._sense(contact)
         m = Measurement(t=t, body=body, R=R, feet=feet, q=q, dq=dq, contact=contact, touching=self.touching)
         if self.n_delay == 0:
             return m
@@ -319,7 +333,57 @@ class ClosedLoop:
                 log.fell_at, log.fall_reason = t, reason
         return log.fell_at is not None
 
+    @property
+    def step_mode(self) -> bool:
+        """The whole controller runs in one C call per tick (hkd_controller_step): HKD-MPC, the C implementation,
+        ground truth state, no simulated solve latency or plant latency, swing states from the plan."""
+        o = self.opts
+        return (o.implementation == "c" and isinstance(self.controller, HKDMPC) and not o.simulate_latency
+                and o.swing_state == "plan" and self.estimator is None and self.n_delay == 0)
+
+    def _record_solve(self, t: float, cmd) -> None:
+        """Log hkd_controller_step's replan and track the failures (as :meth:`replan` does)."""
+        ok = STATUS_NAMES[cmd.solve_status] in ("SUCCESS", "MAX_ITERATIONS")
+        s = self.log_data.solves
+        for key, value in (("t", t), ("ms", cmd.solve_time * 1e3), ("status", status_name(cmd.solve_status)),
+                           ("iterations", cmd.iterations), ("cost", cmd.cost), ("violation", cmd.max_violation)):
+            s[key].append(value)
+        self.failing_for = 0.0 if ok else self.failing_for + self.period
+        if self.opts.progress:
+            self.opts.progress(self.period)
+
+    def run_step(self) -> Run:
+        """:meth:`run` with the whole controller in C: per tick the sensors in, one hkd_controller_step, the
+        torques out to MuJoCo."""
+        wall0 = time.perf_counter()
+        c, mpc = self.legs.c, self.controller.solver
+        views, cmd, out = c.step_views, c.commands, c.command_views
+        # the run starts standing: every foot bears its share of the weight before the first physics step
+        forces = np.full(4, self.robot.mass * GRAVITY / 4)
+        for tick in range(self.n_ticks):
+            t = tick * self.cfg.leg_dt
+            body, R, feet, q, dq = self._sense(None)
+            views["body"][:], views["R"][:], views["feet"][:] = body, R.ravel(order="F"), feet.ravel()
+            views["q"][:], views["dq"][:], views["foot_force"][:] = q, dq, forces
+            status = c.step(mpc)
+            if status != 0:
+                raise StartError(f"{self.robot.name} / {self.motion.name}: hkd_controller_step at t = {t:.3f} s: "
+                                 f"{c.status_message(status)}")
+            if cmd.event:
+                self.clock.events.append((t, EVENTS[cmd.event], cmd.event_shift))
+            if cmd.replanned:
+                self._record_solve(cmd.motion_time, cmd)
+                self.ref_body = c.step_references()[0, REF.body.slice].copy()
+            tau = out["tau"].copy()
+            reading = self.physics_steps(tau)
+            forces = reading.normal_force
+            if self.log(t, StepTick(out["contact"].copy()), tau, reading):
+                break
+        return self.result(time.perf_counter() - wall0)
+
     def run(self) -> Run:
+        if self.step_mode:
+            return self.run_step()
         wall0 = time.perf_counter()
         dt = self.cfg.leg_dt
         body = self.truth_now[0]

@@ -145,12 +145,35 @@ def test_c_controller_equals_the_python_one_on_the_loops_inputs(robot, name):
     assert max(shadow.worst.values()) <= TOLERANCE, (shadow.worst, run.fell_at)
 
 
-def test_the_c_run_is_the_python_run(a1):
-    """The loop's default (C) gives the same run as the Python implementation until rounding differences grow:
-    the first 0.5 s of a trot agree to 1e-6 in the body state."""
-    runs = [ClosedLoop(SimOptions(robot="a1", motion="trot", duration=0.5, implementation=impl), robot=a1).run()
-            for impl in ("c", "python")]
-    assert np.max(np.abs(runs[0].x - runs[1].x)) < 1e-6
+def _run(robot, motion, implementation, duration):
+    loop = ClosedLoop(SimOptions(robot=robot, motion=motion, implementation=implementation, duration=duration))
+    return loop, loop.run()
+
+
+@pytest.mark.parametrize("robot,name", LOOP_CASES)
+def test_the_c_step_run_is_the_python_run(robot, name):
+    """hkd_controller_step (one C call per tick) runs the loop as the Python implementation does: the first 2 s of
+    every motion agree to 1e-9 in the body state, whatever the chaos of contacts could make of rounding."""
+    loop, run = _run(robot, name, "c", 2.0)
+    assert loop.step_mode
+    _, oracle = _run(robot, name, "python", 2.0)
+    assert len(run.x) == len(oracle.x)
+    assert np.max(np.abs(run.x - oracle.x)) < TOLERANCE
+    assert run.status == oracle.status
+    events = [(e["t"], e["kind"]) for e in run.metrics["touchdown_events"]]
+    assert events == [(e["t"], e["kind"]) for e in oracle.metrics["touchdown_events"]]
+
+
+def test_the_c_step_run_is_the_c_parts_run():
+    """The step and the pieces driven by the Python loop are the same C code in the same order: bit-identical."""
+    runs = [_run("a1", "leap", impl, 3.0)[1] for impl in ("c", "c-parts")]
+    assert np.array_equal(runs[0].x, runs[1].x) and np.array_equal(runs[0].tau, runs[1].tau)
+
+
+def test_step_mode_applies_only_where_the_step_does_everything():
+    for opts in (dict(estimator="kf"), dict(simulate_latency=True), dict(controller="cmpc"),
+                 dict(swing_state="measured"), dict(implementation="c-parts")):
+        assert not ClosedLoop(SimOptions(robot="a1", motion="trot", **opts)).step_mode, opts
 
 
 def test_bad_inputs_return_a_status_and_change_nothing(a1):

@@ -7,7 +7,7 @@
  * allocates, prints or exits; errors are hkd_status codes and leave the controller as it was. Leg order FR, FL, RR,
  * RL; matrices column-major; world frame z up.
  *
- * Not in C yet (issue 17): the state estimator, hkd_controller_step and the two-thread mode. sim/ drives these pieces from Python and keeps the Python implementations as their test
+ * Not in C yet (issue 17): the state estimator and the two-thread mode. sim/ drives these pieces from Python and keeps the Python implementations as their test
  * oracles (tests/test_controller_c.py).
  */
 #ifndef HKD_CONTROLLER_H
@@ -32,6 +32,7 @@ extern "C" {
 #define HKD_DEFAULT_CONTROLLER_GROUND 0.0 /* m, flat ground height */
 #define HKD_DEFAULT_MAX_LEAD 0.1        /* m, largest lead of the commanded position over the measured one */
 #define HKD_DEFAULT_RAIBERT_FEEDBACK 1  /* the Raibert foothold's velocity-feedback term */
+#define HKD_DEFAULT_LEG_DT 0.002        /* s: the leg controller's period (500 Hz); a replan every dt / leg_dt ticks */
 
 /* Numerical constants of the leg controller (the same as sim/legs.py's). */
 #define HKD_RATE_DAMPING 0.01           /* m/rad: damped foot-velocity-to-joint-rate solve near the straight leg */
@@ -88,7 +89,36 @@ typedef struct hkd_controller_config {
   double dt;                /* s, as the solver's (HKD_DEFAULT_DT) */
   double max_lead;          /* m (HKD_DEFAULT_MAX_LEAD) */
   int raibert_feedback;     /* 0/1 (HKD_DEFAULT_RAIBERT_FEEDBACK) */
+  double leg_dt;            /* s, hkd_controller_step's period (HKD_DEFAULT_LEG_DT); dt must be a multiple */
+  double w[HKD_NW];         /* the MPC's running weights (hkd_model.h layout; 0 by default: give sim/controller.toml's) */
+  double w_terminal[HKD_NWT]; /* its terminal weights */
 } hkd_controller_config;
+
+/* What a robot's main loop gives hkd_controller_step at each leg tick. */
+typedef struct hkd_sensors {
+  double body[12];          /* state estimate [theta, p, omega (body), v] */
+  double R[9];              /* world-from-body rotation of the estimate, column-major */
+  double feet[12];          /* (4x3) foot-sphere centres, world */
+  double q[12], dq[12];     /* joint angles, rates */
+  double foot_force[4];     /* normal force on each foot, N (a foot sensor; contact above
+                               HKD_CONTACT_FORCE_FRACTION of m g / 4) */
+} hkd_sensors;
+
+/* What hkd_controller_step gives back. */
+typedef struct hkd_commands {
+  double tau[12];           /* joint torques, within the model's limits */
+  double motion_time;       /* s, the motion's clock after the touchdown events */
+  int contact[4];           /* scheduled contact at motion_time */
+  int touching[4];          /* sensed contact */
+  int event;                /* hkd_touchdown_event of this tick */
+  double event_shift;       /* s, its shift of the motion time */
+  int replanned;            /* 1 if this step ran a replan */
+  int solve_status;         /* hkd_status of the last replan */
+  int iterations;           /* its DDP iterations */
+  double solve_time, cost, max_violation; /* its wall time (s), cost and touchdown violation (m) */
+  int failed_replans;       /* consecutive failed replans (the plan in use is older) */
+  double plan_age;          /* s from the plan in use's first node to motion_time */
+} hkd_commands;
 
 /* What the leg controller reads at one tick. */
 typedef struct hkd_leg_sensors {
@@ -171,6 +201,20 @@ HKD_API hkd_status hkd_controller_sensed_contact(const hkd_model* model, const d
  * Call once per replan in time order; an earlier t0 restarts the commanded position and the IK. */
 HKD_API hkd_status hkd_controller_references(const hkd_model* model, hkd_controller* controller, double t0,
                                              const double* x, int* contacts, double* refs);
+
+/* --- the whole controller, one call per leg tick (sim/closed_loop.py's loop) -------------------------------------- */
+/* One leg tick: the touchdown clock (from the previous tick's body and this tick's foot forces), the schedule, the
+ * HKD state (a swing leg's y from the plan in use), a replan with `mpc` every dt / leg_dt ticks (the first one
+ * hkd_mpc_init, to convergence; mpc must have the controller's N and dt), the stance forces, swing targets and
+ * the leg torques. A failed replan keeps the plan in use (commands report it); a failed first solve, or an input
+ * error, returns its status with commands untouched. */
+HKD_API hkd_status hkd_controller_step(const hkd_model* model, hkd_controller* controller, hkd_mpc* mpc,
+                                       const hkd_sensors* sensors, hkd_commands* commands);
+/* The references (N+1) x HKD_NREF and contacts (N+1) x 4 of hkd_controller_step's last replan (for logs). */
+HKD_API const double* hkd_controller_step_references(const hkd_controller* controller);
+HKD_API const int* hkd_controller_step_contacts(const hkd_controller* controller);
+/* Restart the motion from t = 0 (clock, references, legs, plan); the solver is re-initialised at the next step. */
+HKD_API void hkd_controller_restart(hkd_controller* controller);
 
 /* --- leg controller (sim/legs.py, Sec. III-B) -------------------------------------------------------------------- */
 /* Joint torques tau (12) at one leg tick: stance tau = -J^T R^T lambda - kd dq; swing: a cubic Bezier from the

@@ -29,6 +29,7 @@ void hkd_controller_config_default(const hkd_model* model, hkd_controller_config
   config->dt = HKD_DEFAULT_DT;
   config->max_lead = HKD_DEFAULT_MAX_LEAD;
   config->raibert_feedback = HKD_DEFAULT_RAIBERT_FEEDBACK;
+  config->leg_dt = HKD_DEFAULT_LEG_DT;
 }
 
 static int nonnegative_finite(const double* v, int n) {
@@ -45,7 +46,12 @@ static int config_valid(const hkd_controller_config* c) {
   if (c->use_ddp_gain != 0 && c->use_ddp_gain != 1) return 0;
   if (c->raibert_feedback != 0 && c->raibert_feedback != 1) return 0;
   if (c->N < 1 || c->N > HKD_MAX_HORIZON || !(isfinite(c->dt) && c->dt > 0.0 && c->dt <= HKD_MAX_DT)) return 0;
-  if (!nonnegative_finite(&c->max_lead, 1)) return 0;
+  if (!nonnegative_finite(&c->max_lead, 1) || !nonnegative_finite(c->w, HKD_NW) ||
+      !nonnegative_finite(c->w_terminal, HKD_NWT))
+    return 0;
+  if (!(isfinite(c->leg_dt) && c->leg_dt > 0.0 && c->leg_dt <= c->dt)) return 0;
+  const double ratio = c->dt / c->leg_dt; /* a replan every whole number of leg ticks */
+  if (fabs(ratio - nearbyint(ratio)) > 1e-9 * ratio) return 0;
   for (int i = 0; i < 12; ++i)
     if (!(isfinite(c->ik_lower[i]) && isfinite(c->ik_upper[i]) && c->ik_lower[i] <= c->ik_upper[i])) return 0;
   return 1;
@@ -70,6 +76,7 @@ static int segment_valid(const hkd_segment* s) {
  * each 64-byte aligned. */
 typedef struct layout {
   size_t segments, starts, phase_starts, q_stance, dz, vz, vx, body, q_work, q_before, J_work, jumping, node_segment;
+  size_t step_contacts, step_refs;
   size_t arg, res, iwork, work, total;
 } layout;
 
@@ -89,7 +96,9 @@ static layout plan_layout(const hkd_model* m, int n, int N) {
   l.J_work = l.q_before + round_up(d * 12 * nodes);
   l.jumping = l.J_work + round_up(d * 36 * nodes);
   l.node_segment = l.jumping + round_up(sizeof(int) * nodes);
-  l.arg = l.node_segment + round_up(sizeof(int) * nodes);
+  l.step_contacts = l.node_segment + round_up(sizeof(int) * nodes);
+  l.step_refs = l.step_contacts + round_up(sizeof(int) * HKD_NLEG * nodes);
+  l.arg = l.step_refs + round_up(d * HKD_NREF * nodes);
   l.res = l.arg + round_up(sizeof(double*) * (size_t)(m->max_sz_arg + 1));
   l.iwork = l.res + round_up(sizeof(double*) * (size_t)(m->max_sz_res + 1));
   l.work = l.iwork + round_up(sizeof(int) * (size_t)(m->max_sz_iw + 1));
@@ -170,6 +179,8 @@ hkd_status hkd_controller_create(const hkd_model* model, const hkd_controller_co
   c->J_work = (double*)(base + l.J_work);
   c->jumping = (int*)(base + l.jumping);
   c->node_segment = (int*)(base + l.node_segment);
+  c->step_contacts = (int*)(base + l.step_contacts);
+  c->step_refs = (double*)(base + l.step_refs);
   c->casadi_arg = (const double**)(base + l.arg);
   c->casadi_res = (double**)(base + l.res);
   c->casadi_iwork = (int*)(base + l.iwork);

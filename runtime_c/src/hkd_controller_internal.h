@@ -42,6 +42,13 @@ struct hkd_controller {
   hkd_leg_state legs;
   hkd_reference_state reference;
   double clock_time;     /* the motion time (sim/touchdown.py, MotionClock) */
+  /* hkd_controller_step */
+  long tick;             /* leg ticks since the start */
+  int has_plan;          /* the solver holds a plan of this run */
+  int failed_replans;
+  double last_body[HKD_NB];
+  int* step_contacts;    /* (N+1) x 4 */
+  double* step_refs;     /* (N+1) x HKD_NREF */
   double clock_waited;   /* s the current landing has waited for its touchdown */
   double* q_stance;      /* (N+1) x 12: the last horizon's IK angles (the next one's warm start) */
   /* reference scratch, (N+1) rows each */

@@ -160,6 +160,62 @@ static void error_paths(const hkd_model* m, hkd_controller* c) {
   hkd_controller_reset_legs(c);
 }
 
+/* hkd_controller_step on a robot that stays where the plan's first node is: replans every dt / leg_dt ticks, the
+ * torques finite and within the limits, the plan's age below one replan period; a solver of another N refused. */
+static void step_loop(const hkd_model* m, const hkd_segment* seg, int n_segments) {
+  hkd_controller_config cfg;
+  hkd_controller_config_default(m, &cfg);
+  for (int i = 0; i < 12; ++i) cfg.w[i] = cfg.w_terminal[i] = 1.0;
+  for (int i = 12; i < HKD_NW; ++i) cfg.w[i] = 1e-3;
+  cfg.w[HKD_W_TORQUE_FRACTION] = 0.9;
+  cfg.w[HKD_W_REACH_FRACTION] = cfg.w_terminal[HKD_WT_REACH_FRACTION] = 0.97;
+  hkd_controller* c = NULL;
+  CHECK(hkd_controller_new(m, &cfg, seg, n_segments, &c) == HKD_SUCCESS, "new");
+  hkd_settings settings;
+  hkd_settings_default(&settings);
+  hkd_mpc* mpc = NULL;
+  CHECK(hkd_mpc_new(m, &settings, &mpc) == HKD_SUCCESS, "solver");
+  if (!c || !mpc) return;
+  hkd_sensors s;
+  memset(&s, 0, sizeof s);
+  s.body[5] = m->standing_height + m->com_in_trunk[2];
+  s.R[0] = s.R[4] = s.R[8] = 1.0;
+  const double* nominal = hkd_controller_nominal_footholds(c);
+  for (int j = 0; j < 4; ++j) {
+    for (int a = 0; a < 3; ++a) s.feet[3 * j + a] = s.body[3 + a] + nominal[3 * j + a];
+    s.foot_force[j] = m->mass * HKD_GRAVITY / 4;
+  }
+  memcpy(s.q, m->q_default, sizeof s.q);
+  hkd_commands cmd;
+  memset(&cmd, 0, sizeof cmd);
+  int replans = 0;
+  for (int tick = 0; tick < 250; ++tick) {
+    const hkd_status st = hkd_controller_step(m, c, mpc, &s, &cmd);
+    CHECK(st == HKD_SUCCESS, "step %d: %s", tick, hkd_status_message(st));
+    CHECK(cmd.replanned == (tick % 5 == 0), "tick %d replanned %d", tick, cmd.replanned);
+    replans += cmd.replanned;
+    CHECK(fabs(cmd.motion_time - 0.002 * tick) < 1e-9, "motion time %g at tick %d", cmd.motion_time, tick);
+    CHECK(cmd.plan_age >= -1e-12 && cmd.plan_age < 0.01, "plan age %g", cmd.plan_age);
+    for (int n = 0; n < 12; ++n) CHECK(isfinite(cmd.tau[n]) && fabs(cmd.tau[n]) <= m->tau_max[n], "tau %g", cmd.tau[n]);
+  }
+  CHECK(replans == 50, "replans %d", replans);
+  hkd_commands before = cmd;
+  s.dq[3] = NAN;
+  CHECK(hkd_controller_step(m, c, mpc, &s, &cmd) == HKD_ERR_NONFINITE_INPUT, "NaN rate");
+  CHECK(memcmp(&before, &cmd, sizeof cmd) == 0, "commands written on error");
+  s.dq[3] = 0.0;
+  hkd_mpc* other = NULL;
+  settings.N = 20;
+  CHECK(hkd_mpc_new(m, &settings, &other) == HKD_SUCCESS, "solver N = 20");
+  CHECK(hkd_controller_step(m, c, other, &s, &cmd) == HKD_ERR_INVALID_SETTINGS, "solver of another N");
+  hkd_controller_restart(c);
+  CHECK(hkd_controller_step(m, c, mpc, &s, &cmd) == HKD_SUCCESS && cmd.motion_time == 0.0 && cmd.replanned,
+        "restart");
+  hkd_mpc_free(other);
+  hkd_mpc_free(mpc);
+  hkd_controller_free(c);
+}
+
 static void creation_checks(const hkd_model* m) {
   hkd_controller_config cfg;
   hkd_controller_config_default(m, &cfg);
@@ -207,6 +263,7 @@ int main(void) {
   CHECK(hkd_controller_new(m, &cfg, seg, 2, &c) == HKD_SUCCESS, "new");
   if (c) closed_loop(m, c);
   hkd_controller_free(c);
+  step_loop(m, seg, 2);
   printf("%s controller: %s (%d failures)\n", m->name, failures ? "FAILED" : "ok", failures);
   return failures ? 1 : 0;
 }

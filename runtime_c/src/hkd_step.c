@@ -1,0 +1,124 @@
+/* hkd_step.c: the whole controller of paper Fig. 3 in one call per leg tick (the loop of sim/closed_loop.py):
+ * touchdown clock -> schedule -> HKD state -> reference generator + HS-DDP replan (every dt) -> eq. (5) stance forces
+ * and swing targets -> leg torques. */
+#include <string.h>
+
+#include "hkd_controller_internal.h"
+
+/* The HKD state x (24): the body estimate; y_j the stance foot, or the swing leg's joints, except that a leg in swing
+ * both now and in the plan keeps the plan's y_j: it is the MPC's own foothold-planning state, while the real leg
+ * follows the leg controller's lifted Bezier (feeding that back made every replan lower the body). */
+static void model_state(const hkd_sensors* s, const int* contact, const hkd_plan* plan, double t, double* x) {
+  memcpy(x, s->body, HKD_NB * sizeof(double));
+  for (int j = 0; j < HKD_NLEG; ++j)
+    memcpy(x + HKD_X_FEET + 3 * j, contact[j] ? s->feet + 3 * j : s->q + 3 * j, 3 * sizeof(double));
+  if (!plan) return;
+  const double r = nearbyint((t - plan->t0) / plan->dt);
+  const int k = !(r > 0.0) ? 0 : r > plan->N ? plan->N : (int)r;
+  for (int j = 0; j < HKD_NLEG; ++j)
+    if (!contact[j] && !plan->contacts[HKD_NLEG * k + j])
+      memcpy(x + HKD_X_FEET + 3 * j, plan->X + HKD_NX * k + HKD_X_FEET + 3 * j, 3 * sizeof(double));
+}
+
+static hkd_status check_step(const hkd_model* model, const hkd_controller* c, const hkd_mpc* mpc,
+                             const hkd_sensors* s) {
+  const hkd_settings* st = hkd_mpc_settings(mpc);
+  if (!st || st->N != c->config.N || st->dt != c->config.dt) return HKD_ERR_INVALID_SETTINGS;
+  if (model != c->model) return HKD_ERR_MODEL_MISMATCH;
+  if (!hkd_all_finite(s->body, 12) || !hkd_all_finite(s->R, 9) || !hkd_all_finite(s->feet, 12) ||
+      !hkd_all_finite(s->q, 12) || !hkd_all_finite(s->dq, 12) || !hkd_all_finite(s->foot_force, 4))
+    return HKD_ERR_NONFINITE_INPUT;
+  return HKD_SUCCESS;
+}
+
+/* References and a solve (init the first time) from x at motion time t; the solve's facts into out. */
+static hkd_status replan(const hkd_model* model, hkd_controller* c, hkd_mpc* mpc, double t, const double* x,
+                         hkd_commands* out) {
+  hkd_status st = hkd_controller_references(model, c, t, x, c->step_contacts, c->step_refs);
+  if (st == HKD_SUCCESS) {
+    const hkd_problem p = {c->config.N + 1, c->step_contacts, c->step_refs, c->config.w, c->config.w_terminal};
+    hkd_solve_info info;
+    memset(&info, 0, sizeof info);
+    st = c->has_plan ? hkd_mpc_replan(model, mpc, x, t, &p, &info) : hkd_mpc_init(model, mpc, x, t, &p, NULL, &info);
+    out->iterations = info.iterations;
+    out->solve_time = info.solve_time;
+    out->cost = info.cost;
+    out->max_violation = info.max_violation;
+  }
+  out->replanned = 1;
+  out->solve_status = st;
+  return st;
+}
+
+hkd_status hkd_controller_step(const hkd_model* model, hkd_controller* controller, hkd_mpc* mpc,
+                               const hkd_sensors* sensors, hkd_commands* commands) {
+  if (!model || !controller || !mpc || !sensors || !commands) return HKD_ERR_NULL_ARGUMENT;
+  hkd_controller* c = controller;
+  const hkd_status checked = check_step(model, c, mpc, sensors);
+  if (checked != HKD_SUCCESS) return checked;
+  hkd_commands out;
+  memset(&out, 0, sizeof out);
+  out.solve_status = commands->solve_status;
+  hkd_controller_sensed_contact(model, sensors->foot_force, out.touching);
+  double t = c->clock_time;
+  if (c->tick > 0) hkd_controller_clock_update(model, c, c->config.leg_dt, c->last_body, out.touching, &t, &out.event,
+                                               &out.event_shift);
+  hkd_controller_contact(model, c, t + HKD_TIME_SLACK, out.contact);
+  hkd_plan plan;
+  const int have_plan = c->has_plan && hkd_mpc_get_plan(model, mpc, &plan) == HKD_SUCCESS;
+  double x[HKD_NX];
+  model_state(sensors, out.contact, have_plan ? &plan : NULL, t, x);
+  const long every = (long)nearbyint(c->config.dt / c->config.leg_dt);
+  if (c->tick % every == 0) {
+    const hkd_status st = replan(model, c, mpc, t, x, &out);
+    if (st == HKD_SUCCESS || st == HKD_MAX_ITERATIONS) {
+      c->has_plan = 1;
+      c->failed_replans = 0;
+    } else if (!c->has_plan) {
+      return st; /* no plan to run on: the first solve failed */
+    } else {
+      ++c->failed_replans;
+    }
+  }
+  if (hkd_mpc_get_plan(model, mpc, &plan) != HKD_SUCCESS) return HKD_ERR_NOT_INITIALIZED;
+  double lambda[12], targets[12], remaining[4];
+  hkd_status st = hkd_controller_stance_forces(model, c, &plan, t, sensors->body, lambda);
+  if (st == HKD_SUCCESS) st = hkd_controller_swing_targets(model, c, &plan, t, x, targets, remaining);
+  if (st != HKD_SUCCESS) return st;
+  hkd_leg_sensors legs;
+  legs.t = t;
+  memcpy(legs.body, sensors->body, sizeof legs.body);
+  memcpy(legs.R, sensors->R, sizeof legs.R);
+  memcpy(legs.feet, sensors->feet, sizeof legs.feet);
+  memcpy(legs.q, sensors->q, sizeof legs.q);
+  memcpy(legs.dq, sensors->dq, sizeof legs.dq);
+  memcpy(legs.contact, out.contact, sizeof legs.contact);
+  memcpy(legs.touching, out.touching, sizeof legs.touching);
+  st = hkd_controller_leg_torques(model, c, &legs, lambda, targets, remaining, out.tau);
+  if (st != HKD_SUCCESS) return st;
+  out.motion_time = t;
+  out.failed_replans = c->failed_replans;
+  out.plan_age = t - plan.t0;
+  memcpy(c->last_body, sensors->body, sizeof c->last_body);
+  ++c->tick;
+  *commands = out;
+  return HKD_SUCCESS;
+}
+
+void hkd_controller_restart(hkd_controller* controller) {
+  if (!controller) return;
+  hkd_controller_reset_legs(controller);
+  hkd_controller_reset_references(controller);
+  controller->clock_time = controller->clock_waited = 0.0;
+  controller->tick = 0;
+  controller->has_plan = 0;
+  controller->failed_replans = 0;
+}
+
+const double* hkd_controller_step_references(const hkd_controller* controller) {
+  return controller ? controller->step_refs : NULL;
+}
+
+const int* hkd_controller_step_contacts(const hkd_controller* controller) {
+  return controller ? controller->step_contacts : NULL;
+}
