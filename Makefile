@@ -12,6 +12,7 @@
 #   make fuzz [FUZZ_SEED=1 FUZZ_INPUTS=20000]   random inputs and call sequences through the C API under ASan +
 #                              UBSan (A1 model); make test runs a short one
 #   make example               install into build/install, build examples/stand_replan.c against it, run it
+#   make example-mujoco        the whole controller in C on MuJoCo's C API (examples/mujoco_c), A1 trot, no Python
 #   make install PREFIX=/usr/local   headers into PREFIX/include/hkd, libraries into PREFIX/lib
 #   make sim-suite             every motion on both robots in MuJoCo, summary in build/sim/suite.json
 #   make compare               HKD-MPC against the convex MPC baseline, side by side (build/compare/compare.md)
@@ -54,7 +55,7 @@ RT_SRCS := $(wildcard runtime_c/src/*.c)
 RT_HDRS := $(wildcard runtime_c/src/*.h runtime_c/include/*.h) generated/hkd_model.h
 RT_OBJS := $(patsubst runtime_c/src/%.c,build/runtime/%.o,$(RT_SRCS))
 
-.PHONY: all venv generate check-generated test test-c test-asan fuzz example install demo bench sim-suite compare campaign jump-grid clean \
+.PHONY: all venv generate check-generated test test-c test-asan fuzz example example-mujoco install demo bench sim-suite compare campaign jump-grid clean \
   distclean FORCE
 FORCE:
 all: build/libhkd_runtime.a $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.so build/$(r)/lib$(r)_hkd.a)
@@ -161,7 +162,7 @@ TEST_BINS := $(foreach r,$(ROBOT),build/$(r)/test_runtime build/asan/$(r)/test_r
   build/asan/$(r)/test_controller) build/test_runtime_all
 test: $(STAMP)
 	$(MAKE) --no-print-directory -j2 all $(TEST_BINS)
-	$(MAKE) --no-print-directory test-c test-asan fuzz example FUZZ_INPUTS=$(FUZZ_CI_INPUTS)
+	$(MAKE) --no-print-directory test-c test-asan fuzz example example-mujoco FUZZ_INPUTS=$(FUZZ_CI_INPUTS)
 	$(VPY) -m pytest
 
 # --- install and the example that links the installed libraries ------------------------------------------------
@@ -179,6 +180,20 @@ example: all
 	$(CC) $(TOOLS_CFLAGS) examples/stand_replan.c -I$(EXAMPLE_PREFIX)/include/hkd -L$(EXAMPLE_PREFIX)/lib \
 	  -l:liba1_hkd.a -l:libhkd_runtime.a -lm -o build/stand_replan
 	build/stand_replan
+
+# The whole controller in C on MuJoCo's C API (examples/mujoco_c): A1's trot at 0.5 then 1.0 m/s, no Python at run
+# time; `hkd export-c` writes its configuration header from sim/controller.toml and the motion file.
+MUJOCO_PY_DIR = $$($(VPY) -c 'import mujoco, os; print(os.path.dirname(mujoco.__file__))')
+build/examples/a1_trot_fast.h: $(STAMP) sim/controller.toml sim/motions/trot_fast.toml sim/controller_c.py \
+  robots/a1/robot.toml
+	$(VPY) -m sim.cli export-c --robot a1 --motion trot_fast --out $@
+build/examples/mujoco_loop: examples/mujoco_c/mujoco_loop.c build/examples/a1_trot_fast.h build/a1/liba1_hkd.a \
+  build/libhkd_runtime.a
+	mj=$(MUJOCO_PY_DIR) && $(CC) $(TOOLS_CFLAGS) $(RT_INCLUDES) -Ibuild/examples -isystem $$mj/include \
+	  '-DEXPORT_HEADER="a1_trot_fast.h"' -DROBOT_MODEL=a1_model $< build/a1/liba1_hkd.a build/libhkd_runtime.a \
+	  $$(ls $$mj/libmujoco.so.* | head -n 1) -Wl,-rpath,$$mj -lm -o $@
+example-mujoco: build/examples/mujoco_loop
+	build/examples/mujoco_loop robots/a1/a1.xml
 
 # The main demo: A1 run-jump-run in MuJoCo, headless; metrics, plots and (if GL is available) an MP4 in build/demo/.
 demo: $(STAMP)

@@ -190,6 +190,26 @@ def cmd_motions(a: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_export_c(a: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from codegen.robot import load_robot
+
+    from .config import load_config
+    from .controller_c import c_header
+    from .gaits import load_motion
+
+    robot = load_robot(a.robot)
+    text = c_header(robot, load_config().scaled_for(robot), load_motion(a.motion))
+    out = Path(a.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(out.suffix + ".tmp")
+    tmp.write_text(text)
+    tmp.replace(out)  # never a half-written header
+    print(f"wrote {out}: the controller configuration for {robot.name} and the motion {a.motion}")
+    return 0
+
+
 def user_errors() -> tuple[type[BaseException], ...]:
     """The exception types that mean the user's input is wrong: one line, no traceback."""
     from codegen.robot import RobotFileError
@@ -273,6 +293,12 @@ def main(argv: list[str] | None = None) -> int:
     c.set_defaults(func=cmd_campaign)
     mo = sub.add_parser("motions", help="list the gaits and motion files")
     mo.set_defaults(func=cmd_motions)
+    ex = sub.add_parser("export-c", help="write a C header with the controller configuration and a motion, for a "
+                                         "C program on hkd_controller.h (examples/mujoco_c)")
+    ex.add_argument("--robot", default="a1")
+    ex.add_argument("--motion", default="trot_fast", help="name in sim/motions/ or a path to a motion TOML")
+    ex.add_argument("--out", required=True, metavar="FILE.h")
+    ex.set_defaults(func=cmd_export_c)
     a = p.parse_args(argv)
     return run_command(a)
 

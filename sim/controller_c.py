@@ -113,3 +113,41 @@ class PlanFollowerC:
 
     def swing_targets(self, t: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return self.c.swing_targets(self.plan, t, x)
+
+
+def _c_array(values) -> str:
+    return "{" + ", ".join(repr(float(v)) for v in np.ravel(values)) + "}"
+
+
+def c_header(robot: RobotDescription, cfg: ControllerConfig, motion: Motion) -> str:
+    """A C header with the controller configuration scaled for ``robot``, ``motion`` as hkd_segment initialisers and
+    the MJCF names a MuJoCo loop needs (examples/mujoco_c): what a robot's computer needs without Python."""
+    c = controller_config(robot, cfg)
+    lines = [f"/* {robot.name} / {motion.name}: written by `hkd export-c` from sim/controller.toml (scaled for "
+             f"{robot.name}) and the motion {motion.name}; do not edit. */",
+             "#include \"hkd_controller.h\"", "",
+             f'#define EXPORT_ROBOT "{robot.name}"', f'#define EXPORT_MOTION "{motion.name}"',
+             f'#define EXPORT_MJCF "{robot.mjcf.name}"', f"#define EXPORT_DURATION {motion.duration!r}",
+             f"#define EXPORT_PHYSICS_DT {cfg.physics_dt!r}",
+             "static const char* const export_joints[12] = {"
+             + ", ".join(f'"{n}"' for leg in robot.legs for n in leg.joints) + "};",
+             "static const char* const export_feet[4] = {" + ", ".join(f'"{leg.foot}"' for leg in robot.legs) + "};",
+             "", "static void export_config(hkd_controller_config* c) {"]
+    for name, ctype in type(c)._fields_:
+        value = getattr(c, name)
+        if hasattr(value, "__len__"):
+            lines.append(f"  {{ static const double v[] = {_c_array(list(value))}; "
+                         f"for (unsigned i = 0; i < sizeof v / sizeof v[0]; ++i) c->{name}[i] = v[i]; }}")
+        else:
+            lines.append(f"  c->{name} = {value!r};")
+    lines += ["}", "", "/* the solver settings of sim/controller.toml over hkd_settings_default's */",
+              "static void export_settings(hkd_settings* s) {"]
+    lines += [f"  s->{k} = {v!r};" for k, v in cfg.mpc_settings().items()]
+    lines += ["}", "", "static const hkd_segment export_segments[] = {"]
+    for s in motion_segments(motion):
+        lines.append(f"    {{.kind = {s.kind}, .contact = {{{', '.join(str(v) for v in s.contact)}}}, "
+                     f".period = {s.period!r}, .duty = {s.duty!r}, .offsets = {_c_array(list(s.offsets))}, "
+                     f".duration = {s.duration!r}, .height_offset = {s.height_offset!r}, .vx = {s.vx!r}, "
+                     f".vy = {s.vy!r}, .yaw_rate = {s.yaw_rate!r}, .apex = {s.apex!r}, .distance = {s.distance!r}}},")
+    lines += ["};", f"#define EXPORT_N_SEGMENTS {len(motion.segments)}", ""]
+    return "\n".join(lines)

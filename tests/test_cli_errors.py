@@ -37,6 +37,9 @@ def _one_line(r: subprocess.CompletedProcess, status: int, pattern: str) -> None
     (("check", "nosuch"), 1, "robots/nosuch/robot.toml: (file): not found"),
     (("check", "--samples", "-1"), 2, "argument --samples: must be >= 1"),
     (("generate", "nosuch"), 1, "robots/nosuch/robot.toml"),
+    (("export-c", "--motion", "nosuch", "--out", "x.h"), 1, "no such motion file"),
+    (("export-c", "--robot", "nosuch", "--out", "x.h"), 1, "robots/nosuch/robot.toml"),
+    (("export-c",), 2, "the following arguments are required: --out"),
 ])
 def test_bad_arguments_are_one_line(tmp_path, args, status, pattern):
     _one_line(hkd(*args, cwd=tmp_path), status, pattern)

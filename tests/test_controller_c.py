@@ -153,7 +153,7 @@ def _run(robot, motion, implementation, duration):
 @pytest.mark.parametrize("robot,name", LOOP_CASES)
 def test_the_c_step_run_is_the_python_run(robot, name):
     """hkd_controller_step (one C call per tick) runs the loop as the Python implementation does: the first 2 s of
-    every motion agree to 1e-9 in the body state, whatever the chaos of contacts could make of rounding."""
+    every motion agree to 1e-9 in the body state, which the chaos of contacts would soon amplify from rounding."""
     loop, run = _run(robot, name, "c", 2.0)
     assert loop.step_mode
     _, oracle = _run(robot, name, "python", 2.0)
@@ -213,3 +213,48 @@ def test_bad_motion_segments_are_refused(a1):
         Controller("a1", segments, cfg)
     with pytest.raises(ControllerError, match="ERR_BAD_MOTION"):
         Controller("a1", [], cfg)
+
+
+def test_the_exported_header_holds_the_python_configuration_and_motion(a1, tmp_path):
+    """`hkd export-c` (examples/mujoco_c's header) gives a C program the configuration and segments the Python side
+    hands the binding, every field bit for bit."""
+    import subprocess
+
+    from conftest import REPO
+    from sim.controller_c import c_header, controller_config
+
+    cfg, motion = load_config().scaled_for(a1), load_motion("leap")
+    (tmp_path / "export.h").write_text(c_header(a1, cfg, motion))
+    fields = [f for f, _ in controller_config(a1, cfg)._fields_]
+    prints = []
+    for f, ctype in controller_config(a1, cfg)._fields_:
+        n = getattr(ctype, "_length_", 0)
+        fmt = "%d" if "int" in str(ctype) else "%.17g"
+        prints += ([f'  printf("{f} {fmt}\\n", c.{f}[{i}]);' for i in range(n)] if n
+                   else [f'  printf("{f} {fmt}\\n", c.{f});'])
+    for i in range(len(motion.segments)):
+        for f in ("duration", "period", "duty", "vx", "apex", "distance", "height_offset"):
+            prints.append(f'  printf("segment{i} {f} %.17g\\n", export_segments[{i}].{f});')
+        prints.append(f'  printf("segment{i} kind %d\\n", export_segments[{i}].kind);')
+    settings = cfg.mpc_settings()
+    prints += [f'  printf("settings.{k} %.17g\\n", (double)s.{k});' for k in settings]
+    (tmp_path / "main.c").write_text('#include <stdio.h>\n#include "export.h"\nint main(void) {\n'
+                                     '  hkd_controller_config c;\n  hkd_settings s;\n  export_config(&c);\n'
+                                     '  export_settings(&s);\n' + "\n".join(prints)
+                                     + "\n  return 0;\n}\n")
+    subprocess.run(["cc", "-std=c99", "-Wall", "-Werror", f"-I{REPO / 'runtime_c/include'}", f"-I{REPO / 'generated'}",
+                    f"-I{tmp_path}", str(tmp_path / "main.c"), "-o", str(tmp_path / "main")], check=True)
+    out = subprocess.run([str(tmp_path / "main")], check=True, capture_output=True, text=True).stdout.splitlines()
+    got: dict[str, list[float]] = {}
+    for line in out:
+        key, value = line.rsplit(" ", 1)
+        got.setdefault(key, []).append(float(value))
+    want = controller_config(a1, cfg)
+    for f in fields:
+        v = getattr(want, f)
+        assert got[f] == (list(v) if hasattr(v, "__len__") else [v]), f
+    for i, seg in enumerate(motion_segments(motion)):
+        for f in ("duration", "period", "duty", "vx", "apex", "distance", "height_offset", "kind"):
+            assert got[f"segment{i} {f}"] == [getattr(seg, f)], (i, f)
+    for k, v in settings.items():
+        assert got[f"settings.{k}"] == [v], k

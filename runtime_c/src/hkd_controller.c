@@ -140,7 +140,7 @@ static hkd_status nominal_footholds(hkd_controller* c) {
   const double* in[2] = {base, c->model->q_default};
   double* out[1] = {c->nominal};
   if (hkd_controller_eval(c, HKD_FN_FOOT_POSITIONS, in, out) != 0) return HKD_ERR_MODEL_EVAL;
-  for (int a = 0; a < 2; ++a) { /* centre the pattern under the CoM: equal eq. (4) GRFs then make no moment */
+  for (int a = 0; a < 2; ++a) { /* centre the pattern under the CoM: equal eq. (4) GRFs then give no moment */
     double mean = 0.0;
     for (int j = 0; j < HKD_NLEG; ++j) mean += c->nominal[3 * j + a];
     mean /= HKD_NLEG;
