@@ -9,6 +9,7 @@
 #   make bench                 speed of the generated functions, hand vs generated Q assembly, then MPC replans
 #                              vs CasADi + fatrop / ipopt, and the convex MPC's QP time beside the HKD replan
 #   make test-c / test-asan    C tests of the runtime, plain / with AddressSanitizer + UBSan (part of make test)
+#   make test-tsan             the two-thread mode under ThreadSanitizer (part of make test)
 #   make fuzz [FUZZ_SEED=1 FUZZ_INPUTS=20000]   random inputs and call sequences through the C API under ASan +
 #                              UBSan (A1 model); make test runs a short one
 #   make example               install into build/install, build examples/stand_replan.c against it, run it
@@ -55,7 +56,7 @@ RT_SRCS := $(wildcard runtime_c/src/*.c)
 RT_HDRS := $(wildcard runtime_c/src/*.h runtime_c/include/*.h) generated/hkd_model.h
 RT_OBJS := $(patsubst runtime_c/src/%.c,build/runtime/%.o,$(RT_SRCS))
 
-.PHONY: all venv generate check-generated test test-c test-asan fuzz example example-mujoco install demo bench sim-suite compare campaign jump-grid clean \
+.PHONY: all venv generate check-generated test test-c test-asan test-tsan fuzz example example-mujoco install demo bench sim-suite compare campaign jump-grid clean \
   distclean FORCE
 FORCE:
 all: build/libhkd_runtime.a $(foreach r,$(ROBOT),build/$(r)/lib$(r)_hkd.so build/$(r)/lib$(r)_hkd.a)
@@ -103,7 +104,7 @@ define ROBOT_LIB
 $(1)_OBJS := $$(patsubst generated/%.c,build/%.o,$$($(2)_GEN_SRCS) $$($(2)_MODEL_SRC))
 $$(filter build/$(1)/$(1)_q_function_%,$$($(1)_OBJS)): GEN_CFLAGS := $$(KERNEL_CFLAGS)
 build/$(1)/lib$(1)_hkd.so: $$($(1)_OBJS) $$(RT_OBJS)
-	$$(CC) -shared -o $$@ $$^ -lm
+	$$(CC) -shared -o $$@ $$^ -lm -pthread
 build/$(1)/lib$(1)_hkd.a: $$($(1)_OBJS)
 	rm -f $$@ && ar rcs $$@ $$^
 build/$(1)/test_runtime: runtime_c/tests/test_runtime.c build/$(1)/lib$(1)_hkd.a build/libhkd_runtime.a
@@ -138,12 +139,26 @@ build/test_runtime_all: runtime_c/tests/test_runtime.c build/libhkd_runtime.a $(
 	$(CC) $(TOOLS_CFLAGS) $(RT_INCLUDES) -D'HKD_MODEL_LIST=$(foreach r,$(ROBOTS),X($(r)_model))' $< \
 	  $(foreach r,$(ROBOTS),build/$(r)/lib$(r)_hkd.a) build/libhkd_runtime.a -lm -o $@
 
-test-c: $(foreach r,$(ROBOT),build/$(r)/test_runtime build/$(r)/test_controller) build/test_runtime_all
+test-c: $(foreach r,$(ROBOT),build/$(r)/test_runtime build/$(r)/test_controller) build/test_runtime_all \
+  build/a1/test_async
 	@for r in $(ROBOT); do build/$$r/test_runtime && build/$$r/test_controller || exit 1; done
+	@build/a1/test_async
 	@build/test_runtime_all
 test-asan: $(foreach r,$(ROBOT),build/asan/$(r)/test_runtime build/asan/$(r)/test_controller)
 	@for r in $(ROBOT); do for t in test_runtime test_controller; do ASAN_OPTIONS=detect_leaks=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1 build/asan/$$r/$$t || exit 1; done; done
+
+# The two-thread mode (runtime_c/tests/test_async.c, A1): plain, and under ThreadSanitizer with the runtime
+# instrumented (the generated model, which keeps no shared state, is linked as built).
+build/a1/test_async: runtime_c/tests/test_async.c build/a1/liba1_hkd.a build/libhkd_runtime.a
+	$(CC) $(TOOLS_CFLAGS) $(RT_INCLUDES) -DHKD_MODEL_FN=a1_model $< build/a1/liba1_hkd.a build/libhkd_runtime.a \
+	  -lm -pthread -o $@
+build/tsan/test_async: runtime_c/tests/test_async.c $(RT_SRCS) $(RT_HDRS) build/a1/liba1_hkd.a
+	@mkdir -p $(dir $@)
+	$(CC) -std=c99 -g -O1 -fsanitize=thread -Wall -Wextra -Wno-unused-parameter $(RT_INCLUDES) -DHKD_MODEL_FN=a1_model \
+	  $< $(RT_SRCS) build/a1/liba1_hkd.a -lm -pthread -o $@
+test-tsan: build/tsan/test_async
+	TSAN_OPTIONS=halt_on_error=1 build/tsan/test_async
 
 # Seeded random-input driver (runtime_c/tests/fuzz_runtime.c): the runtime under ASan + UBSan (plus float-to-int
 # overflow checks) with the A1 model; `build/asan/fuzz_runtime SEED 1 I` replays input I alone.
@@ -159,10 +174,10 @@ fuzz: build/asan/fuzz_runtime
 
 # Builds on both cores first (the generated per-mode functions take about a minute), then tests one at a time.
 TEST_BINS := $(foreach r,$(ROBOT),build/$(r)/test_runtime build/asan/$(r)/test_runtime build/$(r)/test_controller \
-  build/asan/$(r)/test_controller) build/test_runtime_all
+  build/asan/$(r)/test_controller) build/test_runtime_all build/a1/test_async build/tsan/test_async
 test: $(STAMP)
 	$(MAKE) --no-print-directory -j2 all $(TEST_BINS)
-	$(MAKE) --no-print-directory test-c test-asan fuzz example example-mujoco FUZZ_INPUTS=$(FUZZ_CI_INPUTS)
+	$(MAKE) --no-print-directory test-c test-asan test-tsan fuzz example example-mujoco FUZZ_INPUTS=$(FUZZ_CI_INPUTS)
 	$(VPY) -m pytest
 
 # --- install and the example that links the installed libraries ------------------------------------------------

@@ -7,7 +7,7 @@
  * allocates, prints or exits; errors are hkd_status codes and leave the controller as it was. Leg order FR, FL, RR,
  * RL; matrices column-major; world frame z up.
  *
- * Not in C yet (issue 17): the state estimator and the two-thread mode. sim/ drives these pieces from Python and keeps the Python implementations as their test
+ * Not in C yet (issue 17): the state estimator. sim/ drives these pieces from Python and keeps the Python implementations as their test
  * oracles (tests/test_controller_c.py).
  */
 #ifndef HKD_CONTROLLER_H
@@ -215,6 +215,27 @@ HKD_API const double* hkd_controller_step_references(const hkd_controller* contr
 HKD_API const int* hkd_controller_step_contacts(const hkd_controller* controller);
 /* Restart the motion from t = 0 (clock, references, legs, plan); the solver is re-initialised at the next step. */
 HKD_API void hkd_controller_restart(hkd_controller* controller);
+
+/* --- two-thread mode: the MPC in its own thread ------------------------------------------------------------------ */
+/* hkd_async runs the reference generator and the solver in a thread of its own (POSIX threads); the leg loop calls
+ * hkd_controller_step_async at the leg rate and never waits for it: a replan that is due is posted to the thread
+ * (the newest request replaces one not yet taken), and each new plan reaches the leg loop through a lock-free
+ * triple buffer. commands.plan_age says how old the plan in use is; commands.replanned marks a posted request and
+ * the solve facts are those of the last finished replan. The controller and the solver belong to the hkd_async
+ * until hkd_async_free (no other call on them meanwhile). Until the first plan arrives, the step returns
+ * HKD_ERR_NOT_INITIALIZED and the motion has not started (its clock stays at 0). */
+typedef struct hkd_async hkd_async;
+/* Bytes for the two-thread mode of a controller of horizon N (0 if invalid). */
+HKD_API size_t hkd_async_memory_size(const hkd_model* model, const hkd_controller* controller);
+/* In a caller buffer of hkd_async_memory_size() bytes (any address; the library's one allocation stays in
+ * hkd_alloc.c, so that linking the solver alone needs no -pthread); starts the MPC thread (HKD_ERR_OUT_OF_MEMORY if
+ * it cannot be started). Link with -pthread. */
+HKD_API hkd_status hkd_async_create(const hkd_model* model, hkd_controller* controller, hkd_mpc* mpc, void* buffer,
+                                    size_t size, hkd_async** out);
+/* Stops and joins the MPC thread (after its current solve); the buffer is then the caller's again. */
+HKD_API void hkd_async_stop(hkd_async* async);
+HKD_API hkd_status hkd_controller_step_async(const hkd_model* model, hkd_async* async, const hkd_sensors* sensors,
+                                             hkd_commands* commands);
 
 /* --- leg controller (sim/legs.py, Sec. III-B) -------------------------------------------------------------------- */
 /* Joint torques tau (12) at one leg tick: stance tau = -J^T R^T lambda - kd dq; swing: a cubic Bezier from the

@@ -50,3 +50,4 @@ hkd_status hkd_controller_new(const hkd_model* model, const hkd_controller_confi
 void hkd_controller_free(hkd_controller* controller) {
   if (controller) free(controller->owned);
 }
+

@@ -77,7 +77,7 @@ static int segment_valid(const hkd_segment* s) {
 typedef struct layout {
   size_t segments, starts, phase_starts, q_stance, dz, vz, vx, body, q_work, q_before, J_work, jumping, node_segment;
   size_t step_contacts, step_refs;
-  size_t arg, res, iwork, work, total;
+  size_t arg[2], res[2], iwork[2], work[2], total;
 } layout;
 
 static layout plan_layout(const hkd_model* m, int n, int N) {
@@ -98,11 +98,15 @@ static layout plan_layout(const hkd_model* m, int n, int N) {
   l.node_segment = l.jumping + round_up(sizeof(int) * nodes);
   l.step_contacts = l.node_segment + round_up(sizeof(int) * nodes);
   l.step_refs = l.step_contacts + round_up(sizeof(int) * HKD_NLEG * nodes);
-  l.arg = l.step_refs + round_up(d * HKD_NREF * nodes);
-  l.res = l.arg + round_up(sizeof(double*) * (size_t)(m->max_sz_arg + 1));
-  l.iwork = l.res + round_up(sizeof(double*) * (size_t)(m->max_sz_res + 1));
-  l.work = l.iwork + round_up(sizeof(int) * (size_t)(m->max_sz_iw + 1));
-  l.total = l.work + round_up(sizeof(double) * (size_t)(m->max_sz_w + 1)) + ALIGN; /* + alignment slack */
+  size_t at = l.step_refs + round_up(d * HKD_NREF * nodes);
+  for (int side = 0; side < 2; ++side) { /* the leg side's work set, then the planning side's */
+    l.arg[side] = at;
+    l.res[side] = l.arg[side] + round_up(sizeof(double*) * (size_t)(m->max_sz_arg + 1));
+    l.iwork[side] = l.res[side] + round_up(sizeof(double*) * (size_t)(m->max_sz_res + 1));
+    l.work[side] = l.iwork[side] + round_up(sizeof(int) * (size_t)(m->max_sz_iw + 1));
+    at = l.work[side] + round_up(d * (size_t)(m->max_sz_w + 1));
+  }
+  l.total = at + ALIGN; /* + alignment slack */
   return l;
 }
 
@@ -119,11 +123,12 @@ size_t hkd_controller_memory_size(const hkd_model* model, const hkd_controller_c
   return plan_layout(model, n_segments, config->N).total;
 }
 
-int hkd_controller_eval(const hkd_controller* c, hkd_function_id id, const double* const* in, double* const* out) {
+int hkd_controller_eval(const hkd_controller* c, const hkd_casadi_work* w, hkd_function_id id, const double* const* in,
+                        double* const* out) {
   const hkd_function* f = &c->model->fn[id];
-  for (int i = 0; i < f->n_in; ++i) c->casadi_arg[i] = in[i];
-  for (int i = 0; i < f->n_out; ++i) c->casadi_res[i] = out[i];
-  return f->eval(c->casadi_arg, c->casadi_res, c->casadi_iwork, c->casadi_work, 0);
+  for (int i = 0; i < f->n_in; ++i) w->arg[i] = in[i];
+  for (int i = 0; i < f->n_out; ++i) w->res[i] = out[i];
+  return f->eval(w->arg, w->res, w->iwork, w->work, 0);
 }
 
 /* Same periodic gait as the segment before: its phase continues (sim/gaits.py, Motion). */
@@ -139,7 +144,7 @@ static hkd_status nominal_footholds(hkd_controller* c) {
   const double base[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   const double* in[2] = {base, c->model->q_default};
   double* out[1] = {c->nominal};
-  if (hkd_controller_eval(c, HKD_FN_FOOT_POSITIONS, in, out) != 0) return HKD_ERR_MODEL_EVAL;
+  if (hkd_controller_eval(c, &c->plan_work, HKD_FN_FOOT_POSITIONS, in, out) != 0) return HKD_ERR_MODEL_EVAL;
   for (int a = 0; a < 2; ++a) { /* centre the pattern under the CoM: equal eq. (4) GRFs then give no moment */
     double mean = 0.0;
     for (int j = 0; j < HKD_NLEG; ++j) mean += c->nominal[3 * j + a];
@@ -181,10 +186,13 @@ hkd_status hkd_controller_create(const hkd_model* model, const hkd_controller_co
   c->node_segment = (int*)(base + l.node_segment);
   c->step_contacts = (int*)(base + l.step_contacts);
   c->step_refs = (double*)(base + l.step_refs);
-  c->casadi_arg = (const double**)(base + l.arg);
-  c->casadi_res = (double**)(base + l.res);
-  c->casadi_iwork = (int*)(base + l.iwork);
-  c->casadi_work = (double*)(base + l.work);
+  hkd_casadi_work* sets[2] = {&c->leg_work, &c->plan_work};
+  for (int side = 0; side < 2; ++side) {
+    sets[side]->arg = (const double**)(base + l.arg[side]);
+    sets[side]->res = (double**)(base + l.res[side]);
+    sets[side]->iwork = (int*)(base + l.iwork[side]);
+    sets[side]->work = (double*)(base + l.work[side]);
+  }
   memcpy(c->segments, segments, sizeof(hkd_segment) * (size_t)n_segments);
   double t = 0.0;
   for (int i = 0; i < n_segments; ++i) {

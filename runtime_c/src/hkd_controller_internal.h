@@ -23,6 +23,14 @@ typedef struct hkd_leg_state {
   int was_stance[HKD_NLEG];
 } hkd_leg_state;
 
+/* Work arrays of a generated-function call. */
+typedef struct hkd_casadi_work {
+  const double** arg;
+  double** res;
+  int* iwork;
+  double* work;
+} hkd_casadi_work;
+
 /* What the reference generator carries from replan to replan. */
 typedef struct hkd_reference_state {
   int has_command;       /* p_command holds the commanded position at t_command */
@@ -54,11 +62,9 @@ struct hkd_controller {
   /* reference scratch, (N+1) rows each */
   double *dz, *vz, *vx, *body, *q_work, *q_before, *J_work;
   int *jumping, *node_segment;
-  /* calls of the generated functions */
-  const double** casadi_arg;
-  double** casadi_res;
-  int* casadi_iwork;
-  double* casadi_work;
+  /* calls of the generated functions: one work set for the leg side (leg controller), one for the planning side
+   * (reference generator), so that the two-thread mode (hkd_async) runs them at once */
+  hkd_casadi_work leg_work, plan_work;
   void* owned;           /* set by hkd_controller_new */
 };
 
@@ -70,11 +76,28 @@ int hkd_jump_profile(const hkd_controller* c, double t, int i, double lowest, do
 /* vz0 of a flight of `duration` from the offset `takeoff` that touches down at HKD_TOUCHDOWN_OFFSET. */
 double hkd_takeoff_velocity(double duration, double takeoff);
 
+/* hkd_step.c: the pieces of hkd_controller_step, shared with the two-thread mode (hkd_async.c). */
+/* The input checks of a step with solver mpc. */
+hkd_status hkd_step_check(const hkd_model* model, const hkd_controller* c, const hkd_mpc* mpc, const hkd_sensors* s);
+/* Leg side, first: sensed contact, the clock (ticks after the first), the scheduled contact into out; the motion time. */
+double hkd_step_begin(const hkd_model* model, hkd_controller* c, const hkd_sensors* sensors, hkd_commands* out);
+/* The HKD state x (24) from the sensors, the contact and the plan in use (NULL: none yet). */
+void hkd_model_state(const hkd_sensors* s, const int* contact, const hkd_plan* plan, double t, double* x);
+/* 1 when this tick replans (every dt / leg_dt ticks). */
+int hkd_step_replan_due(const hkd_controller* c);
+/* Planning side: references and a solve (init the first time) from x at motion time t; its facts into out. */
+hkd_status hkd_step_replan(const hkd_model* model, hkd_controller* c, hkd_mpc* mpc, double t, const double* x,
+                           hkd_commands* out);
+/* Leg side, last: stance forces, swing targets and torques from plan into out; the tick is done. */
+hkd_status hkd_step_finish(const hkd_model* model, hkd_controller* c, const hkd_plan* plan, double t,
+                           const hkd_sensors* sensors, const double* x, hkd_commands* out);
+
 /* x = (J^T J + damping I)^-1 J^T r for a 3x3 J (column-major) (hkd_legs.c). */
 void hkd_damped_solve(const double* J, const double* r, double damping, double* x);
 
-/* Calls the model's generated function id (dense inputs and outputs); 0 on success. */
-int hkd_controller_eval(const hkd_controller* c, hkd_function_id id, const double* const* in, double* const* out);
+/* Calls the model's generated function id (dense inputs and outputs) with the work set w; 0 on success. */
+int hkd_controller_eval(const hkd_controller* c, const hkd_casadi_work* w, hkd_function_id id, const double* const* in,
+                        double* const* out);
 
 /* CoM height of the standing pose: the trunk's standing height plus the CoM's offset in the trunk frame. */
 static inline double hkd_standing_com_height(const hkd_model* m) { return m->standing_height + m->com_in_trunk[2]; }

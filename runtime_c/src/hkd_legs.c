@@ -37,7 +37,7 @@ void hkd_damped_solve(const double* J, const double* r, double damping, double* 
 static int leg_kinematics(const hkd_controller* c, const double* q, double* p, double* J) {
   const double* in[1] = {q};
   double* out[2] = {p, J}; /* J: 3 x 12 column-major, column 3 j + i = d p_j / d q_j,i: the same numbers */
-  return hkd_controller_eval(c, HKD_FN_LEG_KINEMATICS, in, out);
+  return hkd_controller_eval(c, &c->leg_work, HKD_FN_LEG_KINEMATICS, in, out);
 }
 
 /* --- plan follower ------------------------------------------------------------------------------------------- */

@@ -189,7 +189,7 @@ static hkd_status torque_maps(hkd_controller* c, hkd_reference_state* st, double
     for (int it = 0; it < iterations; ++it) {
       const double* in[1] = {q};
       double* out[2] = {foot, J};
-      if (hkd_controller_eval(c, HKD_FN_LEG_KINEMATICS, in, out) != 0) return HKD_ERR_MODEL_EVAL;
+      if (hkd_controller_eval(c, &c->plan_work, HKD_FN_LEG_KINEMATICS, in, out) != 0) return HKD_ERR_MODEL_EVAL;
       memcpy(c->q_before + 12 * k, q, 12 * sizeof(double));
       for (int j = 0; j < HKD_NLEG; ++j) {
         double r[3], step[3];

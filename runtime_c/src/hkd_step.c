@@ -8,7 +8,7 @@
 /* The HKD state x (24): the body estimate; y_j the stance foot, or the swing leg's joints, except that a leg in swing
  * both now and in the plan keeps the plan's y_j: it is the MPC's own foothold-planning state, while the real leg
  * follows the leg controller's lifted Bezier (feeding that back made every replan lower the body). */
-static void model_state(const hkd_sensors* s, const int* contact, const hkd_plan* plan, double t, double* x) {
+void hkd_model_state(const hkd_sensors* s, const int* contact, const hkd_plan* plan, double t, double* x) {
   memcpy(x, s->body, HKD_NB * sizeof(double));
   for (int j = 0; j < HKD_NLEG; ++j)
     memcpy(x + HKD_X_FEET + 3 * j, contact[j] ? s->feet + 3 * j : s->q + 3 * j, 3 * sizeof(double));
@@ -20,8 +20,8 @@ static void model_state(const hkd_sensors* s, const int* contact, const hkd_plan
       memcpy(x + HKD_X_FEET + 3 * j, plan->X + HKD_NX * k + HKD_X_FEET + 3 * j, 3 * sizeof(double));
 }
 
-static hkd_status check_step(const hkd_model* model, const hkd_controller* c, const hkd_mpc* mpc,
-                             const hkd_sensors* s) {
+hkd_status hkd_step_check(const hkd_model* model, const hkd_controller* c, const hkd_mpc* mpc,
+                          const hkd_sensors* s) {
   const hkd_settings* st = hkd_mpc_settings(mpc);
   if (!st || st->N != c->config.N || st->dt != c->config.dt) return HKD_ERR_INVALID_SETTINGS;
   if (model != c->model) return HKD_ERR_MODEL_MISMATCH;
@@ -31,9 +31,22 @@ static hkd_status check_step(const hkd_model* model, const hkd_controller* c, co
   return HKD_SUCCESS;
 }
 
-/* References and a solve (init the first time) from x at motion time t; the solve's facts into out. */
-static hkd_status replan(const hkd_model* model, hkd_controller* c, hkd_mpc* mpc, double t, const double* x,
-                         hkd_commands* out) {
+double hkd_step_begin(const hkd_model* model, hkd_controller* c, const hkd_sensors* sensors, hkd_commands* out) {
+  hkd_controller_sensed_contact(model, sensors->foot_force, out->touching);
+  double t = c->clock_time;
+  if (c->tick > 0)
+    hkd_controller_clock_update(model, c, c->config.leg_dt, c->last_body, out->touching, &t, &out->event,
+                                &out->event_shift);
+  hkd_controller_contact(model, c, t + HKD_TIME_SLACK, out->contact);
+  return t;
+}
+
+int hkd_step_replan_due(const hkd_controller* c) {
+  return c->tick % (long)nearbyint(c->config.dt / c->config.leg_dt) == 0;
+}
+
+hkd_status hkd_step_replan(const hkd_model* model, hkd_controller* c, hkd_mpc* mpc, double t, const double* x,
+                           hkd_commands* out) {
   hkd_status st = hkd_controller_references(model, c, t, x, c->step_contacts, c->step_refs);
   if (st == HKD_SUCCESS) {
     const hkd_problem p = {c->config.N + 1, c->step_contacts, c->step_refs, c->config.w, c->config.w_terminal};
@@ -47,43 +60,20 @@ static hkd_status replan(const hkd_model* model, hkd_controller* c, hkd_mpc* mpc
   }
   out->replanned = 1;
   out->solve_status = st;
+  if (st == HKD_SUCCESS || st == HKD_MAX_ITERATIONS) {
+    c->has_plan = 1;
+    c->failed_replans = 0;
+  } else if (c->has_plan) {
+    ++c->failed_replans;
+  }
   return st;
 }
 
-hkd_status hkd_controller_step(const hkd_model* model, hkd_controller* controller, hkd_mpc* mpc,
-                               const hkd_sensors* sensors, hkd_commands* commands) {
-  if (!model || !controller || !mpc || !sensors || !commands) return HKD_ERR_NULL_ARGUMENT;
-  hkd_controller* c = controller;
-  const hkd_status checked = check_step(model, c, mpc, sensors);
-  if (checked != HKD_SUCCESS) return checked;
-  hkd_commands out;
-  memset(&out, 0, sizeof out);
-  out.solve_status = commands->solve_status;
-  hkd_controller_sensed_contact(model, sensors->foot_force, out.touching);
-  double t = c->clock_time;
-  if (c->tick > 0) hkd_controller_clock_update(model, c, c->config.leg_dt, c->last_body, out.touching, &t, &out.event,
-                                               &out.event_shift);
-  hkd_controller_contact(model, c, t + HKD_TIME_SLACK, out.contact);
-  hkd_plan plan;
-  const int have_plan = c->has_plan && hkd_mpc_get_plan(model, mpc, &plan) == HKD_SUCCESS;
-  double x[HKD_NX];
-  model_state(sensors, out.contact, have_plan ? &plan : NULL, t, x);
-  const long every = (long)nearbyint(c->config.dt / c->config.leg_dt);
-  if (c->tick % every == 0) {
-    const hkd_status st = replan(model, c, mpc, t, x, &out);
-    if (st == HKD_SUCCESS || st == HKD_MAX_ITERATIONS) {
-      c->has_plan = 1;
-      c->failed_replans = 0;
-    } else if (!c->has_plan) {
-      return st; /* no plan to run on: the first solve failed */
-    } else {
-      ++c->failed_replans;
-    }
-  }
-  if (hkd_mpc_get_plan(model, mpc, &plan) != HKD_SUCCESS) return HKD_ERR_NOT_INITIALIZED;
+hkd_status hkd_step_finish(const hkd_model* model, hkd_controller* c, const hkd_plan* plan, double t,
+                           const hkd_sensors* sensors, const double* x, hkd_commands* out) {
   double lambda[12], targets[12], remaining[4];
-  hkd_status st = hkd_controller_stance_forces(model, c, &plan, t, sensors->body, lambda);
-  if (st == HKD_SUCCESS) st = hkd_controller_swing_targets(model, c, &plan, t, x, targets, remaining);
+  hkd_status st = hkd_controller_stance_forces(model, c, plan, t, sensors->body, lambda);
+  if (st == HKD_SUCCESS) st = hkd_controller_swing_targets(model, c, plan, t, x, targets, remaining);
   if (st != HKD_SUCCESS) return st;
   hkd_leg_sensors legs;
   legs.t = t;
@@ -92,15 +82,39 @@ hkd_status hkd_controller_step(const hkd_model* model, hkd_controller* controlle
   memcpy(legs.feet, sensors->feet, sizeof legs.feet);
   memcpy(legs.q, sensors->q, sizeof legs.q);
   memcpy(legs.dq, sensors->dq, sizeof legs.dq);
-  memcpy(legs.contact, out.contact, sizeof legs.contact);
-  memcpy(legs.touching, out.touching, sizeof legs.touching);
-  st = hkd_controller_leg_torques(model, c, &legs, lambda, targets, remaining, out.tau);
+  memcpy(legs.contact, out->contact, sizeof legs.contact);
+  memcpy(legs.touching, out->touching, sizeof legs.touching);
+  st = hkd_controller_leg_torques(model, c, &legs, lambda, targets, remaining, out->tau);
   if (st != HKD_SUCCESS) return st;
-  out.motion_time = t;
-  out.failed_replans = c->failed_replans;
-  out.plan_age = t - plan.t0;
+  out->motion_time = t;
+  out->plan_age = t - plan->t0;
   memcpy(c->last_body, sensors->body, sizeof c->last_body);
   ++c->tick;
+  return HKD_SUCCESS;
+}
+
+hkd_status hkd_controller_step(const hkd_model* model, hkd_controller* controller, hkd_mpc* mpc,
+                               const hkd_sensors* sensors, hkd_commands* commands) {
+  if (!model || !controller || !mpc || !sensors || !commands) return HKD_ERR_NULL_ARGUMENT;
+  hkd_controller* c = controller;
+  const hkd_status checked = hkd_step_check(model, c, mpc, sensors);
+  if (checked != HKD_SUCCESS) return checked;
+  hkd_commands out;
+  memset(&out, 0, sizeof out);
+  out.solve_status = commands->solve_status;
+  const double t = hkd_step_begin(model, c, sensors, &out);
+  hkd_plan plan;
+  const int have_plan = c->has_plan && hkd_mpc_get_plan(model, mpc, &plan) == HKD_SUCCESS;
+  double x[HKD_NX];
+  hkd_model_state(sensors, out.contact, have_plan ? &plan : NULL, t, x);
+  if (hkd_step_replan_due(c)) {
+    const hkd_status st = hkd_step_replan(model, c, mpc, t, x, &out);
+    if (!c->has_plan) return st; /* no plan to run on: the first solve failed */
+  }
+  if (hkd_mpc_get_plan(model, mpc, &plan) != HKD_SUCCESS) return HKD_ERR_NOT_INITIALIZED;
+  const hkd_status st = hkd_step_finish(model, c, &plan, t, sensors, x, &out);
+  if (st != HKD_SUCCESS) return st;
+  out.failed_replans = c->failed_replans;
   *commands = out;
   return HKD_SUCCESS;
 }
