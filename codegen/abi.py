@@ -69,6 +69,11 @@ STRUCTS = {
         "double w_terminal[NWT]")),
     "hkd_sensors": _fields(
         "double body[12]; double R[9]; double feet[12]; double q[12]; double dq[12]; double foot_force[4]"),
+    "hkd_estimator": _fields(
+        "double dt; double s[21]; double P[441]; double in_contact_for[4]; int feet_set"),
+    "hkd_estimator_input": _fields(
+        "double attitude[3]; double body_rate[3]; double accel_world[3]; double foot_position[12]; "
+        "double foot_velocity[12]; int contact[4]; int touching[4]"),
     "hkd_commands": _fields(
         "double tau[12]; double motion_time; int contact[4]; int touching[4]; int event; double event_shift; "
         "int replanned; int solve_status; int iterations; double solve_time; double cost; double max_violation; "

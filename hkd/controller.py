@@ -26,6 +26,8 @@ Config = STRUCTS["hkd_controller_config"]
 Sensors = STRUCTS["hkd_leg_sensors"]
 StepSensors = STRUCTS["hkd_sensors"]
 Commands = STRUCTS["hkd_commands"]
+Estimator = STRUCTS["hkd_estimator"]
+EstimatorInput = STRUCTS["hkd_estimator_input"]
 _Plan = STRUCTS["hkd_plan"]
 SEGMENT_KINDS = {"periodic": 0, "fixed": 1, "flight": 2}  # hkd_segment_kind
 EVENTS = (None, "early touchdown", "late touchdown")  # hkd_touchdown_event
@@ -88,6 +90,8 @@ class Controller:
         lib.hkd_controller_step.argtypes = [C.c_void_p, C.c_void_p, C.c_void_p, C.POINTER(StepSensors),
                                             C.POINTER(Commands)]
         lib.hkd_controller_restart.argtypes = [C.c_void_p]
+        lib.hkd_estimator_reset.argtypes = [C.POINTER(Estimator), C.c_double, _dp, _dp]
+        lib.hkd_estimator_update.argtypes = [C.c_void_p, C.POINTER(Estimator), C.POINTER(EstimatorInput), _dp, _dp]
         lib.hkd_controller_step_references.argtypes = [C.c_void_p]
         lib.hkd_controller_step_references.restype = _dp
         lib.hkd_controller_references.argtypes = [C.c_void_p, C.c_void_p, C.c_double, _dp, _ip, _dp]
@@ -169,6 +173,30 @@ class Controller:
 
     def restart(self) -> None:
         self._lib.hkd_controller_restart(self._ctrl)
+
+    # --- state estimator ------------------------------------------------------------------------------------
+    def estimator_reset(self, dt: float, p: Array, v: Array) -> None:
+        """Start this controller's Kalman filter (hkd_estimator) from CoM position p and velocity v (3,)."""
+        self.estimator = Estimator()
+        self.estimator_input = EstimatorInput()
+        self._estimator_views = {f: _view(self.estimator_input, f) for f, _ in EstimatorInput._fields_}
+        self._body_out, self._R_out = np.zeros(12), np.zeros(9)
+        pv, vv = np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(v, dtype=float)
+        self._check(self._lib.hkd_estimator_reset(C.byref(self.estimator), dt, pv.ctypes.data_as(_dp),
+                                                  vv.ctypes.data_as(_dp)), "estimator_reset")
+
+    def estimator_update(self, attitude, body_rate, accel_world, foot_position, foot_velocity, contact,
+                         touching) -> tuple[Array, Array]:
+        """(body state (12,), R (3, 3)) after one predict and update."""
+        v = self._estimator_views
+        v["attitude"][:], v["body_rate"][:], v["accel_world"][:] = attitude, body_rate, accel_world
+        v["foot_position"][:] = np.asarray(foot_position).ravel()
+        v["foot_velocity"][:] = np.asarray(foot_velocity).ravel()
+        v["contact"][:], v["touching"][:] = contact, touching
+        self._check(self._lib.hkd_estimator_update(self._model, C.byref(self.estimator),
+                                                   C.byref(self.estimator_input), self._body_out.ctypes.data_as(_dp),
+                                                   self._R_out.ctypes.data_as(_dp)), "estimator_update")
+        return self._body_out.copy(), self._R_out.reshape(3, 3, order="F").copy()
 
     # --- touchdown events -----------------------------------------------------------------------------------
     def clock_update(self, dt: float, body: Array, touching) -> tuple[float, int, float]:

@@ -28,7 +28,7 @@ from .estimation import ESTIMATORS, GroundTruth, KalmanEstimator
 from .gaits import Motion, load_motion
 from .touchdown import MotionClock, sensed_contact
 from .cmpc import ConvexMPC
-from .controller_c import LegControllerC, MotionClockC, PlanFollowerC, ReferenceGeneratorC, make_controller
+from .controller_c import KalmanEstimatorC, LegControllerC, MotionClockC, PlanFollowerC, ReferenceGeneratorC, make_controller
 from .hkd_mpc import HKDMPC
 from .legs import LegController
 from .metrics import Run, metrics
@@ -191,7 +191,10 @@ class ClosedLoop:
         self.truth = GroundTruth(mj)
         self.truth_now = self.truth.body()  # (body state (12), R) after the last physics step
         rng = np.random.default_rng(opts.seed)
-        self.estimator = KalmanEstimator(mj, rng, cfg.leg_dt) if opts.estimator == "kf" else None
+        self.estimator = None
+        if opts.estimator == "kf":  # the same simulated sensors either way; the filter in C or in Python
+            self.estimator = (KalmanEstimator(mj, rng, cfg.leg_dt) if opts.implementation == "python" else
+                              KalmanEstimatorC(mj, rng, cfg.leg_dt, self.legs.c))
         self.n_physics = int(round(cfg.leg_dt / cfg.physics_dt))  # physics steps per leg tick
         self.period = self.controller.period  # s between replans (HKD-MPC: cfg.dt; cmpc: its own rate)
         self.n_leg = int(round(self.period / cfg.leg_dt))  # leg ticks per replan

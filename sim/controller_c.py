@@ -1,9 +1,9 @@
 """The C controller (runtime_c/include/hkd_controller.h, binding :mod:`hkd.controller`) in the closed loop.
 
 :func:`motion_segments` and :func:`controller_config` hand a motion and the scaled ``sim/controller.toml`` to C;
-:class:`MotionClockC` is the loop's touchdown clock, :class:`ReferenceGeneratorC` its reference generator, :class:`LegControllerC` its leg controller and
+:class:`KalmanEstimatorC` is the loop's state estimator, :class:`MotionClockC` its touchdown clock, :class:`ReferenceGeneratorC` its reference generator, :class:`LegControllerC` its leg controller and
 :class:`PlanFollowerC` the stance forces and swing targets of an HKD-MPC plan, each with the interface of its Python
-oracle (sim/touchdown.py, sim/reference.py, sim/legs.py, sim/hkd_mpc.py), which tests/test_controller_c.py compares them with on the
+oracle (sim/estimation.py, sim/touchdown.py, sim/reference.py, sim/legs.py, sim/hkd_mpc.py), which tests/test_controller_c.py compares them with on the
 loop's inputs.
 """
 
@@ -16,6 +16,7 @@ from hkd.controller import EVENTS, SEGMENT_KINDS, Config, Controller, CPlan, Seg
 
 from .config import ControllerConfig
 from .controller import Measurement
+from .estimation import KalmanEstimator
 from .gaits import GAITS, Motion
 from .legs import knee_branch_limits
 from .reference import ReferenceGenerator
@@ -56,6 +57,31 @@ def controller_config(robot: RobotDescription, cfg: ControllerConfig, ground: fl
 
 def make_controller(robot: RobotDescription, cfg: ControllerConfig, motion: Motion) -> Controller:
     return Controller(robot.name, motion_segments(motion), controller_config(robot, cfg))
+
+
+class KalmanEstimatorC(KalmanEstimator):
+    """sim.estimation.KalmanEstimator with the filter in C (hkd_estimator); the simulated sensors stay Python, drawn
+    in the same order, so a seed gives the same measurements to both."""
+
+    def __init__(self, mj, rng, dt: float, controller: Controller):
+        self.c, self._started = controller, False
+        super().__init__(mj, rng, dt)
+
+    @property
+    def s(self) -> np.ndarray | None:
+        """The filter's state [p, v, b, f_1 .. f_4] (21,), a view of the C struct; None before the first tick."""
+        return np.ctypeslib.as_array(self.c.estimator.s) if self._started else None
+
+    @s.setter
+    def s(self, value) -> None:  # the Python filter's start marker
+        self._started = value is not None
+
+    def start(self, p: np.ndarray, v: np.ndarray, rel: np.ndarray) -> None:
+        super().start(p, v, rel)  # marks the start (self.s) for measure()
+        self.c.estimator_reset(self.dt, p, v)
+
+    def filter(self, th, om, accel, rel, rel_vel, contact, sensed) -> tuple[np.ndarray, np.ndarray]:
+        return self.c.estimator_update(th, om, accel, rel, rel_vel, contact.astype(int), sensed.astype(int))
 
 
 class MotionClockC:

@@ -91,17 +91,31 @@ class KalmanEstimator:
 
     def body(self, feet_measured: np.ndarray, contact: np.ndarray, accel_world: np.ndarray,
              touching: np.ndarray | None = None):
+        return self.filter(*self.measure(feet_measured, contact, accel_world, touching))
+
+    def measure(self, feet_measured: np.ndarray, contact: np.ndarray, accel_world: np.ndarray,
+                touching: np.ndarray | None = None) -> tuple:
+        """The noisy sensors of one tick: (attitude, body rate, accelerometer, foot kinematics (rel, rel_vel),
+        scheduled contact, sensed contact); the first call also sets the filter's start from the truth."""
         xt, _ = self.truth.body()
         th = xt[0:3] + self.rng.normal(0, NOISE["attitude"], 3)
         om = xt[6:9] + self.rng.normal(0, NOISE["gyro"], 3)
         rel, rel_vel = self._foot_kinematics(xt, feet_measured)
         if self.s is None:
-            self.s = np.concatenate([xt[3:6], xt[9:12], np.zeros(3), (xt[3:6] + rel).ravel()])
+            self.start(xt[3:6], xt[9:12], rel)
         sensed = np.ones(4, bool) if touching is None else np.asarray(touching, bool)  # the foot force sensors
-        stance = np.asarray(contact, dtype=bool) & sensed
+        accel = accel_world + self.bias + self.rng.normal(0, NOISE["accel"], 3)
+        return th, om, accel, rel, rel_vel, np.asarray(contact, dtype=bool), sensed
+
+    def start(self, p: np.ndarray, v: np.ndarray, rel: np.ndarray) -> None:
+        self.s = np.concatenate([p, v, np.zeros(3), (p + rel).ravel()])
+
+    def filter(self, th, om, accel, rel, rel_vel, contact, sensed) -> tuple[np.ndarray, np.ndarray]:
+        """Predict and update with one tick's measurements: (body state (12,), R (3, 3))."""
+        stance = contact & sensed
         self.in_contact_for = np.where(stance, self.in_contact_for + self.dt, 0.0)
         trust = np.clip(self.in_contact_for / TRUST_RAMP, 0.0, 1.0) * stance
-        self._predict(accel_world + self.bias + self.rng.normal(0, NOISE["accel"], 3), trust)
+        self._predict(accel, trust)
         self._update(rel, rel_vel, trust)
         x = np.concatenate([th, self.s[0:3], om, self.s[3:6]])
         return x, euler_to_rotation(th)

@@ -164,6 +164,16 @@ def test_the_c_step_run_is_the_python_run(robot, name):
     assert events == [(e["t"], e["kind"]) for e in oracle.metrics["touchdown_events"]]
 
 
+@pytest.mark.parametrize("robot,name", [("a1", "trot"), ("a1", "bound"), ("mini_cheetah", "bound"),
+                                        ("mini_cheetah", "leap_low")])
+def test_the_c_kalman_filter_runs_the_loop_as_the_python_one(robot, name):
+    """With --estimator kf the filter runs in C (hkd_estimator) on the same simulated sensors: the first 2 s agree
+    to 1e-9 with the Python filter's run (the controller acts on the estimate, so a different estimate would show)."""
+    runs = [ClosedLoop(SimOptions(robot=robot, motion=name, duration=2.0, estimator="kf",
+                                  implementation=impl)).run() for impl in ("c-parts", "python")]
+    assert np.max(np.abs(runs[0].x - runs[1].x)) < TOLERANCE
+
+
 def test_the_c_step_run_is_the_c_parts_run():
     """The step and the pieces driven by the Python loop are the same C code in the same order: bit-identical."""
     runs = [_run("a1", "leap", impl, 3.0)[1] for impl in ("c", "c-parts")]

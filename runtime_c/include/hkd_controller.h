@@ -7,7 +7,8 @@
  * allocates, prints or exits; errors are hkd_status codes and leave the controller as it was. Leg order FR, FL, RR,
  * RL; matrices column-major; world frame z up.
  *
- * Not in C yet (issue 17): the state estimator. sim/ drives these pieces from Python and keeps the Python implementations as their test
+ * hkd_controller_step takes a state estimate: a robot runs hkd_estimator_update first (issue 17: not yet inside the
+ * step). sim/ drives these pieces from Python and keeps the Python implementations as their test
  * oracles (tests/test_controller_c.py).
  */
 #ifndef HKD_CONTROLLER_H
@@ -215,6 +216,52 @@ HKD_API const double* hkd_controller_step_references(const hkd_controller* contr
 HKD_API const int* hkd_controller_step_contacts(const hkd_controller* controller);
 /* Restart the motion from t = 0 (clock, references, legs, plan); the solver is re-initialised at the next step. */
 HKD_API void hkd_controller_restart(hkd_controller* controller);
+
+/* --- state estimator (sim/estimation.py, KalmanEstimator) --------------------------------------------------------- */
+/* A linear Kalman filter on s = [p, v, b, f_1 .. f_4] (21): CoM position and velocity (world), the accelerometer
+ * bias, the feet (world); attitude and body rate are the IMU's. Process: p' = v, v' = a - b; a stance foot drifts by
+ * HKD_FOOT_STANCE_DRIFT, a swing foot is free. Per leg: f_j - p = the kinematic foot position; for a trusted stance
+ * foot also -v = its kinematic velocity and f_j,z = the ground. Trust ramps from 0 to 1 over HKD_TRUST_RAMP s of a
+ * foot both scheduled and sensed on the ground; the measurement noise grows by 1 + HKD_UNTRUSTED (1 - trust). */
+#define HKD_KF_NOISE_ATTITUDE 2e-3  /* rad */
+#define HKD_KF_NOISE_ACCEL 0.05     /* m/s^2 */
+#define HKD_KF_NOISE_KIN_POS 3e-3   /* m */
+#define HKD_KF_NOISE_KIN_VEL 0.05   /* m/s */
+#define HKD_KF_BIAS_MAX 0.1         /* m/s^2: the prior on the accelerometer bias */
+#define HKD_FOOT_STANCE_DRIFT 1e-3  /* m / sqrt(s) */
+#define HKD_FOOT_SWING_DRIFT 10.0   /* m / sqrt(s) */
+#define HKD_BIAS_DRIFT 1e-3         /* m/s^2 / sqrt(s) */
+#define HKD_UNTRUSTED 1e3
+#define HKD_TRUST_RAMP 0.02         /* s */
+
+enum { HKD_KF_NS = 21 };
+
+/* The filter's state; a plain struct (no allocation), set up by hkd_estimator_reset. */
+typedef struct hkd_estimator {
+  double dt;                /* s, the update period */
+  double s[HKD_KF_NS];      /* [p, v, b, f_1 .. f_4] */
+  double P[HKD_KF_NS * HKD_KF_NS]; /* covariance, column-major */
+  double in_contact_for[4]; /* s each foot has been both scheduled and sensed on the ground */
+  int feet_set;             /* the feet were placed by the first update */
+} hkd_estimator;
+
+/* One update's measurements. */
+typedef struct hkd_estimator_input {
+  double attitude[3];       /* roll, pitch, yaw (the IMU's attitude estimate) */
+  double body_rate[3];      /* gyro, body frame */
+  double accel_world[3];    /* CoM acceleration, world frame, gravity removed (with the sensor's bias) */
+  double foot_position[12]; /* (4x3) foot - CoM, world, from the leg kinematics */
+  double foot_velocity[12]; /* (4x3) foot velocity - CoM velocity, world */
+  int contact[4];           /* scheduled contact (0/1) */
+  int touching[4];          /* sensed contact (0/1) */
+} hkd_estimator_input;
+
+/* Start from CoM position p (3) and velocity v (3), zero bias; the feet are placed at the first update. */
+HKD_API hkd_status hkd_estimator_reset(hkd_estimator* estimator, double dt, const double* p, const double* v);
+/* Predict over dt and update; body (12) = [attitude, p, body rate, v], R (9, column-major) from the attitude. On an
+ * error the estimator and the outputs are unchanged. */
+HKD_API hkd_status hkd_estimator_update(const hkd_model* model, hkd_estimator* estimator,
+                                        const hkd_estimator_input* input, double* body, double* R);
 
 /* --- two-thread mode: the MPC in its own thread ------------------------------------------------------------------ */
 /* hkd_async runs the reference generator and the solver in a thread of its own (POSIX threads); the leg loop calls

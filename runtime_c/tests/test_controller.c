@@ -216,6 +216,35 @@ static void step_loop(const hkd_model* m, const hkd_segment* seg, int n_segments
   hkd_controller_free(c);
 }
 
+/* The Kalman filter on a robot standing still: the estimate stays at the start, the covariance finite; bad
+ * measurements leave it unchanged. */
+static void estimator_checks(const hkd_model* m) {
+  hkd_estimator e;
+  const double p0[3] = {0.1, -0.2, 0.25}, v0[3] = {0, 0, 0};
+  CHECK(hkd_estimator_reset(&e, 0.002, p0, v0) == HKD_SUCCESS, "reset");
+  CHECK(hkd_estimator_reset(&e, -1.0, p0, v0) == HKD_ERR_INVALID_SETTINGS, "negative dt");
+  CHECK(hkd_estimator_reset(&e, 0.002, p0, v0) == HKD_SUCCESS, "reset again");
+  hkd_estimator_input in;
+  memset(&in, 0, sizeof in);
+  for (int j = 0; j < 4; ++j) {
+    in.contact[j] = in.touching[j] = 1;
+    in.foot_position[3 * j] = j < 2 ? 0.18 : -0.18;
+    in.foot_position[3 * j + 1] = j % 2 ? 0.13 : -0.13;
+    in.foot_position[3 * j + 2] = m->foot_radius - p0[2];
+  }
+  double body[12], R[9];
+  for (int k = 0; k < 500; ++k) CHECK(hkd_estimator_update(m, &e, &in, body, R) == HKD_SUCCESS, "update %d", k);
+  for (int i = 0; i < 3; ++i) CHECK(fabs(body[3 + i] - p0[i]) < 1e-6 && fabs(body[9 + i]) < 1e-6, "drift %d", i);
+  CHECK(finite_all(e.P, HKD_KF_NS * HKD_KF_NS), "P finite");
+  const hkd_estimator before = e;
+  in.foot_velocity[5] = NAN;
+  CHECK(hkd_estimator_update(m, &e, &in, body, R) == HKD_ERR_NONFINITE_INPUT, "NaN velocity");
+  in.foot_velocity[5] = 0.0;
+  in.touching[1] = 2;
+  CHECK(hkd_estimator_update(m, &e, &in, body, R) == HKD_ERR_BAD_SCHEDULE, "flag 2");
+  CHECK(memcmp(&before, &e, sizeof e) == 0, "changed on error");
+}
+
 static void creation_checks(const hkd_model* m) {
   hkd_controller_config cfg;
   hkd_controller_config_default(m, &cfg);
@@ -255,6 +284,7 @@ static void creation_checks(const hkd_model* m) {
 int main(void) {
   const hkd_model* m = HKD_MODEL_FN();
   creation_checks(m);
+  estimator_checks(m);
   hkd_controller_config cfg;
   hkd_controller_config_default(m, &cfg);
   hkd_segment seg[2];
