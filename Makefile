@@ -5,9 +5,10 @@
 #   make generate [ROBOT=a1]   regenerate generated/<robot>/ from robots/<robot>/robot.toml
 #   make check-generated       regenerate into a temporary folder and fail on any difference
 #   make test                  set up, build, and run every test (what CI runs)
-#   make demo                  set up, build, run A1 run-jump-run in MuJoCo (metrics, plots, MP4 in build/demo/)
+#   make demo                  set up, build, run A1's leap in MuJoCo (metrics, plots, MP4 in build/demo/)
 #   make bench                 speed of the generated functions, hand vs generated Q assembly, then MPC replans
-#                              vs CasADi + fatrop / ipopt, and the convex MPC's QP time beside the HKD replan
+#                              vs CasADi + fatrop / ipopt, the convex MPC's QP time beside the HKD replan, and the
+#                              closed loop's speed in Python, in C pieces, in one C step and in C alone
 #   make test-c / test-asan    C tests of the runtime, plain / with AddressSanitizer + UBSan (part of make test)
 #   make test-tsan             the two-thread mode under ThreadSanitizer (part of make test)
 #   make fuzz [FUZZ_SEED=1 FUZZ_INPUTS=20000]   random inputs and call sequences through the C API under ASan +
@@ -210,11 +211,12 @@ build/examples/mujoco_loop: examples/mujoco_c/mujoco_loop.c build/examples/a1_tr
 example-mujoco: build/examples/mujoco_loop
 	build/examples/mujoco_loop robots/a1/a1.xml
 
-# The main demo: A1 run-jump-run in MuJoCo, headless; metrics, plots and (if GL is available) an MP4 in build/demo/.
+# The main demo: A1's leap in MuJoCo, headless; metrics, plots and (if GL is available) an MP4 in build/demo/.
+# (A1's run-jump-run falls on some machines: docs/measurements.md, "The controller in C".)
 demo: $(STAMP)
 	$(MAKE) --no-print-directory -j2 all
-	OPENBLAS_NUM_THREADS=1 $(VPY) -m sim.cli sim --robot a1 --motion run_jump_run --out build/demo \
-	  --video build/demo/a1_run_jump_run.mp4
+	OPENBLAS_NUM_THREADS=1 $(VPY) -m sim.cli sim --robot a1 --motion leap --out build/demo \
+	  --video build/demo/a1_leap.mp4
 
 bench: $(STAMP) all $(foreach r,$(ROBOT),build/$(r)/bench_model)
 	$(VPY) -m sim.cli bench $(ROBOT)
@@ -222,6 +224,9 @@ bench: $(STAMP) all $(foreach r,$(ROBOT),build/$(r)/bench_model)
 	$(foreach r,$(ROBOT),$(VPY) -m bench.q_study $(r) &&) true
 	OPENBLAS_NUM_THREADS=1 $(VPY) -m bench.mpc --robot $(ROBOT)
 	OPENBLAS_NUM_THREADS=1 $(VPY) -m bench.cmpc_time --robot $(ROBOT)
+	$(MAKE) --no-print-directory build/examples/mujoco_loop build/a1/test_async
+	OPENBLAS_NUM_THREADS=1 $(VPY) -m bench.loop_speed
+	build/a1/test_async
 
 # Every motion on both robots in MuJoCo, with metrics and plots per run (build/sim/suite/, build/sim/suite.json).
 sim-suite: $(STAMP) all

@@ -66,9 +66,11 @@ STRUCTS = {
         "double swing_height; double kp_joint[3]; double kd_joint[3]; double kd_stance_joint[3]; "
         "double kp_landing[3]; double kd_landing[3]; double ik_lower[12]; double ik_upper[12]; int use_ddp_gain; "
         "double ground; int N; double dt; double max_lead; int raibert_feedback; double leg_dt; double w[NW]; "
-        "double w_terminal[NWT]")),
+        "double w_terminal[NWT]; int estimate_state")),
     "hkd_sensors": _fields(
-        "double body[12]; double R[9]; double feet[12]; double q[12]; double dq[12]; double foot_force[4]"),
+        "double body[12]; double R[9]; double feet[12]; double q[12]; double dq[12]; double foot_force[4]; "
+        "double attitude[3]; double body_rate[3]; double accel_world[3]; double foot_position[12]; "
+        "double foot_velocity[12]"),
     "hkd_estimator": _fields(
         "double dt; double s[21]; double P[441]; double in_contact_for[4]; int feet_set"),
     "hkd_estimator_input": _fields(
@@ -77,7 +79,7 @@ STRUCTS = {
     "hkd_commands": _fields(
         "double tau[12]; double motion_time; int contact[4]; int touching[4]; int event; double event_shift; "
         "int replanned; int solve_status; int iterations; double solve_time; double cost; double max_violation; "
-        "int failed_replans; double plan_age"),
+        "int failed_replans; double plan_age; double body[12]"),
     "hkd_leg_sensors": _fields(
         "double t; double body[12]; double R[9]; double feet[12]; double q[12]; double dq[12]; int contact[4]; "
         "int touching[4]"),

@@ -90,6 +90,9 @@ class Controller:
         lib.hkd_controller_step.argtypes = [C.c_void_p, C.c_void_p, C.c_void_p, C.POINTER(StepSensors),
                                             C.POINTER(Commands)]
         lib.hkd_controller_restart.argtypes = [C.c_void_p]
+        lib.hkd_controller_start_estimate.argtypes = [C.c_void_p, _dp, _dp]
+        lib.hkd_controller_estimator.argtypes = [C.c_void_p]
+        lib.hkd_controller_estimator.restype = C.POINTER(Estimator)
         lib.hkd_estimator_reset.argtypes = [C.POINTER(Estimator), C.c_double, _dp, _dp]
         lib.hkd_estimator_update.argtypes = [C.c_void_p, C.POINTER(Estimator), C.POINTER(EstimatorInput), _dp, _dp]
         lib.hkd_controller_step_references.argtypes = [C.c_void_p]
@@ -111,7 +114,7 @@ class Controller:
         self.N = int(config.N)
         self.step_sensors, self.commands = StepSensors(), Commands()
         self.step_views = {f: _view(self.step_sensors, f) for f, _ in StepSensors._fields_}
-        self.command_views = {f: _view(self.commands, f) for f in ("tau", "contact", "touching")}
+        self.command_views = {f: _view(self.commands, f) for f in ("tau", "contact", "touching", "body")}
         self._touching = np.zeros(NLEG, dtype=np.intc)
         self._contacts = np.zeros((self.N + 1, NLEG), dtype=np.intc)
         self._refs = np.zeros((self.N + 1, NREF))
@@ -167,6 +170,16 @@ class Controller:
         """A view (N+1, NREF) of the references of the last replan of :meth:`step` (valid until the next)."""
         p = self._lib.hkd_controller_step_references(self._ctrl)
         return np.ctypeslib.as_array(p, shape=(self.N + 1, NREF))
+
+    def start_estimate(self, p: Array, v: Array) -> None:
+        """Start the Kalman filter hkd_controller_step runs with config.estimate_state, from CoM p and v (3,)."""
+        pv, vv = np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(v, dtype=float)
+        self._check(self._lib.hkd_controller_start_estimate(self._ctrl, pv.ctypes.data_as(_dp),
+                                                            vv.ctypes.data_as(_dp)), "start_estimate")
+
+    def step_estimator(self):
+        """The hkd_estimator that hkd_controller_step runs (a ctypes view of the controller's)."""
+        return self._lib.hkd_controller_estimator(self._ctrl).contents
 
     def status_message(self, status: int) -> str:
         return f"{status_name(status)}: {self._lib.hkd_status_message(status).decode()}"

@@ -97,7 +97,7 @@ def cmd_sim(a: argparse.Namespace) -> int:
                       estimator=a.estimator, use_ddp_gain=False if a.no_ddp_gain else None,
                       use_feedback_warm_start=not a.no_warm_start_gain, reuse_multipliers=not a.no_multiplier_reuse,
                       push=Push(a.push[0], a.push[1], a.push[2]) if a.push else None, seed=a.seed,
-                      controller=a.controller, plant=plant)
+                      controller=a.controller, plant=plant, implementation=a.implementation)
     if a.viewer:
         try:
             import mujoco.viewer  # noqa: F401
@@ -269,6 +269,9 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--latency", action="store_true", help="apply each plan only after its measured solve time")
     s.add_argument("--controller", choices=("hkd", "cmpc"), default="hkd",
                    help="hkd: HKD-MPC with HS-DDP (the paper's); cmpc: the convex MPC baseline on OSQP")
+    s.add_argument("--implementation", choices=("c", "c-parts", "python"), default="c",
+                   help="the controller in C (one hkd_controller_step per tick where it applies), its C pieces "
+                        "driven from Python, or the Python implementation they are tested against")
     s.add_argument("--estimator", choices=("truth", "kf"), default="truth",
                    help="state estimate: MuJoCo ground truth or a Kalman filter on noisy sensors")
     s.add_argument("--no-ddp-gain", action="store_true", help="stance force without the DDP feedback gain (eq. 5)")

@@ -84,8 +84,8 @@ class SimOptions:
     config: ControllerConfig | None = None
     controller: str = "hkd"  # "hkd" (HKD-MPC, the paper's) or "cmpc" (the convex MPC baseline on OSQP)
     # "c": the controller in C (runtime_c/include/hkd_controller.h): one hkd_controller_step per tick where it applies
-    # (ClosedLoop.step_mode), else "c-parts"; "c-parts": its pieces (touchdown clock, reference generator, plan
-    # follower, leg controller) driven by this loop; "python": their Python implementations, the C one's oracles
+    # (ClosedLoop.step_mode), else "c-parts"; "c-parts": its pieces (estimator, touchdown clock, reference generator,
+    # plan follower, leg controller) driven by this loop; "python": their Python implementations, the C one's oracles
     implementation: str = "c"
     plant: Plant = field(default_factory=Plant)  # how the simulated robot differs from the model (sim/plant.py)
     frame_callback: object = None  # called as f(t, mjModel, mjData) at 30 Hz (video, viewer)
@@ -222,7 +222,8 @@ class ClosedLoop:
         if opts.implementation == "python":
             return LegController(self.robot, self.model, self.cfg)
         use_gain = self.cfg.use_ddp_gain if opts.use_ddp_gain is None else opts.use_ddp_gain
-        c = make_controller(self.robot, replace(self.cfg, use_ddp_gain=use_gain), self.motion)
+        c = make_controller(self.robot, replace(self.cfg, use_ddp_gain=use_gain), self.motion,
+                            estimate_state=self._steps_in_c(opts) and opts.estimator == "kf")
         if isinstance(self.controller, HKDMPC):
             self.controller.follower = PlanFollowerC(c)
         self.reference = ReferenceGeneratorC(c, self.reference)
@@ -236,15 +237,21 @@ class ClosedLoop:
             body, R = self.truth_now  # the state after the last physics step: measured once per tick
         else:
             body, R = self.estimator.body(feet, contact, self.accel_world, self.touching)
+        q, dq = self._joints()
+        noise = self.plant.sensor_noise
+        if noise > 0 and self.estimator is None:
+            body = body + self.noise_rng.normal(0, noise, 12) * BODY_NOISE
+            R = euler_to_rotation(body[0:3])
+        return body, R, feet, q, dq
+
+    def _joints(self) -> tuple[np.ndarray, np.ndarray]:
+        """(q, dq) as the joint encoders give them, with the plant's sensor noise."""
         q, dq = self.mj.joint_positions(), self.mj.data.qvel[self.mj.dof_adr].copy()
         noise = self.plant.sensor_noise
         if noise > 0:
             q = q + self.noise_rng.normal(0, 1e-3 * noise, 12)
             dq = dq + self.noise_rng.normal(0, 0.02 * noise, 12)
-            if self.estimator is None:
-                body = body + self.noise_rng.normal(0, noise, 12) * BODY_NOISE
-                R = euler_to_rotation(body[0:3])
-        return body, R, feet, q, dq
+        return q, dq
 
     def measure(self, t: float) -> Measurement:
         """What the controller sees at motion time t (the clock's, sim/touchdown.py): the estimate (or ground truth)
@@ -336,13 +343,15 @@ class ClosedLoop:
                 log.fell_at, log.fall_reason = t, reason
         return log.fell_at is not None
 
+    def _steps_in_c(self, o: SimOptions) -> bool:
+        """The whole controller runs in one C call per tick (hkd_controller_step, with its Kalman filter for "kf"):
+        HKD-MPC, the C implementation, no simulated solve latency or plant latency, swing states from the plan."""
+        return (o.implementation == "c" and isinstance(self.controller, HKDMPC) and not o.simulate_latency
+                and o.swing_state == "plan" and round(o.plant.latency / self.cfg.leg_dt) == 0)
+
     @property
     def step_mode(self) -> bool:
-        """The whole controller runs in one C call per tick (hkd_controller_step): HKD-MPC, the C implementation,
-        ground truth state, no simulated solve latency or plant latency, swing states from the plan."""
-        o = self.opts
-        return (o.implementation == "c" and isinstance(self.controller, HKDMPC) and not o.simulate_latency
-                and o.swing_state == "plan" and self.estimator is None and self.n_delay == 0)
+        return self._steps_in_c(self.opts)
 
     def _record_solve(self, t: float, cmd) -> None:
         """Log hkd_controller_step's replan and track the failures (as :meth:`replan` does)."""
@@ -356,8 +365,8 @@ class ClosedLoop:
             self.opts.progress(self.period)
 
     def run_step(self) -> Run:
-        """:meth:`run` with the whole controller in C: per tick the sensors in, one hkd_controller_step, the
-        torques out to MuJoCo."""
+        """:meth:`run` with the whole controller in C: per tick the sensors in (ground truth, or with "kf" the
+        simulated IMU and leg kinematics for the step's own filter), one hkd_controller_step, the torques out."""
         wall0 = time.perf_counter()
         c, mpc = self.legs.c, self.controller.solver
         views, cmd, out = c.step_views, c.commands, c.command_views
@@ -365,9 +374,17 @@ class ClosedLoop:
         forces = np.full(4, self.robot.mass * GRAVITY / 4)
         for tick in range(self.n_ticks):
             t = tick * self.cfg.leg_dt
-            body, R, feet, q, dq = self._sense(None)
-            views["body"][:], views["R"][:], views["feet"][:] = body, R.ravel(order="F"), feet.ravel()
-            views["q"][:], views["dq"][:], views["foot_force"][:] = q, dq, forces
+            if self.estimator is None:
+                body, R, feet, q, dq = self._sense(None)
+                views["body"][:], views["R"][:] = body, R.ravel(order="F")
+            else:  # the simulated IMU and leg kinematics; the filter runs in the step
+                feet = self.mj.foot_positions()
+                th, om, accel, rel, rel_vel, _, _ = self.estimator.measure(feet, np.zeros(4, bool), self.accel_world,
+                                                                           self.touching)
+                q, dq = self._joints()
+                views["attitude"][:], views["body_rate"][:], views["accel_world"][:] = th, om, accel
+                views["foot_position"][:], views["foot_velocity"][:] = rel.ravel(), rel_vel.ravel()
+            views["feet"][:], views["q"][:], views["dq"][:], views["foot_force"][:] = feet.ravel(), q, dq, forces
             status = c.step(mpc)
             if status != 0:
                 raise StartError(f"{self.robot.name} / {self.motion.name}: hkd_controller_step at t = {t:.3f} s: "

@@ -43,11 +43,13 @@ def motion_segments(motion: Motion) -> list:
     return out
 
 
-def controller_config(robot: RobotDescription, cfg: ControllerConfig, ground: float = 0.0) -> Config:
-    """``hkd_controller_config`` from the configuration scaled for the robot (ControllerConfig.scaled_for)."""
+def controller_config(robot: RobotDescription, cfg: ControllerConfig, ground: float = 0.0,
+                      estimate_state: bool = False) -> Config:
+    """``hkd_controller_config`` from the configuration scaled for the robot (ControllerConfig.scaled_for);
+    ``estimate_state``: hkd_controller_step runs the Kalman filter."""
     lower, upper = knee_branch_limits(robot)
     c = Config(swing_height=cfg.swing_height, use_ddp_gain=int(cfg.use_ddp_gain), ground=ground, N=cfg.N, dt=cfg.dt,
-               max_lead=MAX_LEAD, raibert_feedback=1, leg_dt=cfg.leg_dt)
+               max_lead=MAX_LEAD, raibert_feedback=1, leg_dt=cfg.leg_dt, estimate_state=int(estimate_state))
     c.w[:], c.w_terminal[:] = cfg.w, cfg.w_terminal
     for field in ("kp_joint", "kd_joint", "kd_stance_joint", "kp_landing", "kd_landing"):
         getattr(c, field)[:] = getattr(cfg, field)
@@ -55,8 +57,10 @@ def controller_config(robot: RobotDescription, cfg: ControllerConfig, ground: fl
     return c
 
 
-def make_controller(robot: RobotDescription, cfg: ControllerConfig, motion: Motion) -> Controller:
-    return Controller(robot.name, motion_segments(motion), controller_config(robot, cfg))
+def make_controller(robot: RobotDescription, cfg: ControllerConfig, motion: Motion,
+                    estimate_state: bool = False) -> Controller:
+    return Controller(robot.name, motion_segments(motion), controller_config(robot, cfg,
+                                                                             estimate_state=estimate_state))
 
 
 class KalmanEstimatorC(KalmanEstimator):
@@ -65,12 +69,16 @@ class KalmanEstimatorC(KalmanEstimator):
 
     def __init__(self, mj, rng, dt: float, controller: Controller):
         self.c, self._started = controller, False
+        self.in_step = bool(controller.config.estimate_state)  # hkd_controller_step runs the filter
         super().__init__(mj, rng, dt)
 
     @property
     def s(self) -> np.ndarray | None:
-        """The filter's state [p, v, b, f_1 .. f_4] (21,), a view of the C struct; None before the first tick."""
-        return np.ctypeslib.as_array(self.c.estimator.s) if self._started else None
+        """The filter's state [p, v, b, f_1 .. f_4] (21,), a view of the C struct (in step mode, the one inside the
+        C controller); None before the first tick."""
+        if not self._started:
+            return None
+        return np.ctypeslib.as_array((self.c.step_estimator() if self.in_step else self.c.estimator).s)
 
     @s.setter
     def s(self, value) -> None:  # the Python filter's start marker
@@ -78,7 +86,10 @@ class KalmanEstimatorC(KalmanEstimator):
 
     def start(self, p: np.ndarray, v: np.ndarray, rel: np.ndarray) -> None:
         super().start(p, v, rel)  # marks the start (self.s) for measure()
-        self.c.estimator_reset(self.dt, p, v)
+        if self.in_step:
+            self.c.start_estimate(p, v)
+        else:
+            self.c.estimator_reset(self.dt, p, v)
 
     def filter(self, th, om, accel, rel, rel_vel, contact, sensed) -> tuple[np.ndarray, np.ndarray]:
         return self.c.estimator_update(th, om, accel, rel, rel_vel, contact.astype(int), sensed.astype(int))

@@ -167,11 +167,15 @@ def test_the_c_step_run_is_the_python_run(robot, name):
 @pytest.mark.parametrize("robot,name", [("a1", "trot"), ("a1", "bound"), ("mini_cheetah", "bound"),
                                         ("mini_cheetah", "leap_low")])
 def test_the_c_kalman_filter_runs_the_loop_as_the_python_one(robot, name):
-    """With --estimator kf the filter runs in C (hkd_estimator) on the same simulated sensors: the first 2 s agree
-    to 1e-9 with the Python filter's run (the controller acts on the estimate, so a different estimate would show)."""
-    runs = [ClosedLoop(SimOptions(robot=robot, motion=name, duration=2.0, estimator="kf",
-                                  implementation=impl)).run() for impl in ("c-parts", "python")]
-    assert np.max(np.abs(runs[0].x - runs[1].x)) < TOLERANCE
+    """With --estimator kf the filter runs in C (hkd_estimator, inside hkd_controller_step or called from the loop)
+    on the same simulated sensors: the first 2 s agree to 1e-9 with the Python filter's run (the controller acts on
+    the estimate, so a different estimate would show)."""
+    loops = [ClosedLoop(SimOptions(robot=robot, motion=name, duration=2.0, estimator="kf", implementation=impl))
+             for impl in ("c", "c-parts", "python")]
+    assert loops[0].step_mode  # the filter inside hkd_controller_step
+    step, parts, python = (loop.run() for loop in loops)
+    assert np.array_equal(step.x, parts.x)  # the same C filter, in the step or called from the loop
+    assert np.max(np.abs(parts.x - python.x)) < TOLERANCE
 
 
 def test_the_c_step_run_is_the_c_parts_run():
@@ -181,9 +185,10 @@ def test_the_c_step_run_is_the_c_parts_run():
 
 
 def test_step_mode_applies_only_where_the_step_does_everything():
-    for opts in (dict(estimator="kf"), dict(simulate_latency=True), dict(controller="cmpc"),
-                 dict(swing_state="measured"), dict(implementation="c-parts")):
+    for opts in (dict(simulate_latency=True), dict(controller="cmpc"), dict(swing_state="measured"),
+                 dict(implementation="c-parts"), dict(implementation="python")):
         assert not ClosedLoop(SimOptions(robot="a1", motion="trot", **opts)).step_mode, opts
+    assert ClosedLoop(SimOptions(robot="a1", motion="trot", estimator="kf")).step_mode
 
 
 def test_bad_inputs_return_a_status_and_change_nothing(a1):

@@ -11,8 +11,11 @@ from sim.closed_loop import ClosedLoop, SimOptions, run
 
 
 def estimated_run(robot: str, motion: str, seed: int) -> tuple[ClosedLoop, np.ndarray]:
-    """The loop after a 4 s run on the Kalman estimate, and (ticks, 6) estimate minus truth of [p, v]."""
-    loop = ClosedLoop(SimOptions(robot=robot, motion=motion, duration=4.0, estimator="kf", seed=seed))
+    """The loop after a 4 s run on the Kalman estimate, and (ticks, 6) estimate minus truth of [p, v]. The loop drives
+    the C pieces ("c-parts"), so that each tick's measurement can be read here; inside hkd_controller_step the same
+    filter gives the same run bit for bit (tests/test_controller_c.py)."""
+    loop = ClosedLoop(SimOptions(robot=robot, motion=motion, duration=4.0, estimator="kf", seed=seed,
+                                 implementation="c-parts"))
     errors, measure = [], loop.measure
 
     def compared(t):

@@ -1,15 +1,15 @@
 /* hkd_controller.h: the controller of paper Fig. 3 around the HS-DDP solver, in C: the gait schedule of a motion,
- * the reference generator (Sec. III-A), the plan follower (stance forces of eq. 5, swing touchdown targets) and
- * the 500 Hz leg controller (Sec. III-B).
+ * the touchdown clock, the state estimator, the reference generator (Sec. III-A), the plan follower (stance forces
+ * of eq. 5, swing touchdown targets), the 500 Hz leg controller (Sec. III-B), all of it in one call per leg tick
+ * (hkd_controller_step), and a two-thread mode with the MPC in its own thread.
  *
  * Same conventions as hkd_mpc.h: every call takes the generated model (`const hkd_model*`) and the controller data
  * (`hkd_controller*`); memory is sized once by hkd_controller_create (hkd_controller_new: one malloc); no call
  * allocates, prints or exits; errors are hkd_status codes and leave the controller as it was. Leg order FR, FL, RR,
  * RL; matrices column-major; world frame z up.
  *
- * hkd_controller_step takes a state estimate: a robot runs hkd_estimator_update first (issue 17: not yet inside the
- * step). sim/ drives these pieces from Python and keeps the Python implementations as their test
- * oracles (tests/test_controller_c.py).
+ * hkd_controller_step takes a state estimate, or runs the Kalman filter itself (config.estimate_state). sim/ runs it
+ * in MuJoCo and keeps the Python implementations as its test oracles (tests/test_controller_c.py).
  */
 #ifndef HKD_CONTROLLER_H
 #define HKD_CONTROLLER_H
@@ -76,6 +76,45 @@ typedef struct hkd_segment {
   double apex, distance;    /* HKD_SEGMENT_FLIGHT: CoM apex over standing, horizontal travel, m (0 otherwise) */
 } hkd_segment;
 
+/* --- state estimator (sim/estimation.py, KalmanEstimator) --------------------------------------------------------- */
+/* A linear Kalman filter on s = [p, v, b, f_1 .. f_4] (21): CoM position and velocity (world), the accelerometer
+ * bias, the feet (world); attitude and body rate are the IMU's. Process: p' = v, v' = a - b; a stance foot drifts by
+ * HKD_FOOT_STANCE_DRIFT, a swing foot is free. Per leg: f_j - p = the kinematic foot position; for a trusted stance
+ * foot also -v = its kinematic velocity and f_j,z = the ground. Trust ramps from 0 to 1 over HKD_TRUST_RAMP s of a
+ * foot both scheduled and sensed on the ground; the measurement noise grows by 1 + HKD_UNTRUSTED (1 - trust). */
+#define HKD_KF_NOISE_ATTITUDE 2e-3  /* rad */
+#define HKD_KF_NOISE_ACCEL 0.05     /* m/s^2 */
+#define HKD_KF_NOISE_KIN_POS 3e-3   /* m */
+#define HKD_KF_NOISE_KIN_VEL 0.05   /* m/s */
+#define HKD_KF_BIAS_MAX 0.1         /* m/s^2: the prior on the accelerometer bias */
+#define HKD_FOOT_STANCE_DRIFT 1e-3  /* m / sqrt(s) */
+#define HKD_FOOT_SWING_DRIFT 10.0   /* m / sqrt(s) */
+#define HKD_BIAS_DRIFT 1e-3         /* m/s^2 / sqrt(s) */
+#define HKD_UNTRUSTED 1e3
+#define HKD_TRUST_RAMP 0.02         /* s */
+
+enum { HKD_KF_NS = 21 };
+
+/* The filter's state; a plain struct (no allocation), set up by hkd_estimator_reset. */
+typedef struct hkd_estimator {
+  double dt;                /* s, the update period */
+  double s[HKD_KF_NS];      /* [p, v, b, f_1 .. f_4] */
+  double P[HKD_KF_NS * HKD_KF_NS]; /* covariance, column-major */
+  double in_contact_for[4]; /* s each foot has been both scheduled and sensed on the ground */
+  int feet_set;             /* the feet were placed by the first update */
+} hkd_estimator;
+
+/* One update's measurements. */
+typedef struct hkd_estimator_input {
+  double attitude[3];       /* roll, pitch, yaw (the IMU's attitude estimate) */
+  double body_rate[3];      /* gyro, body frame */
+  double accel_world[3];    /* CoM acceleration, world frame, gravity removed (with the sensor's bias) */
+  double foot_position[12]; /* (4x3) foot - CoM, world, from the leg kinematics */
+  double foot_velocity[12]; /* (4x3) foot velocity - CoM velocity, world */
+  int contact[4];           /* scheduled contact (0/1) */
+  int touching[4];          /* sensed contact (0/1) */
+} hkd_estimator_input;
+
 /* The controller's configuration; hkd_controller_config_default fills it for a model. */
 typedef struct hkd_controller_config {
   double swing_height;      /* m (HKD_DEFAULT_SWING_HEIGHT) */
@@ -93,6 +132,8 @@ typedef struct hkd_controller_config {
   double leg_dt;            /* s, hkd_controller_step's period (HKD_DEFAULT_LEG_DT); dt must be a multiple */
   double w[HKD_NW];         /* the MPC's running weights (hkd_model.h layout; 0 by default: give sim/controller.toml's) */
   double w_terminal[HKD_NWT]; /* its terminal weights */
+  int estimate_state;       /* 0: hkd_sensors.body and R are the estimate; 1: hkd_controller_step runs the Kalman
+                               filter on hkd_sensors' IMU and foot kinematics (hkd_controller_start_estimate first) */
 } hkd_controller_config;
 
 /* What a robot's main loop gives hkd_controller_step at each leg tick. */
@@ -103,6 +144,12 @@ typedef struct hkd_sensors {
   double q[12], dq[12];     /* joint angles, rates */
   double foot_force[4];     /* normal force on each foot, N (a foot sensor; contact above
                                HKD_CONTACT_FORCE_FRACTION of m g / 4) */
+  /* with config.estimate_state (body and R are then ignored, and come back in hkd_commands): */
+  double attitude[3];       /* roll, pitch, yaw of the IMU's attitude estimate */
+  double body_rate[3];      /* gyro, body frame */
+  double accel_world[3];    /* CoM acceleration, world, gravity removed */
+  double foot_position[12]; /* (4x3) foot - CoM, world, from the leg kinematics */
+  double foot_velocity[12]; /* (4x3) foot velocity - CoM velocity, world */
 } hkd_sensors;
 
 /* What hkd_controller_step gives back. */
@@ -119,6 +166,7 @@ typedef struct hkd_commands {
   double solve_time, cost, max_violation; /* its wall time (s), cost and touchdown violation (m) */
   int failed_replans;       /* consecutive failed replans (the plan in use is older) */
   double plan_age;          /* s from the plan in use's first node to motion_time */
+  double body[12];          /* the state estimate the step used (config.estimate_state), else the sensors' */
 } hkd_commands;
 
 /* What the leg controller reads at one tick. */
@@ -214,48 +262,15 @@ HKD_API hkd_status hkd_controller_step(const hkd_model* model, hkd_controller* c
 /* The references (N+1) x HKD_NREF and contacts (N+1) x 4 of hkd_controller_step's last replan (for logs). */
 HKD_API const double* hkd_controller_step_references(const hkd_controller* controller);
 HKD_API const int* hkd_controller_step_contacts(const hkd_controller* controller);
+/* With config.estimate_state: start the controller's Kalman filter from CoM position p and velocity v (3 each);
+ * until then hkd_controller_step returns HKD_ERR_NOT_INITIALIZED. */
+HKD_API hkd_status hkd_controller_start_estimate(hkd_controller* controller, const double* p, const double* v);
+/* The filter hkd_controller_step runs (its state, for logs and tests). */
+HKD_API const hkd_estimator* hkd_controller_estimator(const hkd_controller* controller);
 /* Restart the motion from t = 0 (clock, references, legs, plan); the solver is re-initialised at the next step. */
 HKD_API void hkd_controller_restart(hkd_controller* controller);
 
-/* --- state estimator (sim/estimation.py, KalmanEstimator) --------------------------------------------------------- */
-/* A linear Kalman filter on s = [p, v, b, f_1 .. f_4] (21): CoM position and velocity (world), the accelerometer
- * bias, the feet (world); attitude and body rate are the IMU's. Process: p' = v, v' = a - b; a stance foot drifts by
- * HKD_FOOT_STANCE_DRIFT, a swing foot is free. Per leg: f_j - p = the kinematic foot position; for a trusted stance
- * foot also -v = its kinematic velocity and f_j,z = the ground. Trust ramps from 0 to 1 over HKD_TRUST_RAMP s of a
- * foot both scheduled and sensed on the ground; the measurement noise grows by 1 + HKD_UNTRUSTED (1 - trust). */
-#define HKD_KF_NOISE_ATTITUDE 2e-3  /* rad */
-#define HKD_KF_NOISE_ACCEL 0.05     /* m/s^2 */
-#define HKD_KF_NOISE_KIN_POS 3e-3   /* m */
-#define HKD_KF_NOISE_KIN_VEL 0.05   /* m/s */
-#define HKD_KF_BIAS_MAX 0.1         /* m/s^2: the prior on the accelerometer bias */
-#define HKD_FOOT_STANCE_DRIFT 1e-3  /* m / sqrt(s) */
-#define HKD_FOOT_SWING_DRIFT 10.0   /* m / sqrt(s) */
-#define HKD_BIAS_DRIFT 1e-3         /* m/s^2 / sqrt(s) */
-#define HKD_UNTRUSTED 1e3
-#define HKD_TRUST_RAMP 0.02         /* s */
-
-enum { HKD_KF_NS = 21 };
-
-/* The filter's state; a plain struct (no allocation), set up by hkd_estimator_reset. */
-typedef struct hkd_estimator {
-  double dt;                /* s, the update period */
-  double s[HKD_KF_NS];      /* [p, v, b, f_1 .. f_4] */
-  double P[HKD_KF_NS * HKD_KF_NS]; /* covariance, column-major */
-  double in_contact_for[4]; /* s each foot has been both scheduled and sensed on the ground */
-  int feet_set;             /* the feet were placed by the first update */
-} hkd_estimator;
-
-/* One update's measurements. */
-typedef struct hkd_estimator_input {
-  double attitude[3];       /* roll, pitch, yaw (the IMU's attitude estimate) */
-  double body_rate[3];      /* gyro, body frame */
-  double accel_world[3];    /* CoM acceleration, world frame, gravity removed (with the sensor's bias) */
-  double foot_position[12]; /* (4x3) foot - CoM, world, from the leg kinematics */
-  double foot_velocity[12]; /* (4x3) foot velocity - CoM velocity, world */
-  int contact[4];           /* scheduled contact (0/1) */
-  int touching[4];          /* sensed contact (0/1) */
-} hkd_estimator_input;
-
+/* --- state estimator (functions) ------------------------------------------------------------------------------ */
 /* Start from CoM position p (3) and velocity v (3), zero bias; the feet are placed at the first update. */
 HKD_API hkd_status hkd_estimator_reset(hkd_estimator* estimator, double dt, const double* p, const double* v);
 /* Predict over dt and update; body (12) = [attitude, p, body rate, v], R (9, column-major) from the attitude. On an

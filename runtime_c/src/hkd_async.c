@@ -184,6 +184,10 @@ hkd_status hkd_controller_step_async(const hkd_model* model, hkd_async* a, const
   hkd_commands out;
   memset(&out, 0, sizeof out);
   const double t = hkd_step_begin(model, c, sensors, &out);
+  hkd_sensors measured = *sensors;
+  const hkd_status estimated = hkd_step_estimate(model, c, &out, &measured);
+  if (estimated != HKD_SUCCESS) return estimated;
+  sensors = &measured;
   const hkd_plan* plan = a->front_valid ? &a->buffers[a->front].plan : NULL;
   double x[HKD_NX];
   hkd_model_state(sensors, out.contact, plan, t, x);

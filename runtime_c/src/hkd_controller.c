@@ -45,6 +45,7 @@ static int config_valid(const hkd_controller_config* c) {
     return 0;
   if (c->use_ddp_gain != 0 && c->use_ddp_gain != 1) return 0;
   if (c->raibert_feedback != 0 && c->raibert_feedback != 1) return 0;
+  if (c->estimate_state != 0 && c->estimate_state != 1) return 0;
   if (c->N < 1 || c->N > HKD_MAX_HORIZON || !(isfinite(c->dt) && c->dt > 0.0 && c->dt <= HKD_MAX_DT)) return 0;
   if (!nonnegative_finite(&c->max_lead, 1) || !nonnegative_finite(c->w, HKD_NW) ||
       !nonnegative_finite(c->w_terminal, HKD_NWT))

@@ -55,6 +55,8 @@ struct hkd_controller {
   int has_plan;          /* the solver holds a plan of this run */
   int failed_replans;
   double last_body[HKD_NB];
+  hkd_estimator estimator; /* config.estimate_state: the step's Kalman filter */
+  int estimate_started;
   int* step_contacts;    /* (N+1) x 4 */
   double* step_refs;     /* (N+1) x HKD_NREF */
   double clock_waited;   /* s the current landing has waited for its touchdown */
@@ -81,6 +83,8 @@ double hkd_takeoff_velocity(double duration, double takeoff);
 hkd_status hkd_step_check(const hkd_model* model, const hkd_controller* c, const hkd_mpc* mpc, const hkd_sensors* s);
 /* Leg side, first: sensed contact, the clock (ticks after the first), the scheduled contact into out; the motion time. */
 double hkd_step_begin(const hkd_model* model, hkd_controller* c, const hkd_sensors* sensors, hkd_commands* out);
+/* config.estimate_state: the Kalman filter's estimate into s->body and s->R (with out's contacts). */
+hkd_status hkd_step_estimate(const hkd_model* model, hkd_controller* c, const hkd_commands* out, hkd_sensors* s);
 /* The HKD state x (24) from the sensors, the contact and the plan in use (NULL: none yet). */
 void hkd_model_state(const hkd_sensors* s, const int* contact, const hkd_plan* plan, double t, double* x);
 /* 1 when this tick replans (every dt / leg_dt ticks). */

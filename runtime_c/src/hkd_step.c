@@ -25,10 +25,42 @@ hkd_status hkd_step_check(const hkd_model* model, const hkd_controller* c, const
   const hkd_settings* st = hkd_mpc_settings(mpc);
   if (!st || st->N != c->config.N || st->dt != c->config.dt) return HKD_ERR_INVALID_SETTINGS;
   if (model != c->model) return HKD_ERR_MODEL_MISMATCH;
-  if (!hkd_all_finite(s->body, 12) || !hkd_all_finite(s->R, 9) || !hkd_all_finite(s->feet, 12) ||
+  if (c->config.estimate_state && !c->estimate_started) return HKD_ERR_NOT_INITIALIZED;
+  const int given = !c->config.estimate_state; /* the estimate is the caller's */
+  if ((given && (!hkd_all_finite(s->body, 12) || !hkd_all_finite(s->R, 9))) || !hkd_all_finite(s->feet, 12) ||
       !hkd_all_finite(s->q, 12) || !hkd_all_finite(s->dq, 12) || !hkd_all_finite(s->foot_force, 4))
     return HKD_ERR_NONFINITE_INPUT;
+  if (!given && (!hkd_all_finite(s->attitude, 3) || !hkd_all_finite(s->body_rate, 3) ||
+                 !hkd_all_finite(s->accel_world, 3) || !hkd_all_finite(s->foot_position, 12) ||
+                 !hkd_all_finite(s->foot_velocity, 12)))
+    return HKD_ERR_NONFINITE_INPUT;
   return HKD_SUCCESS;
+}
+
+hkd_status hkd_controller_start_estimate(hkd_controller* controller, const double* p, const double* v) {
+  if (!controller) return HKD_ERR_NULL_ARGUMENT;
+  const hkd_status st = hkd_estimator_reset(&controller->estimator, controller->config.leg_dt, p, v);
+  controller->estimate_started = st == HKD_SUCCESS;
+  return st;
+}
+
+const hkd_estimator* hkd_controller_estimator(const hkd_controller* controller) {
+  return controller ? &controller->estimator : NULL;
+}
+
+/* config.estimate_state: the Kalman filter on the sensors' IMU and kinematics with this tick's contacts; the
+ * estimate into the sensors' body and R (a copy the step uses). */
+hkd_status hkd_step_estimate(const hkd_model* model, hkd_controller* c, const hkd_commands* out, hkd_sensors* s) {
+  if (!c->config.estimate_state) return HKD_SUCCESS;
+  hkd_estimator_input in;
+  memcpy(in.attitude, s->attitude, sizeof in.attitude);
+  memcpy(in.body_rate, s->body_rate, sizeof in.body_rate);
+  memcpy(in.accel_world, s->accel_world, sizeof in.accel_world);
+  memcpy(in.foot_position, s->foot_position, sizeof in.foot_position);
+  memcpy(in.foot_velocity, s->foot_velocity, sizeof in.foot_velocity);
+  memcpy(in.contact, out->contact, sizeof in.contact);
+  memcpy(in.touching, out->touching, sizeof in.touching);
+  return hkd_estimator_update(model, &c->estimator, &in, s->body, s->R);
 }
 
 double hkd_step_begin(const hkd_model* model, hkd_controller* c, const hkd_sensors* sensors, hkd_commands* out) {
@@ -88,6 +120,7 @@ hkd_status hkd_step_finish(const hkd_model* model, hkd_controller* c, const hkd_
   if (st != HKD_SUCCESS) return st;
   out->motion_time = t;
   out->plan_age = t - plan->t0;
+  memcpy(out->body, sensors->body, sizeof out->body);
   memcpy(c->last_body, sensors->body, sizeof c->last_body);
   ++c->tick;
   return HKD_SUCCESS;
@@ -103,6 +136,10 @@ hkd_status hkd_controller_step(const hkd_model* model, hkd_controller* controlle
   memset(&out, 0, sizeof out);
   out.solve_status = commands->solve_status;
   const double t = hkd_step_begin(model, c, sensors, &out);
+  hkd_sensors measured = *sensors; /* with config.estimate_state its body and R become the estimate */
+  const hkd_status estimated = hkd_step_estimate(model, c, &out, &measured);
+  if (estimated != HKD_SUCCESS) return estimated;
+  sensors = &measured;
   hkd_plan plan;
   const int have_plan = c->has_plan && hkd_mpc_get_plan(model, mpc, &plan) == HKD_SUCCESS;
   double x[HKD_NX];
@@ -126,6 +163,7 @@ void hkd_controller_restart(hkd_controller* controller) {
   controller->clock_time = controller->clock_waited = 0.0;
   controller->tick = 0;
   controller->has_plan = 0;
+  controller->estimate_started = 0;
   controller->failed_replans = 0;
 }
 
