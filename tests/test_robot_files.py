@@ -114,16 +114,28 @@ def test_generation_is_deterministic_and_matches_committed(tmp_path):
     assert not re.search(r"\b(19|20)\d\d-\d\d-\d\d\b", text), "generated code must not carry dates"
 
 
+def _public_api() -> set[str]:
+    """The functions the public headers declare with HKD_API (runtime_c/include/*.h)."""
+    import re
+
+    names: set[str] = set()
+    for header in (REPO / "runtime_c" / "include").glob("*.h"):
+        names.update(re.findall(r"HKD_API[^;{(]*?\b(hkd_\w+)\s*\(", header.read_text()))
+    return names
+
+
 def test_exported_symbols_are_prefixed():
-    """Generated symbols carry the robot name; the runtime exports only its hkd_ API (internals are hidden)."""
+    """Generated symbols carry the robot name; the runtime exports only its public hkd_ API, the functions its
+    headers declare (internals are hidden)."""
+    public = _public_api()
+    assert {"hkd_mpc_replan", "hkd_controller_step", "hkd_async_create", "hkd_estimator_update"} <= public
     for r in ROBOTS:
         lib = REPO / "build" / r / f"lib{r}_hkd.so"
         out = subprocess.run(["nm", "-D", "--defined-only", str(lib)], capture_output=True, text=True, check=True)
         syms = [line.split()[-1] for line in out.stdout.splitlines() if line.split()[1] in "TDRB"]
-        bad = [s for s in syms if not (s.startswith(f"{r}_") or s.startswith("hkd_mpc") or
-                                       s in ("hkd_status_message", "hkd_settings_default"))]
+        bad = [s for s in syms if not (s.startswith(f"{r}_") or s in public)]
         assert syms and not bad, bad
-        assert "backward_sweep" not in syms and "hkd_eval" not in syms
+        assert "backward_sweep" not in syms and "hkd_eval" not in syms and "hkd_step_replan" not in syms
 
 
 def _urdf_edit(tmp_path: Path, edit) -> Path:
