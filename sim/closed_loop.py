@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 
 from codegen.robot import RobotDescription, load_robot
-from hkd.abi import GRAVITY, REF, STATUS_NAMES, status_name
+from hkd.abi import GRAVITY, REF, USABLE, status_name
 from hkd.controller import EVENTS
 from hkd.model import CompiledModel
 
@@ -270,13 +270,9 @@ class ClosedLoop:
         """One MPC update; the first must succeed. The new plan is used at once, or after its solve time."""
         contacts, refs = self.reference(t, x)
         report = self.controller.replan(t, x, contacts, refs)
-        s = self.log_data.solves
-        for key, value in (("t", t), ("ms", report.solve_time * 1e3), ("status", report.status),
-                           ("iterations", report.iterations), ("cost", report.cost),
-                           ("violation", report.max_violation)):
-            s[key].append(value)
+        self._log_solve(t, report.solve_time, report.status, report.iterations, report.cost, report.max_violation,
+                        report.ok)
         self.ref_body = refs[0, REF.body.slice]
-        self.failing_for = 0.0 if report.ok else self.failing_for + self.period
         if report.ok:
             if not self.controller.has_plan or not self.opts.simulate_latency:
                 self.controller.publish()
@@ -353,14 +349,19 @@ class ClosedLoop:
     def step_mode(self) -> bool:
         return self._steps_in_c(self.opts)
 
-    def _record_solve(self, t: float, cmd) -> None:
-        """Log hkd_controller_step's replan and track the failures (as :meth:`replan` does)."""
-        ok = STATUS_NAMES[cmd.solve_status] in ("SUCCESS", "MAX_ITERATIONS")
+    def _log_solve(self, t: float, solve_time: float, status: str, iterations: int, cost: float, violation: float,
+                   ok: bool) -> None:
+        """Record one replan and track how long replans have been failing."""
         s = self.log_data.solves
-        for key, value in (("t", t), ("ms", cmd.solve_time * 1e3), ("status", status_name(cmd.solve_status)),
-                           ("iterations", cmd.iterations), ("cost", cmd.cost), ("violation", cmd.max_violation)):
+        for key, value in (("t", t), ("ms", solve_time * 1e3), ("status", status), ("iterations", iterations),
+                           ("cost", cost), ("violation", violation)):
             s[key].append(value)
         self.failing_for = 0.0 if ok else self.failing_for + self.period
+
+    def _record_solve(self, t: float, cmd) -> None:
+        """Log hkd_controller_step's replan (as :meth:`replan` does)."""
+        self._log_solve(t, cmd.solve_time, status_name(cmd.solve_status), cmd.iterations, cmd.cost,
+                        cmd.max_violation, cmd.solve_status in USABLE)
         if self.opts.progress:
             self.opts.progress(self.period)
 

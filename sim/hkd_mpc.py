@@ -85,9 +85,10 @@ class HKDMPC:
     def publish(self) -> None:
         if self._candidate is not None:
             self.plan, self._candidate = self._candidate, None
-            self._touchdowns = next_touchdowns(self.plan)
-            if self.follower is not None:
+            if self.follower is not None:  # the C follower finds the touchdowns itself
                 self.follower.publish(self.plan)
+            else:
+                self._touchdowns = next_touchdowns(self.plan)
 
     def stance_forces(self, t: float, body: np.ndarray) -> np.ndarray:
         """lambda = lambda* + K_lambda,B (x_B - x*_B) (eq. 5): the planned GRF with the DDP gain on the body."""
