@@ -121,6 +121,27 @@ class HKDModel:
     def foot_in_body(self, j: int, q):
         return ca.DM(self.robot.hip_positions[j]) + self.leg_chain(j, q)
 
+    def shank_rate(self, j: int, omega, q, dq):
+        """Angular velocity of leg j's last link (the one that carries the foot), body axes: the trunk's omega plus
+        each joint's rate about its axis as the joints before it turn it."""
+        leg = self.robot.legs[j]
+        Ra = rot_axis(leg.abad_axis, q[0])
+        Rh = Ra @ rot_axis(leg.hip_axis, q[1])
+        return (omega + ca.DM(leg.abad_axis) * dq[0] + Ra @ ca.DM(leg.hip_axis) * dq[1]
+                + Rh @ ca.DM(leg.knee_axis) * dq[2])
+
+    def foot_kinematics(self, j: int, theta, omega, q, dq):
+        """The state estimator's leg-kinematics measurement of leg j, world axes, from the IMU (attitude theta, body
+        rate omega) and the joint encoders (q, dq of the leg, 3 each): (the foot-sphere centre minus the CoM, the
+        velocity of the sphere's lowest point minus the CoM's). A rolling foot's lowest point is still on the ground
+        while its centre moves, so it is the point whose velocity is -v in stance."""
+        R = euler_to_rotation(theta)
+        foot = self.foot_in_body(j, q)
+        lowest = R.T @ ca.DM([0.0, 0.0, -self.robot.foot_radius])  # centre to lowest point, body axes
+        rolling = ca.cross(self.shank_rate(j, omega, q, dq), lowest)
+        velocity = ca.cross(omega, foot) + ca.jacobian(foot, q) @ dq + rolling
+        return R @ foot, R @ velocity
+
     def forward_kinematics(self, j: int, theta, p, q):
         """FW_j(theta, p, q_j): world position of leg j's foot-sphere centre (paper eq. 2)."""
         return p + euler_to_rotation(theta) @ self.foot_in_body(j, q)
@@ -405,6 +426,12 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
     J = ca.horzcat(*[ca.jacobian(chain[3 * j: 3 * j + 3], q[3 * j: 3 * j + 3]) for j in range(NLEG)])
     F["leg_kinematics"] = ca.Function(
         "leg_kinematics", [q], [chain, _dense(J)], ["q"], ["p_hip", "J"], opts)
+    omega, dq = SX.sym("omega", 3), SX.sym("dq", 12)
+    measured = [m.foot_kinematics(j, theta, omega, q[3 * j: 3 * j + 3], dq[3 * j: 3 * j + 3]) for j in range(NLEG)]
+    F["foot_kinematics"] = ca.Function(
+        "foot_kinematics", [theta, omega, q, dq], [ca.vertcat(*[a for a, _ in measured]),
+                                                   ca.vertcat(*[b for _, b in measured])],
+        ["theta", "omega", "q", "dq"], ["foot_position", "foot_velocity"], opts)
 
     # One Q-function per contact mode (the mode fixed at generation: the s products vanish and the code is about 3x
     # faster than with a runtime s; see bench/q_study.py), over the mode's kept controls in the runtime's order:

@@ -74,7 +74,8 @@ class SimOptions:
     motion: str | Motion = "stand"
     duration: float | None = None  # s; default: the motion's length
     simulate_latency: bool = False  # apply each plan only after its measured solve time
-    estimator: str = "truth"  # "truth" (MuJoCo state) or "kf" (IMU + leg kinematics on noisy sensors)
+    estimator: str = "truth"  # "truth" (MuJoCo state), "kf" (IMU + leg kinematics on noisy sensors) or
+    # "kf-encoders" (IMU + joint encoders, the kinematics computed in the C step; needs ClosedLoop.step_mode)
     use_ddp_gain: bool | None = None  # override the config's stance feedback switch
     use_feedback_warm_start: bool = True
     reuse_multipliers: bool = True
@@ -91,6 +92,8 @@ class SimOptions:
     frame_callback: object = None  # called as f(t, mjModel, mjData) at 30 Hz (video, viewer)
     progress: object = None  # called as f(dt_sim) after every MPC period
 
+
+NO_FEET = np.full((4, 3), np.nan)  # world feet hkd_controller_step does not read (it places them from its estimate)
 
 # Per-tick log columns: (width, dtype). Preallocated for the whole run, so memory grows only by what is recorded.
 TICK_COLUMNS = {"t": (1, np.float64), "x": (12, np.float64), "ref": (12, np.float64), "cp": (4, np.int8),
@@ -181,6 +184,9 @@ class ClosedLoop:
         self.clock = MotionClock(self.motion, self.robot)  # motion time, re-timed at touchdowns (sim/touchdown.py)
         self.reference = ReferenceGenerator(self.robot, self.motion, self.model, N=cfg.N, dt=cfg.dt)
         self.controller: Controller = controller_factory(self.robot, cfg, self.reference, opts)
+        if opts.estimator == "kf-encoders" and not self.step_mode:
+            raise ValueError("estimator 'kf-encoders' runs inside hkd_controller_step: it needs implementation 'c', "
+                             "controller 'hkd', no simulated or plant latency and swing_state 'plan'")
         self.legs = self._leg_controller(opts)
 
         # start standing at the nominal pose, feet on the ground
@@ -192,7 +198,7 @@ class ClosedLoop:
         self.truth_now = self.truth.body()  # (body state (12), R) after the last physics step
         rng = np.random.default_rng(opts.seed)
         self.estimator = None
-        if opts.estimator == "kf":  # the same simulated sensors either way; the filter in C or in Python
+        if opts.estimator != "truth":  # the same simulated sensors either way; the filter in C or in Python
             self.estimator = (KalmanEstimator(mj, rng, cfg.leg_dt) if opts.implementation == "python" else
                               KalmanEstimatorC(mj, rng, cfg.leg_dt, self.legs.c))
         self.n_physics = int(round(cfg.leg_dt / cfg.physics_dt))  # physics steps per leg tick
@@ -223,7 +229,8 @@ class ClosedLoop:
             return LegController(self.robot, self.model, self.cfg)
         use_gain = self.cfg.use_ddp_gain if opts.use_ddp_gain is None else opts.use_ddp_gain
         c = make_controller(self.robot, replace(self.cfg, use_ddp_gain=use_gain), self.motion,
-                            estimate_state=self._steps_in_c(opts) and opts.estimator == "kf")
+                            estimate_state=opts.estimator if self._steps_in_c(opts) and opts.estimator != "truth"
+                            else "off")
         if isinstance(self.controller, HKDMPC):
             self.controller.follower = PlanFollowerC(c)
         self.reference = ReferenceGeneratorC(c, self.reference)
@@ -235,8 +242,9 @@ class ClosedLoop:
         feet = self.mj.foot_positions()
         if self.estimator is None:
             body, R = self.truth_now  # the state after the last physics step: measured once per tick
-        else:
+        else:  # the feet where the estimate and the leg kinematics put them (as hkd_controller_step does)
             body, R = self.estimator.body(feet, contact, self.accel_world, self.touching)
+            feet = body[3:6] + self.estimator.rel
         q, dq = self._joints()
         noise = self.plant.sensor_noise
         if noise > 0 and self.estimator is None:
@@ -378,13 +386,18 @@ class ClosedLoop:
             if self.estimator is None:
                 body, R, feet, q, dq = self._sense(None)
                 views["body"][:], views["R"][:] = body, R.ravel(order="F")
+            elif self.opts.estimator == "kf-encoders":  # IMU and encoders: kinematics, filter and feet in C
+                th, om, accel = self.estimator.measure_imu(self.accel_world)
+                q, dq = self.estimator.encoders(*self._joints())
+                views["attitude"][:], views["body_rate"][:], views["accel_world"][:] = th, om, accel
+                feet = NO_FEET  # with an estimate the step places the feet itself
             else:  # the simulated IMU and leg kinematics; the filter runs in the step
-                feet = self.mj.foot_positions()
-                th, om, accel, rel, rel_vel, _, _ = self.estimator.measure(feet, np.zeros(4, bool), self.accel_world,
-                                                                           self.touching)
+                th, om, accel, rel, rel_vel, _, _ = self.estimator.measure(self.mj.foot_positions(), np.zeros(4, bool),
+                                                                           self.accel_world, self.touching)
                 q, dq = self._joints()
                 views["attitude"][:], views["body_rate"][:], views["accel_world"][:] = th, om, accel
                 views["foot_position"][:], views["foot_velocity"][:] = rel.ravel(), rel_vel.ravel()
+                feet = NO_FEET
             views["feet"][:], views["q"][:], views["dq"][:], views["foot_force"][:] = feet.ravel(), q, dq, forces
             status = c.step(mpc)
             if status != 0:

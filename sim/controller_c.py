@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from codegen.robot import RobotDescription
-from hkd.controller import EVENTS, SEGMENT_KINDS, Config, Controller, CPlan, Segment
+from hkd.controller import ESTIMATE_MODES, EVENTS, SEGMENT_KINDS, Config, Controller, CPlan, Segment
 
 from .config import ControllerConfig
 from .controller import Measurement
@@ -44,12 +44,13 @@ def motion_segments(motion: Motion) -> list:
 
 
 def controller_config(robot: RobotDescription, cfg: ControllerConfig, ground: float = 0.0,
-                      estimate_state: bool = False) -> Config:
+                      estimate_state: str = "off") -> Config:
     """``hkd_controller_config`` from the configuration scaled for the robot (ControllerConfig.scaled_for);
-    ``estimate_state``: hkd_controller_step runs the Kalman filter."""
+    ``estimate_state``: where hkd_controller_step's estimate comes from (hkd.controller.ESTIMATE_MODES)."""
     lower, upper = knee_branch_limits(robot)
     c = Config(swing_height=cfg.swing_height, use_ddp_gain=int(cfg.use_ddp_gain), ground=ground, N=cfg.N, dt=cfg.dt,
-               max_lead=MAX_LEAD, raibert_feedback=1, leg_dt=cfg.leg_dt, estimate_state=int(estimate_state))
+               max_lead=MAX_LEAD, raibert_feedback=1, leg_dt=cfg.leg_dt,
+               estimate_state=ESTIMATE_MODES[estimate_state])
     c.w[:], c.w_terminal[:] = cfg.w, cfg.w_terminal
     for field in ("kp_joint", "kd_joint", "kd_stance_joint", "kp_landing", "kd_landing"):
         getattr(c, field)[:] = getattr(cfg, field)
@@ -58,7 +59,7 @@ def controller_config(robot: RobotDescription, cfg: ControllerConfig, ground: fl
 
 
 def make_controller(robot: RobotDescription, cfg: ControllerConfig, motion: Motion,
-                    estimate_state: bool = False) -> Controller:
+                    estimate_state: str = "off") -> Controller:
     return Controller(robot.name, motion_segments(motion), controller_config(robot, cfg,
                                                                              estimate_state=estimate_state))
 
@@ -84,8 +85,8 @@ class KalmanEstimatorC(KalmanEstimator):
     def s(self, value) -> None:  # the Python filter's start marker
         self._started = value is not None
 
-    def start(self, p: np.ndarray, v: np.ndarray, rel: np.ndarray) -> None:
-        super().start(p, v, rel)  # marks the start (self.s) for measure()
+    def start(self, p: np.ndarray, v: np.ndarray, rel: np.ndarray | None) -> None:
+        self._started = True  # the start for measure(); the feet come from the first update's kinematics
         if self.in_step:
             self.c.start_estimate(p, v)
         else:

@@ -10,7 +10,9 @@ import numpy as np
 from .mujoco_robot import MujocoRobot
 from .rotations import cross, euler_to_rotation, rotation_to_euler
 
-ESTIMATORS = ("truth", "kf")
+# "kf": the Kalman filter on the IMU and leg kinematics as MuJoCo measures them, with noise; "kf-encoders": the same
+# filter on the IMU and noisy joint encoders, the kinematics computed by the controller (hkd_controller_step only)
+ESTIMATORS = ("truth", "kf", "kf-encoders")
 
 
 class GroundTruth:
@@ -35,7 +37,25 @@ class GroundTruth:
         return np.concatenate([th, d.qpos[a:a + 3] + c, om_b, v]), euler_to_rotation(th)
 
 
-NOISE = {"attitude": 2e-3, "gyro": 0.01, "accel": 0.05, "kin_pos": 3e-3, "kin_vel": 0.05}
+def mujoco_foot_kinematics(mj: MujocoRobot, xt: np.ndarray, feet: np.ndarray,
+                           vel6: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The exact leg-kinematics measurement from MuJoCo's state, world axes: (foot-sphere centre - CoM (4, 3), the
+    velocity of the sphere's lowest point - the CoM's (4, 3)), for the HKD body state xt and the world feet."""
+    m, d = mj.model, mj.data
+    vel6 = np.zeros(6) if vel6 is None else vel6
+    vel = np.zeros((4, 3))
+    down = np.array([0.0, 0.0, -mj.robot.foot_radius])
+    for j, b in enumerate(mj.foot_body):
+        # the contact point's velocity (the sphere rolls: its centre moves while the contact point is still),
+        # from the foot body's velocity at its CoM
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, int(b), vel6, 0)
+        arm = d.xpos[b] - d.xipos[b] + down
+        vel[j] = vel6[3:6] + np.cross(vel6[0:3], arm) - xt[9:12]
+    return feet - xt[3:6], vel
+
+
+NOISE = {"attitude": 2e-3, "gyro": 0.01, "accel": 0.05, "kin_pos": 3e-3, "kin_vel": 0.05,
+         "encoder_q": 1e-3, "encoder_dq": 0.1}  # rad, rad/s: "kf-encoders"' joint sensors
 ACCEL_BIAS_MAX = 0.1  # m/s^2 per axis, the simulated sensor's bias
 FOOT_STANCE_DRIFT = 1e-3  # m / sqrt(s): a stance foot's random walk
 FOOT_SWING_DRIFT = 10.0  # m / sqrt(s): a swing foot is not tracked
@@ -77,16 +97,8 @@ class KalmanEstimator:
 
     def _foot_kinematics(self, xt: np.ndarray, feet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(foot - CoM (4, 3), foot velocity - CoM velocity (4, 3)), world, as leg kinematics measure them."""
-        m, d = self.mj.model, self.mj.data
-        rel = feet - xt[3:6] + self.rng.normal(0, NOISE["kin_pos"], (4, 3))
-        vel = np.zeros((4, 3))
-        down = np.array([0.0, 0.0, -self.mj.robot.foot_radius])
-        for j, b in enumerate(self.mj.foot_body):
-            # the contact point's velocity (the sphere rolls: its centre moves while the contact point is still),
-            # from the foot body's velocity at its CoM
-            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, int(b), self._vel6, 0)
-            arm = d.xpos[b] - d.xipos[b] + down
-            vel[j] = self._vel6[3:6] + np.cross(self._vel6[0:3], arm) - xt[9:12]
+        rel, vel = mujoco_foot_kinematics(self.mj, xt, feet, self._vel6)
+        rel = rel + self.rng.normal(0, NOISE["kin_pos"], (4, 3))
         return rel, vel + self.rng.normal(0, NOISE["kin_vel"], (4, 3))
 
     def body(self, feet_measured: np.ndarray, contact: np.ndarray, accel_world: np.ndarray,
@@ -101,13 +113,31 @@ class KalmanEstimator:
         th = xt[0:3] + self.rng.normal(0, NOISE["attitude"], 3)
         om = xt[6:9] + self.rng.normal(0, NOISE["gyro"], 3)
         rel, rel_vel = self._foot_kinematics(xt, feet_measured)
+        self.rel = rel  # the kinematics' feet relative to the CoM: the loop places the feet at estimate + rel
         if self.s is None:
             self.start(xt[3:6], xt[9:12], rel)
         sensed = np.ones(4, bool) if touching is None else np.asarray(touching, bool)  # the foot force sensors
         accel = accel_world + self.bias + self.rng.normal(0, NOISE["accel"], 3)
         return th, om, accel, rel, rel_vel, np.asarray(contact, dtype=bool), sensed
 
-    def start(self, p: np.ndarray, v: np.ndarray, rel: np.ndarray) -> None:
+    def measure_imu(self, accel_world: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The noisy IMU of one tick for a filter that computes its leg kinematics from the encoders ("kf-encoders"):
+        (attitude, body rate, accelerometer); the first call also sets the filter's start from the truth."""
+        xt, _ = self.truth.body()
+        th = xt[0:3] + self.rng.normal(0, NOISE["attitude"], 3)
+        om = xt[6:9] + self.rng.normal(0, NOISE["gyro"], 3)
+        if self.s is None:
+            self.start(xt[3:6], xt[9:12], None)
+        return th, om, accel_world + self.bias + self.rng.normal(0, NOISE["accel"], 3)
+
+    def encoders(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Joint angles and rates as "kf-encoders"' noisy encoders give them."""
+        return (q + self.rng.normal(0, NOISE["encoder_q"], q.shape),
+                dq + self.rng.normal(0, NOISE["encoder_dq"], dq.shape))
+
+    def start(self, p: np.ndarray, v: np.ndarray, rel: np.ndarray | None) -> None:
+        if rel is None:
+            raise ValueError("the Python filter needs the feet to start (rel); kf-encoders runs in C only")
         self.s = np.concatenate([p, v, np.zeros(3), (p + rel).ravel()])
 
     def filter(self, th, om, accel, rel, rel_vel, contact, sensed) -> tuple[np.ndarray, np.ndarray]:

@@ -53,6 +53,7 @@ SIGNATURES = [
     ("grf_reference", [4], [12]),
     ("foot_positions", [6, 12], [12]),
     ("leg_kinematics", [12], [12, 36]),
+    ("foot_kinematics", [3, 3, 12, 12], [12, 12]),
 ]
 assert [name for name, _, _ in SIGNATURES] == list(FUNCTIONS[:len(SIGNATURES)]), "SIGNATURES out of the ABI's order"
 

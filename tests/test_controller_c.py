@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from hkd.abi import REF
-from hkd.controller import ControllerError
+from hkd.controller import ESTIMATE_MODES, ControllerError
 from hkd.model import CompiledModel
 from sim.closed_loop import ClosedLoop, SimOptions
 from sim.config import load_config
@@ -189,6 +189,38 @@ def test_step_mode_applies_only_where_the_step_does_everything():
                  dict(implementation="c-parts"), dict(implementation="python")):
         assert not ClosedLoop(SimOptions(robot="a1", motion="trot", **opts)).step_mode, opts
     assert ClosedLoop(SimOptions(robot="a1", motion="trot", estimator="kf")).step_mode
+
+
+def test_kf_encoders_needs_the_step():
+    for opts in (dict(simulate_latency=True), dict(implementation="c-parts"), dict(implementation="python")):
+        with pytest.raises(ValueError, match="kf-encoders"):
+            ClosedLoop(SimOptions(robot="a1", motion="trot", estimator="kf-encoders", **opts))
+
+
+@pytest.mark.parametrize("robot,name", [("a1", "trot"), ("a1", "bound"), ("mini_cheetah", "trot")])
+def test_the_step_estimates_from_imu_and_encoders_alone(robot, name):
+    """HKD_ESTIMATE_KF_ENCODERS: the step gets the IMU, noisy encoders and foot forces, and the world feet as NaN (so
+    reading them would fail the run); it computes the foot kinematics and the feet itself. The estimate follows the
+    truth and the run tracks like the ground-truth run. (The Mini Cheetah's bound is left out: its stance feet slip
+    backwards in the push, the filter takes them as still and reads the body 0.03 m/s fast, and the run goes 6-8 %
+    slower than on ground truth; bench/estimator_study.py shows it.)"""
+    loop = ClosedLoop(SimOptions(robot=robot, motion=name, duration=3.0, estimator="kf-encoders", seed=1))
+    assert loop.step_mode and loop.legs.c.config.estimate_state == ESTIMATE_MODES["kf-encoders"]
+    errors, physics_steps = [], loop.physics_steps
+
+    def compared(tau):
+        errors.append(loop.legs.c.command_views["body"] - loop.truth_now[0])  # the last step's estimate - truth
+        return physics_steps(tau)
+
+    loop.physics_steps = compared
+    run = loop.run()
+    truth = _run(robot, name, "c", 3.0)[1]
+    assert not run.metrics["fell"], run.metrics["fall_reason"]
+    err = np.array(errors)[250:]  # after the first 0.5 s
+    assert np.all(np.sqrt((err[:, 9:12] ** 2).mean(axis=0)) < 0.05), err[:, 9:12]  # CoM velocity, m/s
+    assert np.sqrt((err[:, 5] ** 2).mean()) < 0.03  # height, m, as in test_estimation.py; seen 0.025 (bound)
+    assert run.metrics["max_pitch"] < truth.metrics["max_pitch"] + 0.1
+    assert abs(run.metrics["mean_forward_velocity"] - truth.metrics["mean_forward_velocity"]) < 0.05
 
 
 def test_bad_inputs_return_a_status_and_change_nothing(a1):

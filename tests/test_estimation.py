@@ -4,10 +4,16 @@ ground truth (the filter it replaced let every bound fall)."""
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pytest
 
+from codegen.robot import load_robot
+from conftest import ROBOTS
+from hkd.model import CompiledModel
 from sim.closed_loop import ClosedLoop, SimOptions, run
+from sim.estimation import GroundTruth, mujoco_foot_kinematics
+from sim.mujoco_robot import MujocoRobot
 
 
 def estimated_run(robot: str, motion: str, seed: int) -> tuple[ClosedLoop, np.ndarray]:
@@ -49,3 +55,22 @@ def test_bound_on_the_estimate_is_like_ground_truth(robot):
         assert not m["fell"], (seed, m["fell_at"], m["fall_reason"])
         assert m["max_pitch"] < truth["max_pitch"] + 0.15, (seed, m["max_pitch"], truth["max_pitch"])
         assert abs(m["mean_forward_velocity"] - truth["mean_forward_velocity"]) < 0.1, seed
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_generated_foot_kinematics_is_what_mujoco_measures(robot):
+    """The generated foot_kinematics (codegen/model.py: from attitude, body rate and encoders, a rolling foot) against
+    MuJoCo's own kinematics of its MJCF, at random poses, joint angles and velocities of the whole robot."""
+    description, model = load_robot(robot), CompiledModel(robot)
+    mj, rng = MujocoRobot(description), np.random.default_rng(3)
+    truth = GroundTruth(mj)
+    for _ in range(10):
+        q = description.q_default.reshape(12) + rng.uniform(-0.3, 0.3, 12)
+        mj.set_pose(rng.uniform(-0.4, 0.4, 3), [0.0, 0.0, 0.4], q)
+        mj.data.qvel[:] = rng.uniform(-4, 4, mj.model.nv)
+        mujoco.mj_forward(mj.model, mj.data)
+        xt, _ = truth.body()
+        want = mujoco_foot_kinematics(mj, xt, mj.foot_positions())
+        got = model.fn["foot_kinematics"](xt[0:3], xt[6:9], mj.joint_positions(), mj.data.qvel[mj.dof_adr])
+        np.testing.assert_allclose(got[0], want[0].ravel(), atol=1e-12)  # seen 2e-16 m
+        np.testing.assert_allclose(got[1], want[1].ravel(), atol=1e-12)  # seen 1e-15 m/s

@@ -115,6 +115,18 @@ typedef struct hkd_estimator_input {
   int touching[4];          /* sensed contact (0/1) */
 } hkd_estimator_input;
 
+/* Where hkd_controller_step's state estimate comes from (config.estimate_state). */
+typedef enum hkd_estimate_mode {
+  HKD_ESTIMATE_OFF = 0,      /* hkd_sensors.body and R are the caller's estimate */
+  HKD_ESTIMATE_KF = 1,       /* the Kalman filter on the sensors' IMU and the caller's foot kinematics
+                                (hkd_sensors.foot_position, foot_velocity); the world feet are the estimate's,
+                                p + foot_position (hkd_sensors.feet is ignored) */
+  HKD_ESTIMATE_KF_ENCODERS = 2 /* the Kalman filter on the IMU and the joint encoders: the step computes the foot
+                                  kinematics from attitude, body_rate, q and dq (the generated foot_kinematics) and
+                                  the world feet from its estimate; hkd_sensors.feet, foot_position and foot_velocity
+                                  are ignored. What a robot has: IMU, encoders, foot force. */
+} hkd_estimate_mode;
+
 /* The controller's configuration; hkd_controller_config_default fills it for a model. */
 typedef struct hkd_controller_config {
   double swing_height;      /* m (HKD_DEFAULT_SWING_HEIGHT) */
@@ -132,15 +144,14 @@ typedef struct hkd_controller_config {
   double leg_dt;            /* s, hkd_controller_step's period (HKD_DEFAULT_LEG_DT); dt must be a multiple */
   double w[HKD_NW];         /* the MPC's running weights (hkd_model.h layout; 0 by default: give sim/controller.toml's) */
   double w_terminal[HKD_NWT]; /* its terminal weights */
-  int estimate_state;       /* 0: hkd_sensors.body and R are the estimate; 1: hkd_controller_step runs the Kalman
-                               filter on hkd_sensors' IMU and foot kinematics (hkd_controller_start_estimate first) */
+  int estimate_state;       /* hkd_estimate_mode (HKD_ESTIMATE_OFF) */
 } hkd_controller_config;
 
 /* What a robot's main loop gives hkd_controller_step at each leg tick. */
 typedef struct hkd_sensors {
   double body[12];          /* state estimate [theta, p, omega (body), v] */
   double R[9];              /* world-from-body rotation of the estimate, column-major */
-  double feet[12];          /* (4x3) foot-sphere centres, world */
+  double feet[12];          /* (4x3) foot-sphere centres, world (HKD_ESTIMATE_OFF only) */
   double q[12], dq[12];     /* joint angles, rates */
   double foot_force[4];     /* normal force on each foot, N (a foot sensor; contact above
                                HKD_CONTACT_FORCE_FRACTION of m g / 4) */
@@ -148,8 +159,8 @@ typedef struct hkd_sensors {
   double attitude[3];       /* roll, pitch, yaw of the IMU's attitude estimate */
   double body_rate[3];      /* gyro, body frame */
   double accel_world[3];    /* CoM acceleration, world, gravity removed */
-  double foot_position[12]; /* (4x3) foot - CoM, world, from the leg kinematics */
-  double foot_velocity[12]; /* (4x3) foot velocity - CoM velocity, world */
+  double foot_position[12]; /* (4x3) foot - CoM, world, from the leg kinematics (HKD_ESTIMATE_KF only) */
+  double foot_velocity[12]; /* (4x3) foot velocity - CoM velocity, world (HKD_ESTIMATE_KF only) */
 } hkd_sensors;
 
 /* What hkd_controller_step gives back. */

@@ -45,7 +45,7 @@ static int config_valid(const hkd_controller_config* c) {
     return 0;
   if (c->use_ddp_gain != 0 && c->use_ddp_gain != 1) return 0;
   if (c->raibert_feedback != 0 && c->raibert_feedback != 1) return 0;
-  if (c->estimate_state != 0 && c->estimate_state != 1) return 0;
+  if (c->estimate_state < HKD_ESTIMATE_OFF || c->estimate_state > HKD_ESTIMATE_KF_ENCODERS) return 0;
   if (c->N < 1 || c->N > HKD_MAX_HORIZON || !(isfinite(c->dt) && c->dt > 0.0 && c->dt <= HKD_MAX_DT)) return 0;
   if (!nonnegative_finite(&c->max_lead, 1) || !nonnegative_finite(c->w, HKD_NW) ||
       !nonnegative_finite(c->w_terminal, HKD_NWT))
@@ -114,7 +114,8 @@ static layout plan_layout(const hkd_model* m, int n, int N) {
 static int model_usable(const hkd_model* m) {
   return m->max_sz_arg >= 2 && m->max_sz_res >= 2 && m->max_sz_iw >= 0 && m->max_sz_w >= 0 &&
          m->max_sz_arg < (1 << 20) && m->max_sz_res < (1 << 20) && m->max_sz_iw < (1 << 24) &&
-         m->max_sz_w < (1 << 24) && m->fn[HKD_FN_LEG_KINEMATICS].eval && m->fn[HKD_FN_FOOT_POSITIONS].eval;
+         m->max_sz_w < (1 << 24) && m->fn[HKD_FN_LEG_KINEMATICS].eval && m->fn[HKD_FN_FOOT_POSITIONS].eval &&
+         m->fn[HKD_FN_FOOT_KINEMATICS].eval;
 }
 
 size_t hkd_controller_memory_size(const hkd_model* model, const hkd_controller_config* config, int n_segments) {

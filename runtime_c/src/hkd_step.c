@@ -25,14 +25,16 @@ hkd_status hkd_step_check(const hkd_model* model, const hkd_controller* c, const
   const hkd_settings* st = hkd_mpc_settings(mpc);
   if (!st || st->N != c->config.N || st->dt != c->config.dt) return HKD_ERR_INVALID_SETTINGS;
   if (model != c->model) return HKD_ERR_MODEL_MISMATCH;
-  if (c->config.estimate_state && !c->estimate_started) return HKD_ERR_NOT_INITIALIZED;
-  const int given = !c->config.estimate_state; /* the estimate is the caller's */
-  if ((given && (!hkd_all_finite(s->body, 12) || !hkd_all_finite(s->R, 9))) || !hkd_all_finite(s->feet, 12) ||
-      !hkd_all_finite(s->q, 12) || !hkd_all_finite(s->dq, 12) || !hkd_all_finite(s->foot_force, 4))
+  const int mode = c->config.estimate_state;
+  if (mode != HKD_ESTIMATE_OFF && !c->estimate_started) return HKD_ERR_NOT_INITIALIZED;
+  if (!hkd_all_finite(s->q, 12) || !hkd_all_finite(s->dq, 12) || !hkd_all_finite(s->foot_force, 4))
     return HKD_ERR_NONFINITE_INPUT;
-  if (!given && (!hkd_all_finite(s->attitude, 3) || !hkd_all_finite(s->body_rate, 3) ||
-                 !hkd_all_finite(s->accel_world, 3) || !hkd_all_finite(s->foot_position, 12) ||
-                 !hkd_all_finite(s->foot_velocity, 12)))
+  if (mode == HKD_ESTIMATE_OFF) /* the estimate is the caller's */
+    return hkd_all_finite(s->body, 12) && hkd_all_finite(s->R, 9) && hkd_all_finite(s->feet, 12)
+               ? HKD_SUCCESS : HKD_ERR_NONFINITE_INPUT;
+  if (!hkd_all_finite(s->attitude, 3) || !hkd_all_finite(s->body_rate, 3) || !hkd_all_finite(s->accel_world, 3))
+    return HKD_ERR_NONFINITE_INPUT;
+  if (mode == HKD_ESTIMATE_KF && (!hkd_all_finite(s->foot_position, 12) || !hkd_all_finite(s->foot_velocity, 12)))
     return HKD_ERR_NONFINITE_INPUT;
   return HKD_SUCCESS;
 }
@@ -49,18 +51,33 @@ const hkd_estimator* hkd_controller_estimator(const hkd_controller* controller) 
 }
 
 /* config.estimate_state: the Kalman filter on the sensors' IMU and kinematics with this tick's contacts; the
- * estimate into the sensors' body and R (a copy the step uses). */
+ * estimate into the sensors' body and R (a copy the step uses), and the world feet as the estimate places them,
+ * p + (foot - CoM): a robot knows its feet only relative to its body, and true feet beside an estimated body would
+ * give the MPC wrong lever arms (A1's trot pitched to 0.39 rad so, against 0.07 on ground truth). With
+ * HKD_ESTIMATE_KF_ENCODERS the kinematics come from the encoders. */
 hkd_status hkd_step_estimate(const hkd_model* model, hkd_controller* c, const hkd_commands* out, hkd_sensors* s) {
-  if (!c->config.estimate_state) return HKD_SUCCESS;
+  const int mode = c->config.estimate_state;
+  if (mode == HKD_ESTIMATE_OFF) return HKD_SUCCESS;
   hkd_estimator_input in;
   memcpy(in.attitude, s->attitude, sizeof in.attitude);
   memcpy(in.body_rate, s->body_rate, sizeof in.body_rate);
   memcpy(in.accel_world, s->accel_world, sizeof in.accel_world);
-  memcpy(in.foot_position, s->foot_position, sizeof in.foot_position);
-  memcpy(in.foot_velocity, s->foot_velocity, sizeof in.foot_velocity);
+  if (mode == HKD_ESTIMATE_KF_ENCODERS) {
+    const double* args[4] = {s->attitude, s->body_rate, s->q, s->dq};
+    double* res[2] = {in.foot_position, in.foot_velocity};
+    if (hkd_controller_eval(c, &c->leg_work, HKD_FN_FOOT_KINEMATICS, args, res) != 0) return HKD_ERR_MODEL_EVAL;
+    if (!hkd_all_finite(in.foot_position, 12) || !hkd_all_finite(in.foot_velocity, 12))
+      return HKD_ERR_NONFINITE_INPUT;
+  } else {
+    memcpy(in.foot_position, s->foot_position, sizeof in.foot_position);
+    memcpy(in.foot_velocity, s->foot_velocity, sizeof in.foot_velocity);
+  }
   memcpy(in.contact, out->contact, sizeof in.contact);
   memcpy(in.touching, out->touching, sizeof in.touching);
-  return hkd_estimator_update(model, &c->estimator, &in, s->body, s->R);
+  const hkd_status st = hkd_estimator_update(model, &c->estimator, &in, s->body, s->R);
+  if (st == HKD_SUCCESS)
+    for (int k = 0; k < 12; ++k) s->feet[k] = s->body[3 + k % 3] + in.foot_position[k];
+  return st;
 }
 
 double hkd_step_begin(const hkd_model* model, hkd_controller* c, const hkd_sensors* sensors, hkd_commands* out) {

@@ -162,20 +162,34 @@ static void error_paths(const hkd_model* m, hkd_controller* c) {
 
 /* hkd_controller_step on a robot that stays where the plan's first node is: replans every dt / leg_dt ticks, the
  * torques finite and within the limits, the plan's age below one replan period; a solver of another N refused. */
-static void step_loop(const hkd_model* m, const hkd_segment* seg, int n_segments) {
-  hkd_controller_config cfg;
-  hkd_controller_config_default(m, &cfg);
-  for (int i = 0; i < 12; ++i) cfg.w[i] = cfg.w_terminal[i] = 1.0;
-  for (int i = 12; i < HKD_NW; ++i) cfg.w[i] = 1e-3;
-  cfg.w[HKD_W_TORQUE_FRACTION] = 0.9;
-  cfg.w[HKD_W_REACH_FRACTION] = cfg.w_terminal[HKD_WT_REACH_FRACTION] = 0.97;
-  hkd_controller* c = NULL;
-  CHECK(hkd_controller_new(m, &cfg, seg, n_segments, &c) == HKD_SUCCESS, "new");
+static void step_config(const hkd_model* m, hkd_controller_config* cfg) {
+  hkd_controller_config_default(m, cfg);
+  for (int i = 0; i < 12; ++i) cfg->w[i] = cfg->w_terminal[i] = 1.0;
+  for (int i = 12; i < HKD_NW; ++i) cfg->w[i] = 1e-3;
+  cfg->w[HKD_W_TORQUE_FRACTION] = 0.9;
+  cfg->w[HKD_W_REACH_FRACTION] = cfg->w_terminal[HKD_WT_REACH_FRACTION] = 0.97;
+}
+
+/* A controller and a default solver for the step tests; 0 if either could not be made. */
+static int step_pair(const hkd_model* m, const hkd_controller_config* cfg, const hkd_segment* seg, int n_segments,
+                     hkd_controller** c, hkd_mpc** mpc) {
+  *c = NULL;
+  *mpc = NULL;
+  CHECK(hkd_controller_new(m, cfg, seg, n_segments, c) == HKD_SUCCESS, "new");
   hkd_settings settings;
   hkd_settings_default(&settings);
-  hkd_mpc* mpc = NULL;
-  CHECK(hkd_mpc_new(m, &settings, &mpc) == HKD_SUCCESS, "solver");
-  if (!c || !mpc) return;
+  CHECK(hkd_mpc_new(m, &settings, mpc) == HKD_SUCCESS, "solver");
+  return *c && *mpc;
+}
+
+static void step_loop(const hkd_model* m, const hkd_segment* seg, int n_segments) {
+  hkd_controller_config cfg;
+  step_config(m, &cfg);
+  hkd_controller* c;
+  hkd_mpc* mpc;
+  if (!step_pair(m, &cfg, seg, n_segments, &c, &mpc)) return;
+  hkd_settings settings;
+  hkd_settings_default(&settings);
   hkd_sensors s;
   memset(&s, 0, sizeof s);
   s.body[5] = m->standing_height + m->com_in_trunk[2];
@@ -212,6 +226,43 @@ static void step_loop(const hkd_model* m, const hkd_segment* seg, int n_segments
   CHECK(hkd_controller_step(m, c, mpc, &s, &cmd) == HKD_SUCCESS && cmd.motion_time == 0.0 && cmd.replanned,
         "restart");
   hkd_mpc_free(other);
+  hkd_mpc_free(mpc);
+  hkd_controller_free(c);
+}
+
+/* HKD_ESTIMATE_KF_ENCODERS on a robot standing still at its default joints: the step computes the feet from the
+ * encoders (the world feet and the caller's kinematics are NaN: not read), and the estimate stays at the start. */
+static void encoder_step_loop(const hkd_model* m, const hkd_segment* seg, int n_segments) {
+  hkd_controller_config cfg;
+  step_config(m, &cfg);
+  cfg.estimate_state = HKD_ESTIMATE_KF_ENCODERS + 1;
+  hkd_controller* c = NULL;
+  CHECK(hkd_controller_new(m, &cfg, seg, n_segments, &c) == HKD_ERR_INVALID_SETTINGS, "estimate mode 3");
+  cfg.estimate_state = HKD_ESTIMATE_KF_ENCODERS;
+  hkd_mpc* mpc;
+  if (!step_pair(m, &cfg, seg, n_segments, &c, &mpc)) return;
+  hkd_sensors s;
+  memset(&s, 0, sizeof s);
+  for (int k = 0; k < 12; ++k) s.feet[k] = s.foot_position[k] = s.foot_velocity[k] = s.body[k] = NAN;
+  memcpy(s.q, m->q_default, sizeof s.q);
+  for (int j = 0; j < 4; ++j) s.foot_force[j] = m->mass * HKD_GRAVITY / 4;
+  const double p0[3] = {0.0, 0.0, m->standing_height + m->com_in_trunk[2]}, v0[3] = {0.0, 0.0, 0.0};
+  hkd_commands cmd;
+  memset(&cmd, 0, sizeof cmd);
+  CHECK(hkd_controller_step(m, c, mpc, &s, &cmd) == HKD_ERR_NOT_INITIALIZED, "step before the estimate's start");
+  CHECK(hkd_controller_start_estimate(c, p0, v0) == HKD_SUCCESS, "start estimate");
+  double worst = 0.0;
+  for (int tick = 0; tick < 250; ++tick) {
+    const hkd_status st = hkd_controller_step(m, c, mpc, &s, &cmd);
+    CHECK(st == HKD_SUCCESS, "encoder step %d: %s", tick, hkd_status_message(st));
+    for (int i = 0; i < 3; ++i) worst = fmax(worst, fmax(fabs(cmd.body[3 + i] - p0[i]), fabs(cmd.body[9 + i])));
+    for (int n = 0; n < 12; ++n) CHECK(isfinite(cmd.tau[n]), "tau %g", cmd.tau[n]);
+  }
+  /* the standing feet from the encoders at q_default sit at the ground below p0 (standing_height), so the filter has
+   * nothing to move; seen below 1e-12 */
+  CHECK(worst < 1e-6, "the standing estimate moved by %g", worst);
+  s.q[4] = NAN;
+  CHECK(hkd_controller_step(m, c, mpc, &s, &cmd) == HKD_ERR_NONFINITE_INPUT, "NaN encoder");
   hkd_mpc_free(mpc);
   hkd_controller_free(c);
 }
@@ -294,6 +345,7 @@ int main(void) {
   if (c) closed_loop(m, c);
   hkd_controller_free(c);
   step_loop(m, seg, 2);
+  encoder_step_loop(m, seg, 2);
   printf("%s controller: %s (%d failures)\n", m->name, failures ? "FAILED" : "ok", failures);
   return failures ? 1 : 0;
 }
