@@ -51,10 +51,14 @@ def nominal_footholds(model: CompiledModel) -> Array:
     return feet
 
 
-def raibert_foothold(p_hip: Array, v_ref: Array, v_measured: Array, stance_time: float, height: float) -> Array:
+def raibert_foothold(p_hip: Array, v_ref: Array, v_measured: Array, stance_time: float, height: float,
+                     v_stance: Array | None = None) -> Array:
     """Raibert heuristic: hip position under the body at touchdown + v_ref T_stance / 2 + sqrt(h/g)(v - v_ref),
-    in the horizontal plane (2,) -> (2,). The feedback term steps towards a velocity error to cancel it."""
-    return p_hip + 0.5 * stance_time * v_ref + math.sqrt(max(height, 0.0) / GRAVITY) * (v_measured - v_ref)
+    in the horizontal plane (2,) -> (2,). The feedback term steps towards a velocity error to cancel it.
+    ``v_stance``: the reference's mean velocity over the stance, where it changes (v_ref if None): the foot then
+    lands under the hip's mid-stance position."""
+    v_stance = v_ref if v_stance is None else v_stance
+    return p_hip + 0.5 * stance_time * v_stance + math.sqrt(max(height, 0.0) / GRAVITY) * (v_measured - v_ref)
 
 
 @dataclass
@@ -158,10 +162,14 @@ class ReferenceGenerator:
                 else:
                     yaw = body[k, 2]
                     hip = body[k, 3:5] + (rot_z(yaw) @ self.nominal[j])[0:2]
-                    t_st = (end - k) * self.dt if end <= self.N else self.motion.stance_time(t0 + k * self.dt)
                     v_ref = body[k, 9:11]
+                    if end <= self.N:  # v_ref T_stance / 2 as the reference's travel over the stance: a push that
+                        # speeds up puts the foot under its mid-stance hip, not behind it
+                        t_st, v_mean = (end - k) * self.dt, body[k:end, 9:11].mean(axis=0)
+                    else:
+                        t_st, v_mean = self.motion.stance_time(t0 + k * self.dt), v_ref
                     xy = raibert_foothold(hip, v_ref, v_meas if self.feedback else v_ref, t_st,
-                                          body[k, 5] - self.ground)
+                                          body[k, 5] - self.ground, v_mean)
                     foot = np.array([xy[0], xy[1], self.ground + r])
                 refs[k:end, cols] = foot - body[k:end, 3:6]
         # eq. (4), m g over the stance legs, plus in a jump the force its reference accelerates with (sim/jumps.py)

@@ -254,3 +254,28 @@ def test_reference_torque_maps_are_the_generated_map(name):
         for k in (0, 17, 50):
             (want,) = compiled(name).fn["stance_torque_map"](refs[k, REF.body.slice][0:3], gen.q_map[k].ravel())
             np.testing.assert_allclose(refs[k, REF.torque_map.slice], np.asarray(want).ravel(), atol=1e-12)
+
+
+def test_a_push_that_speeds_up_plants_its_feet_under_the_mid_stance_hips():
+    """A1's run-jump-run push speeds the body from 1.2 to 2.4 m/s in 0.3 s. A foot that lands in the bound before it
+    and stays down through the push is planted under its hip's mid-stance position (within one step's travel), not
+    v T / 2 ahead at the touchdown's speed: that left the rear feet 0.3 m behind their hips at take-off, beyond
+    reach, and A1 fell (2026-12-19)."""
+    rb, motion = robot("a1"), load_motion("run_jump_run")
+    gen = ReferenceGenerator(rb, motion, compiled("a1"), feedback=False)
+    push = next(t for s, t in zip(motion.segments, motion.starts) if s.gait == "jump")
+    x = standing_state(rb)
+    x[9] = 1.2
+    contacts, refs = gen(push - 0.15, x)
+    body = refs[:, REF.body.slice]
+    checked = 0
+    for j in range(NLEG):
+        edges = np.diff(np.concatenate([[0], contacts[:, j], [0]]))
+        for k, end in zip(np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]):
+            if k == 0 or end > gen.N or body[end - 1, 9] - body[k, 9] < 0.5:  # a stance that speeds up by 0.5 m/s
+                continue
+            hip = body[[k, end - 1], 3:5] + gen.nominal[j, 0:2]  # yaw 0
+            foot = refs[k, REF.foothold.leg(j)][0:2] + body[k, 3:5]
+            assert np.all(np.abs(foot - hip.mean(axis=0)) < 2.4 * gen.dt), (j, foot, hip)
+            checked += 1
+    assert checked >= 2, "no stance through the push inside the horizon"

@@ -122,7 +122,14 @@ static void footholds(const hkd_controller* c, const int* contacts, double t0, c
       const double gain = sqrt((height > 0.0 ? height : 0.0) / HKD_GRAVITY);
       for (int a = 0; a < 2; ++a) {
         const double v_ref = b[9 + a], v_meas = c->config.raibert_feedback ? x[9 + a] : v_ref;
-        foot[a] = hip[a] + 0.5 * stance * v_ref + gain * (v_meas - v_ref);
+        double v_stance = v_ref; /* the reference's mean velocity over a stance inside the horizon: a push that
+                                    speeds up puts the foot under its mid-stance hip, not behind it */
+        if (end <= N) {
+          v_stance = 0.0;
+          for (int i = k; i < end; ++i) v_stance += c->body[HKD_NB * i + 9 + a];
+          v_stance /= end - k;
+        }
+        foot[a] = hip[a] + 0.5 * stance * v_stance + gain * (v_meas - v_ref);
       }
       foot[2] = ground + c->model->foot_radius;
     }
