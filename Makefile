@@ -14,7 +14,7 @@
 #   make fuzz [FUZZ_SEED=1 FUZZ_INPUTS=20000]   random inputs and call sequences through the C API under ASan +
 #                              UBSan (A1 model); make test runs a short one
 #   make example               install into build/install, build examples/stand_replan.c against it, run it
-#   make example-mujoco        the whole controller in C on MuJoCo's C API (examples/mujoco_c), A1 trot, no Python
+#   make example-mujoco        the whole controller in C on MuJoCo's C API (examples/mujoco_c), A1 and Mini Cheetah
 #   make install PREFIX=/usr/local   headers into PREFIX/include/hkd, libraries into PREFIX/lib
 #   make sim-suite             every motion on both robots in MuJoCo, summary in build/sim/suite.json
 #   make compare               HKD-MPC against the convex MPC baseline, side by side (build/compare/compare.md)
@@ -197,19 +197,23 @@ example: all
 	  -l:liba1_hkd.a -l:libhkd_runtime.a -lm -o build/stand_replan
 	build/stand_replan
 
-# The whole controller in C on MuJoCo's C API (examples/mujoco_c): A1's trot at 0.5 then 1.0 m/s, no Python at run
-# time; `hkd export-c` writes its configuration header from sim/controller.toml and the motion file.
+# The whole controller in C on MuJoCo's C API (examples/mujoco_c): each robot's trot at 0.5 then 1.0 m/s, no Python
+# at run time; `hkd export-c` writes its configuration header from sim/controller.toml and the motion file.
 MUJOCO_PY_DIR = $$($(VPY) -c 'import mujoco, os; print(os.path.dirname(mujoco.__file__))')
-build/examples/a1_trot_fast.h: $(STAMP) sim/controller.toml sim/motions/trot_fast.toml sim/controller_c.py \
-  robots/a1/robot.toml
-	$(VPY) -m sim.cli export-c --robot a1 --motion trot_fast --out $@
-build/examples/mujoco_loop: examples/mujoco_c/mujoco_loop.c build/examples/a1_trot_fast.h build/a1/liba1_hkd.a \
-  build/libhkd_runtime.a
-	mj=$(MUJOCO_PY_DIR) && $(CC) $(TOOLS_CFLAGS) $(RT_INCLUDES) -Ibuild/examples -isystem $$mj/include \
-	  '-DEXPORT_HEADER="a1_trot_fast.h"' -DROBOT_MODEL=a1_model $< build/a1/liba1_hkd.a build/libhkd_runtime.a \
-	  $$(ls $$mj/libmujoco.so.* | head -n 1) -Wl,-rpath,$$mj -lm -o $@
-example-mujoco: build/examples/mujoco_loop
-	build/examples/mujoco_loop robots/a1/a1.xml
+EXAMPLE_ROBOTS = a1 mini_cheetah
+define MUJOCO_EXAMPLE
+build/examples/$(1)_trot_fast.h: $$(STAMP) sim/controller.toml sim/motions/trot_fast.toml sim/controller_c.py \
+  robots/$(1)/robot.toml
+	$$(VPY) -m sim.cli export-c --robot $(1) --motion trot_fast --out $$@
+build/examples/mujoco_loop_$(1): examples/mujoco_c/mujoco_loop.c build/examples/$(1)_trot_fast.h \
+  build/$(1)/lib$(1)_hkd.a build/libhkd_runtime.a
+	mj=$$(MUJOCO_PY_DIR) && $$(CC) $$(TOOLS_CFLAGS) $$(RT_INCLUDES) -Ibuild/examples -isystem $$$$mj/include \
+	  '-DEXPORT_HEADER="$(1)_trot_fast.h"' -DROBOT_MODEL=$(1)_model $$< build/$(1)/lib$(1)_hkd.a \
+	  build/libhkd_runtime.a $$$$(ls $$$$mj/libmujoco.so.* | head -n 1) -Wl,-rpath,$$$$mj -lm -o $$@
+endef
+$(foreach r,$(EXAMPLE_ROBOTS),$(eval $(call MUJOCO_EXAMPLE,$(r))))
+example-mujoco: $(foreach r,$(EXAMPLE_ROBOTS),build/examples/mujoco_loop_$(r))
+	$(foreach r,$(EXAMPLE_ROBOTS),build/examples/mujoco_loop_$(r) robots/$(r)/$(r).xml &&) true
 
 # The main demo: A1's leap in MuJoCo, headless; metrics, plots and (if GL is available) an MP4 in build/demo/.
 # (A1's run-jump-run falls on some machines: docs/measurements.md, "The controller in C".)
@@ -224,7 +228,7 @@ bench: $(STAMP) all $(foreach r,$(ROBOT),build/$(r)/bench_model)
 	$(foreach r,$(ROBOT),$(VPY) -m bench.q_study $(r) &&) true
 	OPENBLAS_NUM_THREADS=1 $(VPY) -m bench.mpc --robot $(ROBOT)
 	OPENBLAS_NUM_THREADS=1 $(VPY) -m bench.cmpc_time --robot $(ROBOT)
-	$(MAKE) --no-print-directory build/examples/mujoco_loop build/a1/test_async
+	$(MAKE) --no-print-directory build/examples/mujoco_loop_a1 build/a1/test_async
 	OPENBLAS_NUM_THREADS=1 $(VPY) -m bench.loop_speed
 	build/a1/test_async
 

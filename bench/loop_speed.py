@@ -22,7 +22,7 @@ from codegen.robot import load_robot  # noqa: E402
 from sim.closed_loop import ClosedLoop, SimOptions  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
-C_LOOP = ROOT / "build" / "examples" / "mujoco_loop"
+C_LOOP = ROOT / "build" / "examples" / "mujoco_loop_a1"
 
 
 def python_loop(robot, motion: str, duration: float, implementation: str) -> float:
