@@ -24,7 +24,7 @@ from hkd.model import CompiledModel
 from .config import ControllerConfig, load_config
 from .contacts import ContactReading, ContactSensor
 from .controller import Controller, Measurement
-from .estimation import ESTIMATORS, GroundTruth, KalmanEstimator
+from .estimation import ESTIMATORS, GroundTruth, KalmanEstimator, generated_foot_kinematics
 from .gaits import Motion, load_motion
 from .touchdown import MotionClock, sensed_contact
 from .cmpc import ConvexMPC
@@ -199,8 +199,9 @@ class ClosedLoop:
         rng = np.random.default_rng(opts.seed)
         self.estimator = None
         if opts.estimator != "truth":  # the same simulated sensors either way; the filter in C or in Python
-            self.estimator = (KalmanEstimator(mj, rng, cfg.leg_dt) if opts.implementation == "python" else
-                              KalmanEstimatorC(mj, rng, cfg.leg_dt, self.legs.c))
+            kinematics = generated_foot_kinematics(self.model)
+            self.estimator = (KalmanEstimator(mj, rng, cfg.leg_dt, kinematics) if opts.implementation == "python"
+                              else KalmanEstimatorC(mj, rng, cfg.leg_dt, kinematics, self.legs.c))
         self.n_physics = int(round(cfg.leg_dt / cfg.physics_dt))  # physics steps per leg tick
         self.period = self.controller.period  # s between replans (HKD-MPC: cfg.dt; cmpc: its own rate)
         self.n_leg = int(round(self.period / cfg.leg_dt))  # leg ticks per replan
@@ -240,12 +241,12 @@ class ClosedLoop:
     def _sense(self, contact: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(body, R, feet, q, dq): the estimate (or ground truth) and the joint sensors, with the sensor noise."""
         feet = self.mj.foot_positions()
+        q, dq = self._joints()
         if self.estimator is None:
             body, R = self.truth_now  # the state after the last physics step: measured once per tick
-        else:  # the feet where the estimate and the leg kinematics put them (as hkd_controller_step does)
-            body, R = self.estimator.body(feet, contact, self.accel_world, self.touching)
-            feet = body[3:6] + self.estimator.rel
-        q, dq = self._joints()
+        else:  # the encoders' joints; the feet where the estimate and the kinematics put them (as the C step does)
+            body, R = self.estimator.body(q, dq, contact, self.accel_world, self.touching)
+            q, dq, feet = self.estimator.read.q, self.estimator.read.dq, body[3:6] + self.estimator.rel
         noise = self.plant.sensor_noise
         if noise > 0 and self.estimator is None:
             body = body + self.noise_rng.normal(0, noise, 12) * BODY_NOISE
@@ -386,18 +387,16 @@ class ClosedLoop:
             if self.estimator is None:
                 body, R, feet, q, dq = self._sense(None)
                 views["body"][:], views["R"][:] = body, R.ravel(order="F")
-            elif self.opts.estimator == "kf-encoders":  # IMU and encoders: kinematics, filter and feet in C
-                th, om, accel = self.estimator.measure_imu(self.accel_world)
-                q, dq = self.estimator.encoders(*self._joints())
-                views["attitude"][:], views["body_rate"][:], views["accel_world"][:] = th, om, accel
-                feet = NO_FEET  # with an estimate the step places the feet itself
-            else:  # the simulated IMU and leg kinematics; the filter runs in the step
-                th, om, accel, rel, rel_vel, _, _ = self.estimator.measure(self.mj.foot_positions(), np.zeros(4, bool),
-                                                                           self.accel_world, self.touching)
-                q, dq = self._joints()
-                views["attitude"][:], views["body_rate"][:], views["accel_world"][:] = th, om, accel
-                views["foot_position"][:], views["foot_velocity"][:] = rel.ravel(), rel_vel.ravel()
-                feet = NO_FEET
+            else:  # the simulated IMU and encoders; the filter runs in the step, which places the feet itself
+                if self.opts.estimator == "kf-encoders":  # and computes the kinematics
+                    self.estimator.sense(*self._joints(), self.accel_world)
+                else:
+                    _, _, _, rel, rel_vel, _, _ = self.estimator.measure(*self._joints(), np.zeros(4, bool),
+                                                                         self.accel_world, self.touching)
+                    views["foot_position"][:], views["foot_velocity"][:] = rel.ravel(), rel_vel.ravel()
+                r = self.estimator.read
+                views["attitude"][:], views["body_rate"][:], views["accel_world"][:] = r.attitude, r.body_rate, r.accel
+                q, dq, feet = r.q, r.dq, NO_FEET
             views["feet"][:], views["q"][:], views["dq"][:], views["foot_force"][:] = feet.ravel(), q, dq, forces
             status = c.step(mpc)
             if status != 0:

@@ -68,10 +68,10 @@ class KalmanEstimatorC(KalmanEstimator):
     """sim.estimation.KalmanEstimator with the filter in C (hkd_estimator); the simulated sensors stay Python, drawn
     in the same order, so a seed gives the same measurements to both."""
 
-    def __init__(self, mj, rng, dt: float, controller: Controller):
+    def __init__(self, mj, rng, dt: float, kinematics, controller: Controller):
         self.c, self._started = controller, False
         self.in_step = bool(controller.config.estimate_state)  # hkd_controller_step runs the filter
-        super().__init__(mj, rng, dt)
+        super().__init__(mj, rng, dt, kinematics)
 
     @property
     def s(self) -> np.ndarray | None:
@@ -85,8 +85,8 @@ class KalmanEstimatorC(KalmanEstimator):
     def s(self, value) -> None:  # the Python filter's start marker
         self._started = value is not None
 
-    def start(self, p: np.ndarray, v: np.ndarray, rel: np.ndarray | None) -> None:
-        self._started = True  # the start for measure(); the feet come from the first update's kinematics
+    def start(self, p: np.ndarray, v: np.ndarray, rel: np.ndarray) -> None:
+        self._started = True  # the start for sense(); the feet come from the first update's kinematics
         if self.in_step:
             self.c.start_estimate(p, v)
         else:

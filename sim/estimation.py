@@ -3,15 +3,19 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
+from hkd.model import CompiledModel
+
 from .mujoco_robot import MujocoRobot
 from .rotations import cross, euler_to_rotation, rotation_to_euler
 
-# "kf": the Kalman filter on the IMU and leg kinematics as MuJoCo measures them, with noise; "kf-encoders": the same
-# filter on the IMU and noisy joint encoders, the kinematics computed by the controller (hkd_controller_step only)
+# "kf": the Kalman filter on a noisy IMU and joint encoders, the leg kinematics computed here (with the generated
+# function); "kf-encoders": the same sensors, the kinematics computed inside hkd_controller_step (the C step only)
 ESTIMATORS = ("truth", "kf", "kf-encoders")
 
 
@@ -54,14 +58,42 @@ def mujoco_foot_kinematics(mj: MujocoRobot, xt: np.ndarray, feet: np.ndarray,
     return feet - xt[3:6], vel
 
 
-NOISE = {"attitude": 2e-3, "gyro": 0.01, "accel": 0.05, "kin_pos": 3e-3, "kin_vel": 0.05,
-         "encoder_q": 1e-3, "encoder_dq": 0.1}  # rad, rad/s: "kf-encoders"' joint sensors
+# The simulated sensors' white noise: the IMU's attitude (rad), gyro (rad/s), accelerometer (m/s^2) and the joint
+# encoders (rad, rad/s). The filter's own measurement noise of the leg kinematics is kin_pos (m) and kin_vel (m/s).
+NOISE = {"attitude": 2e-3, "gyro": 0.01, "accel": 0.05, "encoder_q": 1e-3, "encoder_dq": 0.1,
+         "kin_pos": 3e-3, "kin_vel": 0.05}
 ACCEL_BIAS_MAX = 0.1  # m/s^2 per axis, the simulated sensor's bias
 FOOT_STANCE_DRIFT = 1e-3  # m / sqrt(s): a stance foot's random walk
 FOOT_SWING_DRIFT = 10.0  # m / sqrt(s): a swing foot is not tracked
 BIAS_DRIFT = 1e-3  # m/s^2 / sqrt(s)
 UNTRUSTED = 1e3  # noise scale of a measurement from a foot not (yet) trusted on the ground
 TRUST_RAMP = 0.02  # s
+
+# (attitude, body rate, q, dq) -> (foot - CoM (4, 3), contact-point velocity - CoM velocity (4, 3)), world axes
+FootKinematics = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+
+def generated_foot_kinematics(model: CompiledModel) -> FootKinematics:
+    """The robot's generated ``foot_kinematics`` (the function hkd_controller_step calls with
+    HKD_ESTIMATE_KF_ENCODERS), as the leg-kinematics sensor of the Python side."""
+    f = model.fn["foot_kinematics"]
+
+    def kinematics(theta, omega, q, dq):
+        rel, vel = f(theta, omega, q, dq)
+        return np.reshape(rel, (4, 3)), np.reshape(vel, (4, 3))
+    return kinematics
+
+
+@dataclass
+class Sensors:
+    """One tick of a robot's sensors, noisy: the IMU (attitude, gyro, accelerometer: world CoM acceleration with
+    gravity removed, and the sensor's bias) and the joint encoders."""
+
+    attitude: np.ndarray
+    body_rate: np.ndarray
+    accel: np.ndarray
+    q: np.ndarray
+    dq: np.ndarray
 
 
 class KalmanEstimator:
@@ -71,73 +103,60 @@ class KalmanEstimator:
 
     Sensors, all noisy: attitude (an IMU's AHRS, 2e-3 rad) and body rate (gyro, 0.01 rad/s); the CoM acceleration
     from the accelerometer (0.05 m/s^2 white, and a constant bias of up to 0.1 m/s^2 per axis drawn from the seed);
-    each foot's position and velocity relative to the CoM from leg kinematics (3 mm, 0.05 m/s); foot contact from a
-    foot force sensor. State s = [p, v, b, f_1 .. f_4] (21): CoM position and velocity (world), the accelerometer bias,
-    the feet (world).
+    the joint encoders (1e-3 rad, 0.1 rad/s), from which the leg kinematics give each foot's position and velocity
+    relative to the CoM (the generated foot_kinematics, at the IMU's attitude and rate); foot contact from a foot force
+    sensor. State s = [p, v, b, f_1 .. f_4] (21): CoM position and velocity (world), the accelerometer bias, the feet
+    (world).
 
     - Process: p' = v, v' = a_measured - b, b and the feet constant. A foot on the ground moves by FOOT_STANCE_DRIFT;
       a swing foot is free (FOOT_SWING_DRIFT).
     - Measurements per leg: f_j - p = the kinematic foot position; for a stance foot, also -v = the kinematic foot
-      velocity (the foot is still) and f_j,z = the ground. Their noise grows as the trust in the contact falls: trust
-      is 1 for a foot that the schedule and the force sensor both put on the ground for TRUST_RAMP s, and ramps from
-      0 over the first TRUST_RAMP s of a stance (touchdown impacts, slipping), so a foot that has just landed or is
-      about to leave hardly moves the estimate.
+      velocity (the foot is still) and f_j,z = the ground. Their noise (kin_pos, kin_vel) grows as the trust in the
+      contact falls: trust is 1 for a foot that the schedule and the force sensor both put on the ground for
+      TRUST_RAMP s, and ramps from 0 over the first TRUST_RAMP s of a stance (touchdown impacts, slipping), so a foot
+      that has just landed or is about to leave hardly moves the estimate.
     """
 
-    def __init__(self, mj: MujocoRobot, rng: np.random.Generator, dt: float):
-        self.mj, self.truth, self.rng, self.dt = mj, GroundTruth(mj), rng, dt
+    def __init__(self, mj: MujocoRobot, rng: np.random.Generator, dt: float, kinematics: FootKinematics):
+        self.mj, self.truth, self.rng, self.dt, self.kinematics = mj, GroundTruth(mj), rng, dt, kinematics
         self.bias = rng.uniform(-ACCEL_BIAS_MAX, ACCEL_BIAS_MAX, 3)  # the sensor's, unknown to the filter
         self.s: np.ndarray | None = None
         self.P = np.diag([1e-6] * 3 + [1e-4] * 3 + [ACCEL_BIAS_MAX ** 2] * 3 + [1e-4] * 12)
         self.in_contact_for = np.zeros(4)  # s since the foot was last both scheduled and sensed on the ground
-        self._vel6 = np.zeros(6)
         self.F = np.eye(21)
         self.F[0:3, 3:6] = dt * np.eye(3)
         self.F[3:6, 6:9] = -dt * np.eye(3)
+        self.read: Sensors | None = None  # the last tick's sensors (the loop gives their encoders to the legs)
+        self.rel = np.zeros((4, 3))  # the last tick's feet relative to the CoM (the loop places the feet so)
 
-    def _foot_kinematics(self, xt: np.ndarray, feet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(foot - CoM (4, 3), foot velocity - CoM velocity (4, 3)), world, as leg kinematics measure them."""
-        rel, vel = mujoco_foot_kinematics(self.mj, xt, feet, self._vel6)
-        rel = rel + self.rng.normal(0, NOISE["kin_pos"], (4, 3))
-        return rel, vel + self.rng.normal(0, NOISE["kin_vel"], (4, 3))
-
-    def body(self, feet_measured: np.ndarray, contact: np.ndarray, accel_world: np.ndarray,
-             touching: np.ndarray | None = None):
-        return self.filter(*self.measure(feet_measured, contact, accel_world, touching))
-
-    def measure(self, feet_measured: np.ndarray, contact: np.ndarray, accel_world: np.ndarray,
-                touching: np.ndarray | None = None) -> tuple:
-        """The noisy sensors of one tick: (attitude, body rate, accelerometer, foot kinematics (rel, rel_vel),
-        scheduled contact, sensed contact); the first call also sets the filter's start from the truth."""
+    def sense(self, q: np.ndarray, dq: np.ndarray, accel_world: np.ndarray) -> Sensors:
+        """The noisy sensors of one tick, from the plant's joints and CoM acceleration; the first call also starts
+        the filter at the true CoM position and velocity."""
         xt, _ = self.truth.body()
         th = xt[0:3] + self.rng.normal(0, NOISE["attitude"], 3)
         om = xt[6:9] + self.rng.normal(0, NOISE["gyro"], 3)
-        rel, rel_vel = self._foot_kinematics(xt, feet_measured)
-        self.rel = rel  # the kinematics' feet relative to the CoM: the loop places the feet at estimate + rel
+        q = q + self.rng.normal(0, NOISE["encoder_q"], q.shape)
+        dq = dq + self.rng.normal(0, NOISE["encoder_dq"], dq.shape)
         if self.s is None:
-            self.start(xt[3:6], xt[9:12], rel)
-        sensed = np.ones(4, bool) if touching is None else np.asarray(touching, bool)  # the foot force sensors
+            self.start(xt[3:6], xt[9:12], self.kinematics(th, om, q, dq)[0])
         accel = accel_world + self.bias + self.rng.normal(0, NOISE["accel"], 3)
-        return th, om, accel, rel, rel_vel, np.asarray(contact, dtype=bool), sensed
+        self.read = Sensors(th, om, accel, q, dq)
+        return self.read
 
-    def measure_imu(self, accel_world: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The noisy IMU of one tick for a filter that computes its leg kinematics from the encoders ("kf-encoders"):
-        (attitude, body rate, accelerometer); the first call also sets the filter's start from the truth."""
-        xt, _ = self.truth.body()
-        th = xt[0:3] + self.rng.normal(0, NOISE["attitude"], 3)
-        om = xt[6:9] + self.rng.normal(0, NOISE["gyro"], 3)
-        if self.s is None:
-            self.start(xt[3:6], xt[9:12], None)
-        return th, om, accel_world + self.bias + self.rng.normal(0, NOISE["accel"], 3)
+    def body(self, q: np.ndarray, dq: np.ndarray, contact: np.ndarray, accel_world: np.ndarray,
+             touching: np.ndarray | None = None):
+        return self.filter(*self.measure(q, dq, contact, accel_world, touching))
 
-    def encoders(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Joint angles and rates as "kf-encoders"' noisy encoders give them."""
-        return (q + self.rng.normal(0, NOISE["encoder_q"], q.shape),
-                dq + self.rng.normal(0, NOISE["encoder_dq"], dq.shape))
+    def measure(self, q: np.ndarray, dq: np.ndarray, contact: np.ndarray, accel_world: np.ndarray,
+                touching: np.ndarray | None = None) -> tuple:
+        """The filter's inputs of one tick: (attitude, body rate, accelerometer, foot kinematics (rel, rel_vel) from
+        the encoders, scheduled contact, sensed contact)."""
+        r = self.sense(q, dq, accel_world)
+        self.rel, rel_vel = self.kinematics(r.attitude, r.body_rate, r.q, r.dq)
+        sensed = np.ones(4, bool) if touching is None else np.asarray(touching, bool)  # the foot force sensors
+        return r.attitude, r.body_rate, r.accel, self.rel, rel_vel, np.asarray(contact, dtype=bool), sensed
 
-    def start(self, p: np.ndarray, v: np.ndarray, rel: np.ndarray | None) -> None:
-        if rel is None:
-            raise ValueError("the Python filter needs the feet to start (rel); kf-encoders runs in C only")
+    def start(self, p: np.ndarray, v: np.ndarray, rel: np.ndarray) -> None:
         self.s = np.concatenate([p, v, np.zeros(3), (p + rel).ravel()])
 
     def filter(self, th, om, accel, rel, rel_vel, contact, sensed) -> tuple[np.ndarray, np.ndarray]:

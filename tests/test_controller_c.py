@@ -305,3 +305,11 @@ def test_the_exported_header_holds_the_python_configuration_and_motion(a1, tmp_p
             assert got[f"segment{i} {f}"] == [getattr(seg, f)], (i, f)
     for k, v in settings.items():
         assert got[f"settings.{k}"] == [v], k
+
+
+def test_kf_and_kf_encoders_run_the_same_loop():
+    """Both read the same simulated IMU and encoders: "kf" computes the kinematics in Python with the generated
+    foot_kinematics, "kf-encoders" inside hkd_controller_step with the same function, so the runs are bit-identical."""
+    runs = [ClosedLoop(SimOptions(robot="a1", motion="bound", duration=2.0, estimator=e, seed=2)).run()
+            for e in ("kf", "kf-encoders")]
+    assert np.array_equal(runs[0].x, runs[1].x) and np.array_equal(runs[0].tau, runs[1].tau)
