@@ -228,9 +228,9 @@ def user_errors() -> tuple[type[BaseException], ...]:
         out.append(URDFImportError)
     except ImportError:  # pragma: no cover - Pinocchio missing
         pass
-    from .closed_loop import StartError
+    from .closed_loop import OptionsError, StartError
 
-    return (*out, StartError)
+    return (*out, OptionsError, StartError)
 
 
 def run_command(a: argparse.Namespace) -> int:

@@ -49,6 +49,10 @@ class StepTick:
     contact: np.ndarray  # (4,) scheduled contact
 
 
+class OptionsError(ValueError):
+    """SimOptions that name no such thing, or that do not go together."""
+
+
 class StartError(RuntimeError):
     """The first MPC solve failed: the run cannot start from this state and motion."""
 
@@ -152,11 +156,11 @@ class ClosedLoop:
 
     def __init__(self, opts: SimOptions, robot: RobotDescription | None = None, controller_factory=None):
         if opts.estimator not in ESTIMATORS:
-            raise ValueError(f"estimator must be one of {ESTIMATORS}, got {opts.estimator!r}")
+            raise OptionsError(f"estimator must be one of {ESTIMATORS}, got {opts.estimator!r}")
         if opts.implementation not in IMPLEMENTATIONS:
-            raise ValueError(f"implementation must be one of {IMPLEMENTATIONS}, got {opts.implementation!r}")
+            raise OptionsError(f"implementation must be one of {IMPLEMENTATIONS}, got {opts.implementation!r}")
         if controller_factory is None and opts.controller not in CONTROLLERS:
-            raise ValueError(f"controller must be one of {sorted(CONTROLLERS)}, got {opts.controller!r}")
+            raise OptionsError(f"controller must be one of {sorted(CONTROLLERS)}, got {opts.controller!r}")
         controller_factory = controller_factory or CONTROLLERS[opts.controller]
         self.opts = opts
         self.robot = robot or load_robot(opts.robot)
@@ -185,8 +189,8 @@ class ClosedLoop:
         self.reference = ReferenceGenerator(self.robot, self.motion, self.model, N=cfg.N, dt=cfg.dt)
         self.controller: Controller = controller_factory(self.robot, cfg, self.reference, opts)
         if opts.estimator == "kf-encoders" and not self.step_mode:
-            raise ValueError("estimator 'kf-encoders' runs inside hkd_controller_step: it needs implementation 'c', "
-                             "controller 'hkd', no simulated or plant latency and swing_state 'plan'")
+            raise OptionsError("estimator 'kf-encoders' runs inside hkd_controller_step: it needs implementation "
+                               "'c', controller 'hkd', no simulated or plant latency and swing_state 'plan'")
         self.legs = self._leg_controller(opts)
 
         # start standing at the nominal pose, feet on the ground

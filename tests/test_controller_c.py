@@ -17,7 +17,7 @@ import pytest
 from hkd.abi import REF
 from hkd.controller import ESTIMATE_MODES, ControllerError
 from hkd.model import CompiledModel
-from sim.closed_loop import ClosedLoop, SimOptions
+from sim.closed_loop import ClosedLoop, OptionsError, SimOptions
 from sim.config import load_config
 from sim.controller_c import LegControllerC, PlanFollowerC, make_controller, motion_segments
 from sim.gaits import list_motions, load_motion
@@ -193,7 +193,7 @@ def test_step_mode_applies_only_where_the_step_does_everything():
 
 def test_kf_encoders_needs_the_step():
     for opts in (dict(simulate_latency=True), dict(implementation="c-parts"), dict(implementation="python")):
-        with pytest.raises(ValueError, match="kf-encoders"):
+        with pytest.raises(OptionsError, match="kf-encoders"):
             ClosedLoop(SimOptions(robot="a1", motion="trot", estimator="kf-encoders", **opts))
 
 
