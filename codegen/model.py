@@ -99,12 +99,17 @@ class HKDModel:
     robot: RobotDescription
 
     # ---- kinematics --------------------------------------------------------------------------------------------
-    def leg_chain(self, j: int, q):
-        """Foot-sphere centre relative to the abad joint, body axes, for leg j at joint angles q (3)."""
+    def joint_frames(self, j: int, q):
+        """(Ra, Rh, Rk): the body-axes rotations of leg j's abad, thigh and shank links at joint angles q (3)."""
         leg = self.robot.legs[j]
         Ra = rot_axis(leg.abad_axis, q[0])
         Rh = Ra @ rot_axis(leg.hip_axis, q[1])
-        Rk = Rh @ rot_axis(leg.knee_axis, q[2])
+        return Ra, Rh, Rh @ rot_axis(leg.knee_axis, q[2])
+
+    def leg_chain(self, j: int, q):
+        """Foot-sphere centre relative to the abad joint, body axes, for leg j at joint angles q (3)."""
+        leg = self.robot.legs[j]
+        Ra, Rh, Rk = self.joint_frames(j, q)
         return Ra @ ca.DM(leg.thigh_offset) + Rh @ ca.DM(leg.knee_offset) + Rk @ ca.DM(leg.foot_offset)
 
     def leg_reach(self, j: int) -> float:
@@ -125,8 +130,7 @@ class HKDModel:
         """Angular velocity of leg j's last link (the one that carries the foot), body axes: the trunk's omega plus
         each joint's rate about its axis as the joints before it turn it."""
         leg = self.robot.legs[j]
-        Ra = rot_axis(leg.abad_axis, q[0])
-        Rh = Ra @ rot_axis(leg.hip_axis, q[1])
+        Ra, Rh, _ = self.joint_frames(j, q)
         return (omega + ca.DM(leg.abad_axis) * dq[0] + Ra @ ca.DM(leg.hip_axis) * dq[1]
                 + Rh @ ca.DM(leg.knee_axis) * dq[2])
 

@@ -244,10 +244,10 @@ class ClosedLoop:
 
     def _sense(self, contact: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(body, R, feet, q, dq): the estimate (or ground truth) and the joint sensors, with the sensor noise."""
-        feet = self.mj.foot_positions()
         q, dq = self._joints()
         if self.estimator is None:
             body, R = self.truth_now  # the state after the last physics step: measured once per tick
+            feet = self.mj.foot_positions()
         else:  # the encoders' joints; the feet where the estimate and the kinematics put them (as the C step does)
             body, R = self.estimator.body(q, dq, contact, self.accel_world, self.touching)
             q, dq, feet = self.estimator.read.q, self.estimator.read.dq, body[3:6] + self.estimator.rel

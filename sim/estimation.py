@@ -41,13 +41,12 @@ class GroundTruth:
         return np.concatenate([th, d.qpos[a:a + 3] + c, om_b, v]), euler_to_rotation(th)
 
 
-def mujoco_foot_kinematics(mj: MujocoRobot, xt: np.ndarray, feet: np.ndarray,
-                           vel6: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def mujoco_foot_kinematics(mj: MujocoRobot, xt: np.ndarray, feet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The exact leg-kinematics measurement from MuJoCo's state, world axes: (foot-sphere centre - CoM (4, 3), the
-    velocity of the sphere's lowest point - the CoM's (4, 3)), for the HKD body state xt and the world feet."""
+    velocity of the sphere's lowest point - the CoM's (4, 3)), for the HKD body state xt and the world feet; what
+    tests/test_estimation.py checks the generated foot_kinematics against."""
     m, d = mj.model, mj.data
-    vel6 = np.zeros(6) if vel6 is None else vel6
-    vel = np.zeros((4, 3))
+    vel6, vel = np.zeros(6), np.zeros((4, 3))
     down = np.array([0.0, 0.0, -mj.robot.foot_radius])
     for j, b in enumerate(mj.foot_body):
         # the contact point's velocity (the sphere rolls: its centre moves while the contact point is still),
