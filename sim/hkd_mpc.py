@@ -55,9 +55,18 @@ class HKDMPC:
     def _node(self, t: float) -> int:
         return int(min(max((t - self.plan.t0) / self.plan.dt, 0), self.plan.U.shape[0] - 1))
 
+    def first_step_contact(self, t: float) -> np.ndarray:
+        """(4,) the contact of the horizon's first step from t, which the solver reads x's y_j by. The schedule
+        samples each step at its middle, so a switch within half a step of t makes it differ from the contact at
+        t: built by that, x handed the solver a lifting foot's world position as joint angles (a Mini Cheetah
+        landing then planned a roll, and fell)."""
+        return self.reference.motion.schedule(t, 1, self.reference.dt)[0]
+
     def model_state(self, m: Measurement) -> np.ndarray:
-        """x (24): the body estimate; y_j the stance foot, or the swing leg's joints."""
-        y = np.concatenate([m.feet[j] if m.contact[j] else m.q[3 * j:3 * j + 3] for j in range(NLEG)])
+        """x (24): the body estimate; y_j the foot of a leg in stance in the horizon's first step, or the leg's
+        joints."""
+        first = self.first_step_contact(m.t)
+        y = np.concatenate([m.feet[j] if first[j] else m.q[3 * j:3 * j + 3] for j in range(NLEG)])
         plan = self.plan
         if plan is not None and self.swing_state == "plan":
             # A swing leg's y in the HKD model is the MPC's own foothold-planning state: the real leg follows the
@@ -65,7 +74,7 @@ class HKDMPC:
             # lifted leg back makes every replan lower the body to reach the ground by touchdown.
             k = int(min(max(round((m.t - plan.t0) / plan.dt), 0), plan.X.shape[0] - 1))
             for j in range(NLEG):
-                if not m.contact[j] and not plan.contacts[k, j]:
+                if not first[j] and not plan.contacts[k, j]:
                     y[3 * j:3 * j + 3] = plan.X[k, X.feet.leg(j)]
         return np.concatenate([m.body, y])
 

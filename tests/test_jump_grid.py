@@ -2,9 +2,9 @@
 
 Every leap cell must land, on both robots, with the CoM above 69 % of the standing height after the landing (the
 target is 70 %; A1's flight +0.04 s cell reached 0.698 on 2026-12-16) and within 6 cm of the apex it asks.
-The run-jump-run cells are not there yet (issue 16's target is 0 falls): their test holds the number of falls to
-what it was when the grid was first run, so that it can only get better, and each robot's shipped run-jump-run must
-land (test_shipped_run_jump_run_lands)."""
+Every Mini Cheetah run-jump-run cell must land too. A1's are not all there yet (issue 16's target is 0 falls): their
+test holds the number of falls to what it was last, so that it can only get better, and A1's shipped run-jump-run
+must land (test_shipped_run_jump_run_lands)."""
 
 from __future__ import annotations
 
@@ -13,8 +13,12 @@ import pytest
 from sim.jump_grid import GRID, JUMPS, run_cell
 
 LEAPS = [(robot, JUMPS[robot][0], cell) for robot in sorted(JUMPS) for cell in GRID]
-RUN_JUMP_RUN_FALLS = 6  # of 20, on 2026-12-16 (A1: flight -0.04, +0.02, +0.04 s; Mini Cheetah: three cells)
-SHIPPED_RUN_JUMP_RUN = [(robot, JUMPS[robot][1]) for robot in sorted(JUMPS)]
+# Mini Cheetah: 3 of 10 fell until 2026-12-20, in the bound after the landing. The re-timed clock had put a replan
+# 3 ms before the rear legs' lift-off, and the HKD state handed the solver their feet as joint angles
+# (sim/hkd_mpc.py, first_step_contact); the plan rolled the body.
+RUN_JUMP_RUN_CELLS = [("mini_cheetah", JUMPS["mini_cheetah"][1], cell) for cell in GRID]
+A1_RUN_JUMP_RUN_FALLS = 1  # of 10, on 2026-12-20 (flight +0.02 s; 3 on 2026-12-16)
+SHIPPED_RUN_JUMP_RUN = [("a1", JUMPS["a1"][1])]  # the Mini Cheetah's is a cell of test_run_jump_run_lands_in_every_cell
 
 
 @pytest.mark.parametrize("robot,motion,cell", LEAPS, ids=[f"{r}-{c.name}" for r, _, c in LEAPS])
@@ -25,10 +29,17 @@ def test_leap_lands_in_every_cell(robot, motion, cell):
     assert r["peak_height"] >= r["asked"]["apex"] - 0.06, r
 
 
-def test_run_jump_run_falls_no_more_than_recorded():
-    rows = [run_cell(robot, JUMPS[robot][1], cell) for robot in sorted(JUMPS) for cell in GRID]
-    falls = [f"{r['robot']} {r['cell']}" for r in rows if r["fell"]]
-    assert len(falls) <= RUN_JUMP_RUN_FALLS, falls
+@pytest.mark.parametrize("robot,motion,cell", RUN_JUMP_RUN_CELLS, ids=[f"{r}-{c.name}" for r, _, c in RUN_JUMP_RUN_CELLS])
+def test_run_jump_run_lands_in_every_cell(robot, motion, cell):
+    r = run_cell(robot, motion, cell)
+    assert not r["fell"], r
+    assert r["landing_min_fraction"] >= 0.7, r
+
+
+def test_a1_run_jump_run_falls_no_more_than_recorded():
+    rows = [run_cell("a1", JUMPS["a1"][1], cell) for cell in GRID]
+    falls = [r["cell"] for r in rows if r["fell"]]
+    assert len(falls) <= A1_RUN_JUMP_RUN_FALLS, falls
 
 
 @pytest.mark.parametrize("robot,motion", SHIPPED_RUN_JUMP_RUN, ids=[r for r, _ in SHIPPED_RUN_JUMP_RUN])

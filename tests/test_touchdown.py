@@ -8,9 +8,14 @@ import pytest
 
 from codegen.robot import load_robot
 from hkd.abi import GRAVITY
+from hkd.model import CompiledModel
 from sim.ballistics import TOUCHDOWN_OFFSET, apex_height, flight_time, remaining_flight_time, takeoff_velocity
+from sim.config import load_config
+from sim.controller import Measurement
 from sim.gaits import MotionFileError, Segment, gait_composer, load_motion
+from sim.hkd_mpc import HKDMPC
 from sim.jumps import jump_accelerations, jump_profile, lowest_offset
+from sim.reference import ReferenceGenerator
 from sim.touchdown import MAX_LATE, MotionClock
 
 DT = 0.002
@@ -153,3 +158,33 @@ def test_late_touchdown_holds_the_landing_at_most_max_late():
     assert clock.events[0][1] == "late touchdown"
     assert held == pytest.approx(MAX_LATE / DT, abs=2)
     assert clock.time > m.starts[3] + 0.1  # and then the motion goes on
+
+
+@pytest.mark.parametrize("switch", ["lift-off", "touchdown"])
+def test_the_hkd_state_follows_the_horizons_first_step(switch):
+    """A re-timed clock puts a replan anywhere in a gait's period. When a leg switches within half a step of it, the
+    horizon's first step (sampled mid-step) already has the new contact, and x's y_j must be what the solver reads
+    it as: the joints of a leg that lifts off, the foot of one that lands. Built from the contact at t, y_j handed
+    the solver a lifting foot's world position as joint angles, and a Mini Cheetah landing planned a roll."""
+    robot = load_robot("mini_cheetah")
+    cfg = load_config().scaled_for(robot)
+    motion = load_motion("bound")
+    model = CompiledModel(robot.name)
+    ctrl = HKDMPC(robot.name, cfg, ReferenceGenerator(robot, motion, model, N=cfg.N, dt=cfg.dt))
+    # the first instant after the stand at which some leg switches, and a replan 0.3 dt before it
+    times = np.arange(0.0, motion.duration, 1e-4)
+    flags = np.array([motion.contact(t + 1e-9) for t in times])
+    k = next(i for i in range(1, len(times)) if (flags[i] != flags[i - 1]).any()
+             and (flags[i] < flags[i - 1] if switch == "lift-off" else flags[i] > flags[i - 1]).any())
+    t = times[k] - 0.3 * cfg.dt
+    now, first = motion.contact(t + 1e-9), ctrl.first_step_contact(t)
+    legs = np.nonzero(now != first)[0]
+    assert legs.size and (first[legs] == (switch == "touchdown")).all()
+    q = np.tile(robot.q_default.reshape(4, 3)[0], 4) + 0.01 * np.arange(12)
+    feet = robot.hip_positions + np.array([0.0, 0.0, -robot.standing_com_height])
+    m = Measurement(t=t, body=np.zeros(12), R=np.eye(3), feet=feet, q=q, dq=np.zeros(12), contact=now,
+                    touching=now)
+    x = ctrl.model_state(m)
+    for j in range(4):
+        expected = feet[j] if first[j] else q[3 * j:3 * j + 3]
+        assert np.array_equal(x[12 + 3 * j:15 + 3 * j], expected), (j, now, first)

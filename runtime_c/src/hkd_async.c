@@ -190,7 +190,9 @@ hkd_status hkd_controller_step_async(const hkd_model* model, hkd_async* a, const
   sensors = &measured;
   const hkd_plan* plan = a->front_valid ? &a->buffers[a->front].plan : NULL;
   double x[HKD_NX];
-  hkd_model_state(sensors, out.contact, plan, t, x);
+  int first[HKD_NLEG];
+  hkd_first_step_contact(model, c, t, first);
+  hkd_model_state(sensors, first, plan, t, x);
   if (hkd_step_replan_due(c) || a->pending) {
     const int posted = post_request(a, t, x);
     a->pending = !posted;

@@ -86,6 +86,7 @@ double hkd_step_begin(const hkd_model* model, hkd_controller* c, const hkd_senso
 /* config.estimate_state: the Kalman filter's estimate into s->body and s->R (with out's contacts). */
 hkd_status hkd_step_estimate(const hkd_model* model, hkd_controller* c, const hkd_commands* out, hkd_sensors* s);
 /* The HKD state x (24) from the sensors, the contact and the plan in use (NULL: none yet). */
+void hkd_first_step_contact(const hkd_model* model, const hkd_controller* c, double t, int* contact);
 void hkd_model_state(const hkd_sensors* s, const int* contact, const hkd_plan* plan, double t, double* x);
 /* 1 when this tick replans (every dt / leg_dt ticks). */
 int hkd_step_replan_due(const hkd_controller* c);

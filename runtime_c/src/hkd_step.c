@@ -5,9 +5,10 @@
 
 #include "hkd_controller_internal.h"
 
-/* The HKD state x (24): the body estimate; y_j the stance foot, or the swing leg's joints, except that a leg in swing
- * both now and in the plan keeps the plan's y_j: it is the MPC's own foothold-planning state, while the real leg
- * follows the leg controller's lifted Bezier (feeding that back made every replan lower the body). */
+/* The HKD state x (24): the body estimate; y_j the foot of a leg in stance in the horizon's first step (`contact`,
+ * hkd_first_step_contact), or the leg's joints, except that a leg in swing both then and in the plan keeps the
+ * plan's y_j: it is the MPC's own foothold-planning state, while the real leg follows the leg controller's lifted
+ * Bezier (feeding that back made every replan lower the body). */
 void hkd_model_state(const hkd_sensors* s, const int* contact, const hkd_plan* plan, double t, double* x) {
   memcpy(x, s->body, HKD_NB * sizeof(double));
   for (int j = 0; j < HKD_NLEG; ++j)
@@ -18,6 +19,14 @@ void hkd_model_state(const hkd_sensors* s, const int* contact, const hkd_plan* p
   for (int j = 0; j < HKD_NLEG; ++j)
     if (!contact[j] && !plan->contacts[HKD_NLEG * k + j])
       memcpy(x + HKD_X_FEET + 3 * j, plan->X + HKD_NX * k + HKD_X_FEET + 3 * j, 3 * sizeof(double));
+}
+
+/* The contact of the horizon's first step from t, which the solver reads x's y_j by. The schedule samples each step
+ * at its middle, so a switch within half a step of t makes it differ from the contact at t: built by that, x handed
+ * the solver a lifting foot's world position as joint angles (a Mini Cheetah landing then planned a roll). */
+void hkd_first_step_contact(const hkd_model* model, const hkd_controller* c, double t, int* contact) {
+  if (hkd_controller_schedule(model, c, t, 1, c->config.dt, contact) != HKD_SUCCESS)
+    hkd_controller_contact(model, c, t, contact); /* t is finite here (hkd_step_begin); dt was checked at creation */
 }
 
 hkd_status hkd_step_check(const hkd_model* model, const hkd_controller* c, const hkd_mpc* mpc,
@@ -160,7 +169,9 @@ hkd_status hkd_controller_step(const hkd_model* model, hkd_controller* controlle
   hkd_plan plan;
   const int have_plan = c->has_plan && hkd_mpc_get_plan(model, mpc, &plan) == HKD_SUCCESS;
   double x[HKD_NX];
-  hkd_model_state(sensors, out.contact, have_plan ? &plan : NULL, t, x);
+  int first[HKD_NLEG];
+  hkd_first_step_contact(model, c, t, first);
+  hkd_model_state(sensors, first, have_plan ? &plan : NULL, t, x);
   if (hkd_step_replan_due(c)) {
     const hkd_status st = hkd_step_replan(model, c, mpc, t, x, &out);
     if (!c->has_plan) return st; /* no plan to run on: the first solve failed */
