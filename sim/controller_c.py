@@ -19,6 +19,7 @@ from .controller import Measurement
 from .estimation import KalmanEstimator
 from .gaits import GAITS, Motion
 from .legs import knee_branch_limits
+from .plant import CONTACT_TIME_CONSTANT
 from .reference import ReferenceGenerator
 
 MAX_LEAD = ReferenceGenerator.max_lead  # m, the Python reference generator's
@@ -167,6 +168,7 @@ def c_header(robot: RobotDescription, cfg: ControllerConfig, motion: Motion) -> 
              f'#define EXPORT_ROBOT "{robot.name}"', f'#define EXPORT_MOTION "{motion.name}"',
              f'#define EXPORT_MJCF "{robot.mjcf.name}"', f"#define EXPORT_DURATION {motion.duration!r}",
              f"#define EXPORT_PHYSICS_DT {cfg.physics_dt!r}",
+             f"#define EXPORT_CONTACT_TIME_CONSTANT {CONTACT_TIME_CONSTANT!r} /* s, sim/plant.py */",
              "static const char* const export_joints[12] = {"
              + ", ".join(f'"{n}"' for leg in robot.legs for n in leg.joints) + "};",
              "static const char* const export_feet[4] = {" + ", ".join(f'"{leg.foot}"' for leg in robot.legs) + "};",

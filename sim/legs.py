@@ -5,7 +5,8 @@
   ``leg_kinematics``).
 - Swing: a cubic Bezier from the liftoff point to the MPC's foot placement (the foothold the plan reaches at its
   touchdown; the Raibert foothold of the reference when the touchdown lies beyond the horizon), inverse kinematics
-  to joint angles, joint PD.
+  to joint angles, joint PD. After a jump's take-off (all four legs lift at once) the foot moves in the body frame
+  instead (:func:`flight_swing`).
 - Torques are clipped to the robot's limits.
 """
 
@@ -19,6 +20,7 @@ import numpy as np
 from codegen.robot import RobotDescription
 from hkd.model import CompiledModel
 
+from .ballistics import TOUCHDOWN_OFFSET
 from .config import ControllerConfig
 from .controller import Measurement
 from .kinematics import IK_DAMPING, IK_MAX_STEP
@@ -44,6 +46,30 @@ def bezier_swing(p0: np.ndarray, p1: np.ndarray, s: float, height: float, durati
     pos[2] = z0 + (z1 - z0) * (3 * u * u - 2 * u ** 3)
     vel[2] = (z1 - z0) * (6 * u - 6 * u * u) * du
     return pos, vel
+
+
+def flight_swing(r_lift: np.ndarray, r_land: np.ndarray, s: float, duration: float):
+    """The foot relative to its abad joint in body axes, phase s in [0, 1], after a jump's take-off: (position,
+    velocity) of the rest-to-rest cubic from where it was at lift-off to where it lands.
+
+    A world-fixed start, as the Bezier's, held the feet on the ground while the body rose at the take-off speed:
+    the legs stretched out and dragged it (A1 left the ground 18 ms after the schedule's take-off and 0.11 m/s
+    slower). Moving with the body they come off at once, and arriving at the landing pose relative to the body they
+    touch the ground when the CoM is where the flight's plan lands it, not higher up on stretched legs."""
+    s = min(max(s, 0.0), 1.0)
+    b, db = 3 * s * s - 2 * s ** 3, (6 * s - 6 * s * s) / duration
+    return r_lift + (r_land - r_lift) * b, (r_land - r_lift) * db
+
+
+def landing_pose(robot: RobotDescription, hip: np.ndarray, R: np.ndarray, body: np.ndarray, target: np.ndarray,
+                 left: float) -> np.ndarray:
+    """Foot at the touchdown target relative to its abad joint ``hip`` (body axes, 3) as the body will be at the
+    touchdown, ``left`` s from now: moved on at its measured horizontal velocity, its CoM at the flight's touchdown
+    height above the ground under the target (sim/ballistics.py), the attitude as now."""
+    ground = target[2] - robot.foot_radius
+    land = np.array([body[3] + body[9] * left, body[4] + body[10] * left,
+                     ground + robot.standing_com_height + TOUCHDOWN_OFFSET])
+    return R.T @ (target - land) - hip
 
 
 RATE_DAMPING = 0.01  # m/rad: damping of the foot-velocity-to-joint-rate solve (1 cm of foot motion per rad)
@@ -74,6 +100,8 @@ class SwingState:
     duration: float = 0.2
     landed: bool = False  # touched the ground before its scheduled touchdown
     q_hold: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    jump: bool = False  # began with all four legs lifting at once: a jump's take-off (flight_swing)
+    r_lift: np.ndarray = field(default_factory=lambda: np.zeros(3))  # foot relative to the abad joint, body axes
 
 
 class LegController:
@@ -95,11 +123,24 @@ class LegController:
         # J is 3 x 12 column-major: column 3j+i is d p_j / d q_ji
         return self._p.reshape(4, 3).copy(), self._J.reshape(4, 3, 3).transpose(0, 2, 1).copy()
 
-    def start_swing(self, j: int, t: float, foot_world: np.ndarray, q: np.ndarray, duration: float) -> None:
+    def start_swing(self, j: int, t: float, foot_world: np.ndarray, q: np.ndarray, duration: float, jump: bool,
+                    foot_rel: np.ndarray) -> None:
         sw = self.swing[j]
         sw.t_lift, sw.p_lift, sw.q_des, sw.duration = t, foot_world.copy(), q.copy(), max(duration, 0.02)
         sw.target = foot_world.copy()
         sw.landed = False
+        sw.jump, sw.r_lift = jump, foot_rel.copy()
+
+    def swing_path(self, j: int, t: float, R: np.ndarray, xb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Swing leg j's desired foot relative to its abad joint and its velocity relative to the body, body
+        axes (angular motion neglected)."""
+        sw = self.swing[j]
+        s = (t - sw.t_lift) / sw.duration
+        if sw.jump:
+            r_land = landing_pose(self.robot, self.hips[j], R, xb, sw.target, max(sw.t_lift + sw.duration - t, 0.0))
+            return flight_swing(sw.r_lift, r_land, s, sw.duration)
+        p, v = bezier_swing(sw.p_lift, sw.target, s, self.cfg.swing_height, sw.duration)
+        return R.T @ (p - xb[3:6]) - self.hips[j], R.T @ (v - xb[9:12])
 
     def torques(self, m: Measurement, lam: np.ndarray, targets: np.ndarray, swing_times: np.ndarray) -> np.ndarray:
         """Joint torques (12,) for the measurement ``m`` and its scheduled contact.
@@ -110,17 +151,18 @@ class LegController:
         ground in the second half of its swing -- an early landing -- holds its joint angles with the landing PD
         until the schedule switches it to stance, so the body does not drop onto limp legs."""
         t, R, xb, q, dq, feet, contact, touching = m.t, m.R, m.body, m.q, m.dq, m.feet, m.contact, m.touching
-        _, J = self.leg_kinematics(q)
+        rel, J = self.leg_kinematics(q)
+        jump = not contact.any() and bool(self.was_stance.all())  # every leg lifts off now
         # stance, all legs at once: tau = -J^T R^T lambda
         tau = -np.einsum("jab,ja->jb", J, lam.reshape(4, 3) @ R).reshape(12) - self._kd_stance * dq
-        swing, p_des, v_des = [], {}, {}
+        swing, r_des, v_rel = [], {}, {}
         for j in range(4):
             sl = slice(3 * j, 3 * j + 3)
             if contact[j]:
                 self.was_stance[j] = True
                 continue
             if self.was_stance[j]:
-                self.start_swing(j, t, feet[j], q[sl], swing_times[j])
+                self.start_swing(j, t, feet[j], q[sl], swing_times[j], jump, rel[j])
                 self.was_stance[j] = False
             sw = self.swing[j]
             if touching is not None and touching[j] and not contact.any() and (t - sw.t_lift) > 0.5 * sw.duration:
@@ -130,8 +172,7 @@ class LegController:
                 tau[sl] = self.cfg.kp_landing * (sw.q_hold - q[sl]) - self.cfg.kd_landing * dq[sl]
                 continue
             sw.target = targets[j]
-            p_des[j], v_des[j] = bezier_swing(sw.p_lift, sw.target, (t - sw.t_lift) / sw.duration,
-                                              self.cfg.swing_height, sw.duration)
+            r_des[j], v_rel[j] = self.swing_path(j, t, R, xb)
             swing.append(j)
         if not swing:
             return np.clip(tau, -self.tau_max, self.tau_max)
@@ -139,7 +180,6 @@ class LegController:
         q_des = q.copy()
         for j in swing:
             q_des[3 * j:3 * j + 3] = self.swing[j].q_des
-        r_des = {j: R.T @ (p_des[j] - xb[3:6]) - self.hips[j] for j in swing}
         idx = np.array(swing)
         for _ in range(1):  # one Newton step per tick, warm-started: at 500 Hz the target moves < 1 mm per tick
             pk, Jk = self.leg_kinematics(q_des)
@@ -151,12 +191,12 @@ class LegController:
             step *= np.minimum(1.0, IK_MAX_STEP / np.maximum(np.abs(step).max(axis=1, keepdims=True), 1e-300))
             for i, j in enumerate(swing):
                 q_des[3 * j:3 * j + 3] += step[i]
-        v_rel = np.stack([R.T @ (v_des[j] - xb[9:12]) for j in swing])[:, :, None]
+        v_body = np.stack([v_rel[j] for j in swing])[:, :, None]
         # damped least squares: near the straight leg J is singular and an undamped solve asks for huge joint rates
         # (the kd term then kicked Solo12's knee across straight in one tick)
         Jw = J[idx]
         JwT = Jw.transpose(0, 2, 1)
-        dq_all = np.linalg.solve(JwT @ Jw + RATE_DAMPING ** 2 * np.eye(3), JwT @ v_rel)[:, :, 0]
+        dq_all = np.linalg.solve(JwT @ Jw + RATE_DAMPING ** 2 * np.eye(3), JwT @ v_body)[:, :, 0]
         for i, j in enumerate(swing):
             sl = slice(3 * j, 3 * j + 3)
             sw = self.swing[j]

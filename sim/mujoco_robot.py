@@ -16,12 +16,16 @@ class MujocoRobot:
     """MuJoCo model and data of ``robot.mjcf``, addressed in the project order (FR, FL, RR, RL x abad, hip, knee)."""
 
     def __init__(self, robot: RobotDescription, plant=None):
-        """``plant``: a :class:`sim.plant.Plant` that changes the simulated robot (payload, friction, terrain, ...);
-        None or the nominal plant loads the MJCF as it is."""
+        """``plant``: a :class:`sim.plant.Plant` that changes the simulated robot (payload, friction, contact
+        stiffness, terrain, ...); None loads the MJCF as it is."""
+        from .plant import apply_to_model
+
         self.robot = robot
         self.model: mujoco.MjModel = mujoco.MjModel.from_xml_path(str(robot.mjcf))
         if plant is not None and not plant.is_nominal():
             self.model = self._plant_model(plant)
+        if plant is not None:
+            apply_to_model(self.model, plant)
         self.data: mujoco.MjData = mujoco.MjData(self.model)
         free = self._joint_id(FREE_JOINT)
         if self.model.jnt_type[free] != mujoco.mjtJoint.mjJNT_FREE:

@@ -1,5 +1,5 @@
-"""The simulated robot as data, where it differs from the controller's model: a payload, the floor's friction, motor
-and joint properties, torque-speed limits, sensor noise and latency, the initial state, and terrain.
+"""The simulated robot as data, where it differs from the controller's model: a payload, the floor's friction and
+stiffness, motor and joint properties, torque-speed limits, sensor noise and latency, the initial state, and terrain.
 
 The controller keeps its nominal model (robot.toml, the generated code); only MuJoCo's model changes. A
 :class:`Plant` comes from a ``[plant]`` table (a campaign, ``hkd sim --plant key=value``); every field is checked
@@ -15,6 +15,12 @@ import mujoco
 import numpy as np
 
 TERRAINS = ("flat", "tiles", "steps", "slope")
+# s: the time constant of every contact (MuJoCo's solref[0]; its default is 0.02). MuJoCo scales a contact's
+# stiffness with the effective mass at it, and the Mini Cheetah's light shanks (0.064 kg, no foot mass) let its feet
+# sink 12-18 mm into the floor under 22-32 N at the default, nearly the foot radius (19 mm): its stance feet moved
+# down at 0.085 m/s in a bound, which the state estimate read as the body rising, and they left the ground 25 ms
+# after a jump's take-off. At 5 physics steps (MuJoCo needs 2 for stability) they sink 0.8 mm, A1's 0.2 mm.
+CONTACT_TIME_CONSTANT = 0.005
 TERRAIN_FLAT_START = 0.6  # m: the terrain is flat within this distance of the start, where the robot stands up
 TERRAIN_EXTENT = 12.0  # m: the heightfield covers [-2, 10] x [-6, 6]
 TERRAIN_RESOLUTION = 0.02  # m per heightfield cell
@@ -54,6 +60,7 @@ class Plant:
     payload_mass: float = 0.0  # kg on the trunk
     payload_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m, trunk frame, from the trunk's CoM
     friction: float | None = None  # floor and feet; None: the robot's mu
+    contact_time_constant: float = CONTACT_TIME_CONSTANT  # s, of every contact: lower is stiffer
     armature: float = 0.0  # kg m^2 added to every leg joint
     joint_damping: float = 0.0  # N m s / rad on every leg joint
     friction_loss: float = 0.0  # N m of dry friction on every leg joint
@@ -69,6 +76,7 @@ class Plant:
 
 
 RANGES = {"payload_mass": (0.0, 1000.0), "payload_offset": (-1.0, 1.0), "friction": (0.01, 5.0),
+          "contact_time_constant": (0.002, 1.0),
           "armature": (0.0, 10.0), "joint_damping": (0.0, 100.0), "friction_loss": (0.0, 100.0),
           "sensor_noise": (0.0, 100.0), "latency": (0.0, 0.5), "initial_velocity": (-10.0, 10.0)}
 TERRAIN_RANGES = {"height": (0.0, 0.5), "size": (0.05, 5.0), "slope": (-0.6, 0.6), "seed": (0, 2 ** 31 - 1)}
@@ -172,6 +180,12 @@ def apply_to_spec(spec: mujoco.MjSpec, plant: Plant, trunk_body: str, leg_joints
             g.friction[0] = plant.friction
     if plant.terrain.kind != "flat":
         _add_terrain(spec, plant.terrain, spec.geom("floor").friction[0])
+
+
+def apply_to_model(model: mujoco.MjModel, plant: Plant) -> None:
+    """What the plant changes in a compiled model: the time constant of every contact (MuJoCo mixes the two geoms'
+    solref, so every geom gets it). MuJoCo keeps it at 2 physics steps or more."""
+    model.geom_solref[:, 0] = plant.contact_time_constant
 
 
 def _add_payload(body, mass: float, offset: np.ndarray) -> None:

@@ -1,7 +1,7 @@
 """The jump grid (sim/jump_grid.py) in the closed loop: each jump motion with one target changed at a time.
 
-Every leap cell must land, on both robots, with the CoM above 69 % of the standing height after the landing (the
-target is 70 %; A1's flight +0.04 s cell reached 0.698 on 2026-12-16) and within 6 cm of the apex it asks.
+Every leap cell must land, on both robots, with the CoM above 70 % of the standing height after the landing (the
+issue's target; the lowest was 0.72 on 2026-12-20) and within 6 cm of the apex it asks.
 Every Mini Cheetah run-jump-run cell must land too. A1's are not all there yet (issue 16's target is 0 falls): their
 test holds the number of falls to what it was last, so that it can only get better, and A1's shipped run-jump-run
 must land (test_shipped_run_jump_run_lands)."""
@@ -17,7 +17,7 @@ LEAPS = [(robot, JUMPS[robot][0], cell) for robot in sorted(JUMPS) for cell in G
 # 3 ms before the rear legs' lift-off, and the HKD state handed the solver their feet as joint angles
 # (sim/hkd_mpc.py, first_step_contact); the plan rolled the body.
 RUN_JUMP_RUN_CELLS = [("mini_cheetah", JUMPS["mini_cheetah"][1], cell) for cell in GRID]
-A1_RUN_JUMP_RUN_FALLS = 1  # of 10, on 2026-12-20 (flight +0.02 s; 3 on 2026-12-16)
+A1_RUN_JUMP_RUN_FALLS = 1  # of 10, on 2026-12-20 (apex -20 %; 3 on 2026-12-16)
 SHIPPED_RUN_JUMP_RUN = [("a1", JUMPS["a1"][1])]  # the Mini Cheetah's is a cell of test_run_jump_run_lands_in_every_cell
 
 
@@ -25,7 +25,7 @@ SHIPPED_RUN_JUMP_RUN = [("a1", JUMPS["a1"][1])]  # the Mini Cheetah's is a cell 
 def test_leap_lands_in_every_cell(robot, motion, cell):
     r = run_cell(robot, motion, cell)
     assert not r["fell"], r
-    assert r["landing_min_fraction"] >= 0.69, r
+    assert r["landing_min_fraction"] >= 0.7, r
     assert r["peak_height"] >= r["asked"]["apex"] - 0.06, r
 
 

@@ -10,11 +10,13 @@ from codegen.robot import load_robot
 from hkd.abi import GRAVITY
 from hkd.model import CompiledModel
 from sim.ballistics import TOUCHDOWN_OFFSET, apex_height, flight_time, remaining_flight_time, takeoff_velocity
+from sim.closed_loop import SimOptions, run
 from sim.config import load_config
 from sim.controller import Measurement
 from sim.gaits import MotionFileError, Segment, gait_composer, load_motion
 from sim.hkd_mpc import HKDMPC
 from sim.jumps import jump_accelerations, jump_profile, lowest_offset
+from sim.legs import LegController, landing_pose
 from sim.reference import ReferenceGenerator
 from sim.touchdown import MAX_LATE, MotionClock
 
@@ -188,3 +190,67 @@ def test_the_hkd_state_follows_the_horizons_first_step(switch):
     for j in range(4):
         expected = feet[j] if first[j] else q[3 * j:3 * j + 3]
         assert np.array_equal(x[12 + 3 * j:15 + 3 * j], expected), (j, now, first)
+
+
+def _leg_controller(robot_name: str):
+    robot = load_robot(robot_name)
+    cfg = load_config().scaled_for(robot)
+    return robot, LegController(robot, CompiledModel(robot.name), cfg)
+
+
+def _measure(robot, t: float, contact) -> Measurement:
+    q = robot.q_default.reshape(-1).copy()
+    body = np.zeros(12)
+    body[5], body[11] = robot.standing_com_height, 1.5  # rising at a take-off speed
+    feet = robot.hip_positions + np.array([0.0, 0.0, -robot.standing_com_height])
+    contact = np.asarray(contact)
+    return Measurement(t=t, body=body, R=np.eye(3), feet=feet, q=q, dq=np.zeros(12), contact=contact,
+                       touching=contact)
+
+
+def test_a_jump_take_off_swings_the_feet_with_the_body():
+    """All four legs lifting at once is a jump's take-off: each foot starts where it was relative to its abad joint,
+    at rest relative to the body (a world-fixed start held the feet on the ground while the body rose), and ends in
+    the landing pose under the body at the flight's touchdown height. Two legs lifting (a trot) keep the Bezier."""
+    robot, legs = _leg_controller("a1")
+    targets, times = robot.hip_positions + np.array([0.1, 0.0, robot.foot_radius]), np.full(4, 0.3)
+    targets[:, 2] = robot.foot_radius
+    lam = np.tile([0.0, 0.0, robot.mass * GRAVITY / 4], 4)
+    legs.torques(_measure(robot, 0.0, [1, 1, 1, 1]), lam, targets, times)
+    m = _measure(robot, 0.002, [0, 0, 0, 0])
+    legs.torques(m, np.zeros(12), targets, times)
+    rel, _ = legs.leg_kinematics(m.q)
+    for j in range(4):
+        sw = legs.swing[j]
+        assert sw.jump
+        r0, v0 = legs.swing_path(j, sw.t_lift, m.R, m.body)
+        assert np.allclose(r0, rel[j]) and np.allclose(v0, 0.0)
+        r1, v1 = legs.swing_path(j, sw.t_lift + sw.duration, m.R, m.body)
+        land = landing_pose(robot, robot.hip_positions[j], m.R, m.body, targets[j], 0.0)
+        assert np.allclose(r1, land) and np.allclose(v1, 0.0)
+        assert land[2] == pytest.approx(robot.foot_radius - robot.standing_com_height - TOUCHDOWN_OFFSET
+                                        - robot.hip_positions[j][2])
+    _, trot = _leg_controller("a1")
+    trot.torques(_measure(robot, 0.0, [1, 1, 1, 1]), lam, targets, times)
+    trot.torques(_measure(robot, 0.002, [0, 1, 1, 0]), lam, targets, times)
+    assert not trot.swing[0].jump and not trot.swing[3].jump
+
+
+@pytest.mark.parametrize("robot", ["a1", "mini_cheetah"])
+def test_jump_feet_leave_the_ground_at_the_scheduled_take_off(robot):
+    """In the closed loop the feet come off within 10 ms of the schedule's take-off (on 2026-12-20 before the
+    body-frame flight swing and the stiffer contact: 18 ms on A1, 28 ms on the Mini Cheetah) and each flight of
+    continuous jumping lasts within 0.05 s of what it asks (0.042 s short at most on 2026-12-20, 0.1 s before; the
+    issue's target is 0.03 s, not met)."""
+    r = run(SimOptions(robot=robot, motion="continuous_jumping", seed=0))
+    assert not r.metrics["fell"]
+    air_plan, air = ~r.contact_plan.any(axis=1), ~r.contact_actual.any(axis=1)
+    starts = np.nonzero(air_plan[1:] & ~air_plan[:-1])[0] + 1
+    assert len(starts) == 5
+    for k in starts:
+        lift = k + int(np.argmax(air[k:]))
+        assert r.t[lift] - r.t[k] <= 0.01 + 1e-9, (r.t[k], r.t[lift])
+    asked = [s.duration for s in load_motion("continuous_jumping").segments if s.gait == "flight"]
+    flights = [f["flight_time"] for f in r.metrics["flights"]]
+    assert len(flights) == len(asked)
+    assert np.max(np.abs(np.array(flights) - asked)) <= 0.05, (flights, asked)

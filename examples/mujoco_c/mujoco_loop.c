@@ -145,6 +145,8 @@ int main(int argc, char** argv) {
   m->opt.timestep = EXPORT_PHYSICS_DT;
   m->opt.cone = mjCONE_ELLIPTIC; /* as sim/closed_loop.py: no creep of stance feet */
   m->opt.impratio = 10.0;
+  /* as sim/plant.py: MuJoCo's default contact time constant (0.02 s) let light feet sink centimetres */
+  for (int g = 0; g < m->ngeom; ++g) m->geom_solref[mjNREF * g] = EXPORT_CONTACT_TIME_CONSTANT;
   mjData* d = mj_makeData(m);
   robot_ids ids;
   if (!(duration > 0.0) || lookup(m, &ids) != 0) return 2;

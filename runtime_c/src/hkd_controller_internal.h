@@ -15,6 +15,8 @@ typedef struct hkd_swing {
   double duration;    /* s */
   int landed;         /* touched the ground before its scheduled touchdown */
   double q_hold[3];   /* joints held since that early landing */
+  int jump;           /* began with all four legs lifting at once: a jump's take-off (the body-frame flight swing) */
+  double r_lift[3];   /* foot at liftoff relative to its abad joint, body axes */
 } hkd_swing;
 
 /* What the leg controller carries from tick to tick. */

@@ -131,6 +131,33 @@ static void bezier_swing(const double* p0, const double* p1, double s, double he
   vel[2] = (z1 - z0) * (6 * u - 6 * u * u) * (2.0 / duration);
 }
 
+/* After a jump's take-off (all four legs lift at once) the foot moves in the body frame (sim/legs.py, flight_swing):
+ * the rest-to-rest cubic from where it was at lift-off relative to its abad joint (body axes) to `land`. A
+ * world-fixed start held the feet on the ground while the body rose, and the stretched legs dragged it. */
+static void flight_swing(const double* r_lift, const double* land, double s, double duration, double* pos,
+                         double* vel) {
+  s = hkd_clip(s, 0.0, 1.0);
+  const double b = 3 * s * s - 2 * s * s * s, db = (6 * s - 6 * s * s) / duration;
+  for (int a = 0; a < 3; ++a) {
+    pos[a] = r_lift[a] + (land[a] - r_lift[a]) * b;
+    vel[a] = (land[a] - r_lift[a]) * db;
+  }
+}
+
+/* The touchdown target relative to leg j's abad joint (body axes) as the body will be at the touchdown, `left` s
+ * from now (sim/legs.py, landing_pose): moved on at its measured horizontal velocity, its CoM at the flight's
+ * touchdown height above the ground under the target, the attitude as now. */
+static void landing_pose(const hkd_model* model, int j, const hkd_leg_sensors* m, const double* target, double left,
+                         double* r) {
+  const double* b = m->body;
+  const double ground = target[2] - model->foot_radius;
+  const double d[3] = {target[0] - (b[HKD_X_POSITION] + b[HKD_X_VELOCITY] * left),
+                       target[1] - (b[HKD_X_POSITION + 1] + b[HKD_X_VELOCITY + 1] * left),
+                       target[2] - (ground + hkd_standing_com_height(model) + HKD_TOUCHDOWN_OFFSET)};
+  rotate_back(m->R, d, r);
+  for (int a = 0; a < 3; ++a) r[a] -= model->hip_positions[3 * j + a];
+}
+
 static hkd_status check_leg_inputs(const hkd_leg_sensors* m, const double* lambda, const double* targets,
                                    const double* swing_times) {
   if (!isfinite(m->t) || !hkd_all_finite(m->body, 12) || !hkd_all_finite(m->R, 9) || !hkd_all_finite(m->feet, 12) ||
@@ -141,9 +168,12 @@ static hkd_status check_leg_inputs(const hkd_leg_sensors* m, const double* lambd
   return HKD_SUCCESS;
 }
 
-/* One swing leg's desired foot (world) this tick, or 0 when it holds an early landing (tau then set here). */
+/* One swing leg's desired foot this tick, relative to its abad joint, and its velocity relative to the body (body
+ * axes, angular motion neglected); or 0 when it holds an early landing (tau then set here). `jump`: every leg
+ * lifts off now; `foot`: the foot relative to its abad joint now (body axes). */
 static int swing_leg(const hkd_controller* c, hkd_leg_state* st, int j, const hkd_leg_sensors* m, int any_contact,
-                     const double* target, double swing_time, double* tau, double* p_des, double* v_des) {
+                     int jump, const double* foot, const double* target, double swing_time, double* tau,
+                     double* r_des, double* v_rel) {
   const hkd_controller_config* cfg = &c->config;
   hkd_swing* sw = &st->swing[j];
   const double* q = m->q + 3 * j;
@@ -154,6 +184,8 @@ static int swing_leg(const hkd_controller* c, hkd_leg_state* st, int j, const hk
     memcpy(sw->target, m->feet + 3 * j, sizeof sw->target);
     sw->duration = swing_time > HKD_MIN_SWING_TIME ? swing_time : HKD_MIN_SWING_TIME;
     sw->landed = 0;
+    sw->jump = jump;
+    memcpy(sw->r_lift, foot, sizeof sw->r_lift);
     st->was_stance[j] = 0;
   }
   /* an early landing: the foot bears load in the second half of its swing while no leg is scheduled in stance;
@@ -168,8 +200,23 @@ static int swing_leg(const hkd_controller* c, hkd_leg_state* st, int j, const hk
     return 0;
   }
   memcpy(sw->target, target, sizeof sw->target);
-  bezier_swing(sw->p_lift, sw->target, (m->t - sw->t_lift) / sw->duration, cfg->swing_height, sw->duration, p_des,
-               v_des);
+  const double s = (m->t - sw->t_lift) / sw->duration;
+  if (sw->jump) {
+    const double left = sw->t_lift + sw->duration - m->t;
+    double land[3];
+    landing_pose(c->model, j, m, sw->target, left > 0.0 ? left : 0.0, land);
+    flight_swing(sw->r_lift, land, s, sw->duration, r_des, v_rel);
+    return 1;
+  }
+  double p_des[3], v_des[3], d[3], dv[3];
+  bezier_swing(sw->p_lift, sw->target, s, cfg->swing_height, sw->duration, p_des, v_des);
+  for (int a = 0; a < 3; ++a) {
+    d[a] = p_des[a] - m->body[HKD_X_POSITION + a];
+    dv[a] = v_des[a] - m->body[HKD_X_VELOCITY + a];
+  }
+  rotate_back(m->R, d, r_des);
+  for (int a = 0; a < 3; ++a) r_des[a] -= c->model->hip_positions[3 * j + a];
+  rotate_back(m->R, dv, v_rel);
   return 1;
 }
 
@@ -195,15 +242,16 @@ hkd_status hkd_controller_leg_torques(const hkd_model* model, hkd_controller* co
     }
   }
   const int any_contact = m->contact[0] || m->contact[1] || m->contact[2] || m->contact[3];
+  const int jump = !any_contact && st.was_stance[0] && st.was_stance[1] && st.was_stance[2] && st.was_stance[3];
   int swinging[HKD_NLEG] = {0, 0, 0, 0}, n_swing = 0;
-  double p_des[12], v_des[12];
+  double r_des[12], v_rel[12];
   for (int j = 0; j < HKD_NLEG; ++j) {
     if (m->contact[j]) {
       st.was_stance[j] = 1;
       continue;
     }
-    swinging[j] = swing_leg(controller, &st, j, m, any_contact, targets + 3 * j, swing_times[j], out, p_des + 3 * j,
-                            v_des + 3 * j);
+    swinging[j] = swing_leg(controller, &st, j, m, any_contact, jump, p + 3 * j, targets + 3 * j, swing_times[j],
+                            out, r_des + 3 * j, v_rel + 3 * j);
     n_swing += swinging[j];
   }
   if (n_swing > 0) {
@@ -216,17 +264,13 @@ hkd_status hkd_controller_leg_torques(const hkd_model* model, hkd_controller* co
     if (leg_kinematics(controller, q_des, pk, Jk) != 0) return HKD_ERR_MODEL_EVAL;
     for (int j = 0; j < HKD_NLEG; ++j) {
       if (!swinging[j]) continue;
-      double d[3], r[3], step[3], v[3], dq_des[3];
-      for (int a = 0; a < 3; ++a) d[a] = p_des[3 * j + a] - m->body[HKD_X_POSITION + a];
-      rotate_back(m->R, d, r);
-      for (int a = 0; a < 3; ++a) r[a] -= model->hip_positions[3 * j + a] + pk[3 * j + a];
+      double r[3], step[3], dq_des[3];
+      for (int a = 0; a < 3; ++a) r[a] = r_des[3 * j + a] - pk[3 * j + a];
       hkd_damped_solve(Jk + 9 * j, r, HKD_IK_DAMPING, step);
       hkd_trust_region(step, HKD_IK_MAX_STEP); /* a target that jumps asked for 1 rad in one tick */
-      /* desired joint rates from the foot velocity relative to the body (angular motion neglected), damped: near
-       * the straight leg an undamped solve asks for huge rates */
-      for (int a = 0; a < 3; ++a) d[a] = v_des[3 * j + a] - m->body[HKD_X_VELOCITY + a];
-      rotate_back(m->R, d, v);
-      hkd_damped_solve(J + 9 * j, v, HKD_RATE_DAMPING * HKD_RATE_DAMPING, dq_des);
+      /* desired joint rates from the foot velocity relative to the body, damped: near the straight leg an undamped
+       * solve asks for huge rates */
+      hkd_damped_solve(J + 9 * j, v_rel + 3 * j, HKD_RATE_DAMPING * HKD_RATE_DAMPING, dq_des);
       hkd_swing* sw = &st.swing[j];
       for (int i = 0; i < 3; ++i) {
         const int n = 3 * j + i;
