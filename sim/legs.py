@@ -6,7 +6,7 @@
 - Swing: a cubic Bezier from the liftoff point to the MPC's foot placement (the foothold the plan reaches at its
   touchdown; the Raibert foothold of the reference when the touchdown lies beyond the horizon), inverse kinematics
   to joint angles, joint PD. After a jump's take-off (all four legs lift at once) the foot moves in the body frame
-  instead (:func:`flight_swing`).
+  instead, from its lift-off pose to :func:`landing_pose` (:meth:`LegController.swing_path`).
 - Torques are clipped to the robot's limits.
 """
 
@@ -32,10 +32,7 @@ def bezier_swing(p0: np.ndarray, p1: np.ndarray, s: float, height: float, durati
     Horizontal: control points (p0, p0, p1, p1), so the foot leaves and arrives with zero horizontal speed.
     Vertical: two cubic halves rising ``height`` above the higher end point at s = 1/2 with zero vertical speed."""
     s = min(max(s, 0.0), 1.0)
-    b = 3 * s * s - 2 * s ** 3  # Bezier (0, 0, 1, 1)
-    db = (6 * s - 6 * s * s) / duration
-    pos = p0 + (p1 - p0) * b
-    vel = (p1 - p0) * db
+    pos, vel = rest_to_rest(p0, p1, s, duration)  # Bezier (0, 0, 1, 1)
     top = max(p0[2], p1[2]) + height
     if s < 0.5:
         u = 2 * s
@@ -48,17 +45,11 @@ def bezier_swing(p0: np.ndarray, p1: np.ndarray, s: float, height: float, durati
     return pos, vel
 
 
-def flight_swing(r_lift: np.ndarray, r_land: np.ndarray, s: float, duration: float):
-    """The foot relative to its abad joint in body axes, phase s in [0, 1], after a jump's take-off: (position,
-    velocity) of the rest-to-rest cubic from where it was at lift-off to where it lands.
-
-    A world-fixed start, as the Bezier's, held the feet on the ground while the body rose at the take-off speed:
-    the legs stretched out and dragged it (A1 left the ground 18 ms after the schedule's take-off and 0.11 m/s
-    slower). Moving with the body they come off at once, and arriving at the landing pose relative to the body they
-    touch the ground when the CoM is where the flight's plan lands it, not higher up on stretched legs."""
+def rest_to_rest(p0: np.ndarray, p1: np.ndarray, s: float, duration: float):
+    """(position, velocity) at phase s in [0, 1] of the cubic from p0 to p1 that starts and ends at rest."""
     s = min(max(s, 0.0), 1.0)
     b, db = 3 * s * s - 2 * s ** 3, (6 * s - 6 * s * s) / duration
-    return r_lift + (r_land - r_lift) * b, (r_land - r_lift) * db
+    return p0 + (p1 - p0) * b, (p1 - p0) * db
 
 
 def landing_pose(robot: RobotDescription, hip: np.ndarray, R: np.ndarray, body: np.ndarray, target: np.ndarray,
@@ -100,7 +91,7 @@ class SwingState:
     duration: float = 0.2
     landed: bool = False  # touched the ground before its scheduled touchdown
     q_hold: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    jump: bool = False  # began with all four legs lifting at once: a jump's take-off (flight_swing)
+    jump: bool = False  # began with all four legs lifting at once: a jump's take-off (swing_path)
     r_lift: np.ndarray = field(default_factory=lambda: np.zeros(3))  # foot relative to the abad joint, body axes
 
 
@@ -133,12 +124,19 @@ class LegController:
 
     def swing_path(self, j: int, t: float, R: np.ndarray, xb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Swing leg j's desired foot relative to its abad joint and its velocity relative to the body, body
-        axes (angular motion neglected)."""
+        axes (angular motion neglected).
+
+        After a jump's take-off the foot moves in the body frame, at rest relative to the body at first, to the
+        landing pose. A world-fixed start, as the Bezier's, held the feet on the ground while the body rose at the
+        take-off speed: the legs stretched out and dragged it (A1 left the ground 18 ms after the schedule's take-off
+        and 0.11 m/s slower). Moving with the body they come off at once, and arriving at the landing pose relative
+        to the body they touch the ground when the CoM is where the flight's plan lands it, not higher up on
+        stretched legs."""
         sw = self.swing[j]
         s = (t - sw.t_lift) / sw.duration
         if sw.jump:
             r_land = landing_pose(self.robot, self.hips[j], R, xb, sw.target, max(sw.t_lift + sw.duration - t, 0.0))
-            return flight_swing(sw.r_lift, r_land, s, sw.duration)
+            return rest_to_rest(sw.r_lift, r_land, s, sw.duration)
         p, v = bezier_swing(sw.p_lift, sw.target, s, self.cfg.swing_height, sw.duration)
         return R.T @ (p - xb[3:6]) - self.hips[j], R.T @ (v - xb[9:12])
 

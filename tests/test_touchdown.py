@@ -213,7 +213,7 @@ def test_a_jump_take_off_swings_the_feet_with_the_body():
     at rest relative to the body (a world-fixed start held the feet on the ground while the body rose), and ends in
     the landing pose under the body at the flight's touchdown height. Two legs lifting (a trot) keep the Bezier."""
     robot, legs = _leg_controller("a1")
-    targets, times = robot.hip_positions + np.array([0.1, 0.0, robot.foot_radius]), np.full(4, 0.3)
+    targets, times = robot.hip_positions + np.array([0.1, 0.0, 0.0]), np.full(4, 0.3)
     targets[:, 2] = robot.foot_radius
     lam = np.tile([0.0, 0.0, robot.mass * GRAVITY / 4], 4)
     legs.torques(_measure(robot, 0.0, [1, 1, 1, 1]), lam, targets, times)

@@ -114,34 +114,28 @@ hkd_status hkd_controller_swing_targets(const hkd_model* model, const hkd_contro
 
 /* --- leg controller ------------------------------------------------------------------------------------------- */
 
-/* Cubic Bezier foot path from p0 to p1 at phase s (sim/legs.py, bezier_swing): horizontally control points
- * (p0, p0, p1, p1); vertically two cubic halves up to `height` above the higher end point at s = 1/2. */
-static void bezier_swing(const double* p0, const double* p1, double s, double height, double duration, double* pos,
-                         double* vel) {
+/* The cubic from p0 to p1 (3) that starts and ends at rest, at phase s (sim/legs.py, rest_to_rest). */
+static void rest_to_rest(const double* p0, const double* p1, double s, double duration, double* pos, double* vel) {
   s = hkd_clip(s, 0.0, 1.0);
   const double b = 3 * s * s - 2 * s * s * s, db = (6 * s - 6 * s * s) / duration;
   for (int a = 0; a < 3; ++a) {
     pos[a] = p0[a] + (p1[a] - p0[a]) * b;
     vel[a] = (p1[a] - p0[a]) * db;
   }
+}
+
+/* Cubic Bezier foot path from p0 to p1 at phase s (sim/legs.py, bezier_swing): horizontally control points
+ * (p0, p0, p1, p1), the rest-to-rest cubic; vertically two cubic halves up to `height` above the higher end point
+ * at s = 1/2. */
+static void bezier_swing(const double* p0, const double* p1, double s, double height, double duration, double* pos,
+                         double* vel) {
+  s = hkd_clip(s, 0.0, 1.0);
+  rest_to_rest(p0, p1, s, duration, pos, vel);
   const double top = (p0[2] > p1[2] ? p0[2] : p1[2]) + height;
   const double u = s < 0.5 ? 2 * s : 2 * s - 1;
   const double z0 = s < 0.5 ? p0[2] : top, z1 = s < 0.5 ? top : p1[2];
   pos[2] = z0 + (z1 - z0) * (3 * u * u - 2 * u * u * u);
   vel[2] = (z1 - z0) * (6 * u - 6 * u * u) * (2.0 / duration);
-}
-
-/* After a jump's take-off (all four legs lift at once) the foot moves in the body frame (sim/legs.py, flight_swing):
- * the rest-to-rest cubic from where it was at lift-off relative to its abad joint (body axes) to `land`. A
- * world-fixed start held the feet on the ground while the body rose, and the stretched legs dragged it. */
-static void flight_swing(const double* r_lift, const double* land, double s, double duration, double* pos,
-                         double* vel) {
-  s = hkd_clip(s, 0.0, 1.0);
-  const double b = 3 * s * s - 2 * s * s * s, db = (6 * s - 6 * s * s) / duration;
-  for (int a = 0; a < 3; ++a) {
-    pos[a] = r_lift[a] + (land[a] - r_lift[a]) * b;
-    vel[a] = (land[a] - r_lift[a]) * db;
-  }
 }
 
 /* The touchdown target relative to leg j's abad joint (body axes) as the body will be at the touchdown, `left` s
@@ -205,7 +199,9 @@ static int swing_leg(const hkd_controller* c, hkd_leg_state* st, int j, const hk
     const double left = sw->t_lift + sw->duration - m->t;
     double land[3];
     landing_pose(c->model, j, m, sw->target, left > 0.0 ? left : 0.0, land);
-    flight_swing(sw->r_lift, land, s, sw->duration, r_des, v_rel);
+    /* after a jump's take-off the foot moves in the body frame, from its lift-off pose to the landing pose
+     * (sim/legs.py, swing_path): a world-fixed start held the feet on the ground while the body rose */
+    rest_to_rest(sw->r_lift, land, s, sw->duration, r_des, v_rel);
     return 1;
   }
   double p_des[3], v_des[3], d[3], dv[3];
