@@ -6,7 +6,8 @@ leaves the ground at vz0 = (g T^2 / 2 - h_to) / T and rises to apex = h_to + vz0
 (sim/ballistics.py). The reference generator then asks for:
 
 - **push** (the segment before a flight): a dip from the height before it to the lowest height a landing may reach
-  (or as deep as the time allows; none after a deeper crouch), then a stroke of constant acceleration that reaches
+  (or as deep as the time allows falling at no more than half of g, so the feet stay loaded; none after a deeper
+  crouch), then a stroke of constant acceleration that reaches
   (h_to, vz0) one MPC step before the segment ends and holds vz0 for that step (:func:`_push`, :func:`_stroke`).
   Horizontally vx ramps from the speed before the push over the whole push.
 - **flight**: the ballistic arc z = h_to + vz0 tau - g tau^2 / 2, vz = vz0 - g tau, at the take-off vx.
@@ -22,6 +23,8 @@ No reference is above what the legs reach: the apex is a consequence of the take
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -34,6 +37,9 @@ Array = NDArray[np.float64]
 MIN_STROKE = 0.02  # s: shortest push stroke or landing deceleration (a step of the height reference otherwise)
 # a landing reference stays above this fraction of the standing CoM height (measured: 0.697-0.99 in the jump grid)
 LOWEST_FRACTION = 0.78
+# a push's dip falls with at most this fraction of g: the legs keep carrying half the weight, so every stance foot
+# stays loaded (a dip of 4 g asked the plan for no force; the limp legs let the feet drift off the ground)
+DIP_FALL_FRACTION = 0.5
 
 
 def _smoothstep(tau: Array, duration: float) -> tuple[Array, Array]:
@@ -63,14 +69,27 @@ def _stroke(tau: Array, duration: float, dz: float, v_end: float, hold: float) -
     return -v_end * np.minimum(to_end, hold) - v_end * left + 0.5 * a * left ** 2, v_end - a * left
 
 
+def _dip_depth(t_free: float, v0: float) -> float:
+    """The deepest dip d whose smoothstep falls no faster than DIP_FALL_FRACTION g: its peak acceleration
+    6 d / t_dip^2 <= a, with t_dip = t_free - 2 d / v0 the time the stroke from the low point leaves (t_free: the
+    dip's time with no dip). The smaller root of a (t_free - 2 d / v0)^2 / 6 = d."""
+    if t_free <= 0:
+        return 0.0
+    k, b = DIP_FALL_FRACTION * GRAVITY / 6.0, 2.0 / v0
+    return 2.0 * k * t_free ** 2 / (2.0 * k * b * t_free + 1.0 + math.sqrt(4.0 * k * b * t_free + 1.0))
+
+
 def _push(tau: Array, duration: float, h_start: float, h_to: float, v0: float, lowest: float, hold: float
           ) -> tuple[Array, Array]:
     """(z, vz) of a push from rest at h_start: a dip down to the low point, then the stroke of :func:`_stroke` up
     to h_to at v0. The low point is the deepest the landing may go (``lowest``) or the start, if that is already
     lower, and no deeper than the stroke has time for: the longest stroke is the gentlest (a = v0^2 / 2 d; a run's
-    push from the standing height had 6 cm and asked 3.5 g)."""
+    push from the standing height had 6 cm and asked 3.5 g). The dip itself falls at most DIP_FALL_FRACTION g
+    (:func:`_dip_depth`)."""
     t_room = max(duration - hold - MIN_STROKE, MIN_STROKE)  # time for the stroke, leaving some for a dip
     h_low = max(min(h_start, lowest), h_to - 0.5 * v0 * t_room)  # 2 (h_to - h_low) / v0 <= t_room
+    if v0 > 0 and h_low < h_start:
+        h_low = h_start - min(h_start - h_low, _dip_depth(duration + hold - 2.0 * (h_to - h_start) / v0, v0))
     z_up, w_up = _stroke(tau, duration, h_to - h_low, v0, hold)
     t_stroke = duration - hold - 2.0 * (h_to - h_low - v0 * hold) / v0 if v0 > 0 else duration
     t_dip = max(t_stroke, 0.0)

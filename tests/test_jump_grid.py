@@ -2,9 +2,8 @@
 
 Every leap cell must land, on both robots, with the CoM above 70 % of the standing height after the landing (the
 issue's target; the lowest was 0.72 on 2026-12-20) and within 6 cm of the apex it asks.
-Every Mini Cheetah run-jump-run cell must land too. A1's are not all there yet (issue 16's target is 0 falls): their
-test holds the number of falls to what it was last, so that it can only get better, and A1's shipped run-jump-run
-must land (test_shipped_run_jump_run_lands)."""
+Every run-jump-run cell must land too, on both robots (issue 16's target: 0 falls in the grid; A1 fell in 1 to 3
+cells until 2026-12-21, when a push's dip was limited to half of g)."""
 
 from __future__ import annotations
 
@@ -16,9 +15,9 @@ LEAPS = [(robot, JUMPS[robot][0], cell) for robot in sorted(JUMPS) for cell in G
 # Mini Cheetah: 3 of 10 fell until 2026-12-20, in the bound after the landing. The re-timed clock had put a replan
 # 3 ms before the rear legs' lift-off, and the HKD state handed the solver their feet as joint angles
 # (sim/hkd_mpc.py, first_step_contact); the plan rolled the body.
-RUN_JUMP_RUN_CELLS = [("mini_cheetah", JUMPS["mini_cheetah"][1], cell) for cell in GRID]
-A1_RUN_JUMP_RUN_FALLS = 1  # of 10, on 2026-12-20 (apex -20 %; 3 on 2026-12-16)
-SHIPPED_RUN_JUMP_RUN = [("a1", JUMPS["a1"][1])]  # the Mini Cheetah's is a cell of test_run_jump_run_lands_in_every_cell
+# The A1's last fall (apex -20 %) came from its push's dip: the smoothstep down asked 1.0 g, the plan gave the feet
+# no force, and the rear feet drifted 6 cm off the ground in the stance before the stroke (sim/jumps.py, _dip_depth).
+RUN_JUMP_RUN_CELLS = [(robot, JUMPS[robot][1], cell) for robot in sorted(JUMPS) for cell in GRID]
 
 
 @pytest.mark.parametrize("robot,motion,cell", LEAPS, ids=[f"{r}-{c.name}" for r, _, c in LEAPS])
@@ -34,19 +33,18 @@ def test_run_jump_run_lands_in_every_cell(robot, motion, cell):
     r = run_cell(robot, motion, cell)
     assert not r["fell"], r
     assert r["landing_min_fraction"] >= 0.7, r
+    # and it jumps: the flight lasts at least 70 % of what it asks (0.75 at least on 2026-12-21; the Mini Cheetah's
+    # weakest were 0.5 when its dip asked 4 g and the feet left the ground before the stroke)
+    assert r["flight_time"] >= 0.7 * r["asked"]["flight_time"], r
 
 
-def test_a1_run_jump_run_falls_no_more_than_recorded():
-    rows = [run_cell("a1", JUMPS["a1"][1], cell) for cell in GRID]
-    falls = [r["cell"] for r in rows if r["fell"]]
-    assert len(falls) <= A1_RUN_JUMP_RUN_FALLS, falls
+# Robots the jumps were never tuned on, imported from their URDFs, with the shipped motions as A1 runs them. Go2's
+# run-jump-run fell until the push's dip was limited to half of g (2026-12-21).
+UNTUNED = [(robot, motion) for robot in ("go1", "go2") for motion in ("leap", "run_jump_run")]
 
 
-@pytest.mark.parametrize("robot,motion", SHIPPED_RUN_JUMP_RUN, ids=[r for r, _ in SHIPPED_RUN_JUMP_RUN])
-def test_shipped_run_jump_run_lands(robot, motion):
-    # On 2026-12-19, on a 2-core AMD EPYC VM, A1's fell (it landed on the Intel Xeon VM): its 0.3 s push from 1.2 to
-    # 2.4 m/s moved the body 0.5 m over feet planted v T / 2 ahead of the hip at the push's first speed, and the rear
-    # legs ran out of reach. The footholds now take the reference's mean speed over the stance (sim/reference.py).
+@pytest.mark.parametrize("robot,motion", UNTUNED, ids=[f"{r}-{m}" for r, m in UNTUNED])
+def test_robots_not_tuned_for_land_the_shipped_jumps(robot, motion):
     r = run_cell(robot, motion, GRID[0])
-    assert r["cell"] == "as shipped"
     assert not r["fell"], r
+    assert r["landing_min_fraction"] >= 0.7, r

@@ -15,7 +15,7 @@ from sim.config import load_config
 from sim.controller import Measurement
 from sim.gaits import MotionFileError, Segment, gait_composer, load_motion
 from sim.hkd_mpc import HKDMPC
-from sim.jumps import jump_accelerations, jump_profile, lowest_offset
+from sim.jumps import DIP_FALL_FRACTION, jump_accelerations, jump_profile, lowest_offset
 from sim.legs import LegController, landing_pose
 from sim.reference import ReferenceGenerator
 from sim.touchdown import MAX_LATE, MotionClock
@@ -95,6 +95,30 @@ def test_profile_pushes_to_the_takeoff_velocity_and_lands_gently():
     az, ax = jump_accelerations(m, t, seg, cmd[:, 3], cmd[:, 0], lowest, dt)
     k = np.arange(int(0.3 / dt), takeoff - 1)
     np.testing.assert_allclose(vz[k] + dt * az[k], vz[k + 1], atol=1e-9)
+
+
+@pytest.mark.parametrize("robot_name,push,apex", [("a1", 0.3, 0.27), ("a1", 0.3, 0.22), ("mini_cheetah", 0.25, 0.12),
+                                                  ("mini_cheetah", 0.25, 0.15), ("a1", 0.15, 0.3)])
+def test_a_push_from_a_run_dips_no_faster_than_half_of_g(robot_name, push, apex):
+    """A push from the running height dips before its stroke, but never falls faster than DIP_FALL_FRACTION g, so
+    the plan keeps every stance foot loaded. The Mini Cheetah's run-jump-run push asked 4 g down (9 g at apex
+    -20 %); the plan gave the feet no force, and the limp legs drifted off the ground before the stroke."""
+    robot = load_robot(robot_name)
+    m = gait_composer([{"gait": "bound", "duration": 1.0, "vx": 1.2}, {"gait": "jump", "duration": push,
+                       "height_offset": 0.06}, {"gait": "flight", "apex": apex, "distance": 0.5},
+                       {"gait": "jump", "duration": 0.2}])
+    dt = 0.001
+    t = np.arange(m.starts[1], m.starts[2], dt)
+    _, seg = m.indices(t[0], len(t), dt)
+    cmd = m.commands()[seg]
+    lowest = lowest_offset(robot.standing_com_height)
+    dz, vz, _, _ = jump_profile(m, t, seg, cmd[:, 3], cmd[:, 0], lowest, 0.01)
+    accel = np.diff(vz) / dt
+    assert accel.min() >= -DIP_FALL_FRACTION * GRAVITY - 1e-6
+    assert dz.min() < -1e-3  # it still dips: the stroke from the low point is the longer, gentler one
+    assert dz.min() >= lowest - 1e-9
+    v0 = takeoff_velocity(m.segments[2].duration, 0.06)
+    assert vz[-5] == pytest.approx(v0) and dz[-1] == pytest.approx(0.06, abs=2 * v0 * dt)  # takes off as asked
 
 
 def _ballistic(t_takeoff: float, z0: float, v0: float, t: float) -> np.ndarray:

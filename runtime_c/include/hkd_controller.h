@@ -47,6 +47,7 @@ extern "C" {
 /* Jumps (sim/jumps.py, sim/ballistics.py) */
 #define HKD_LOWEST_FRACTION 0.78        /* a landing reference stays above this fraction of the standing height */
 #define HKD_MIN_STROKE 0.02             /* s: shortest push stroke or landing deceleration */
+#define HKD_DIP_FALL_FRACTION 0.5       /* of g: the fastest a push's dip falls (the feet stay loaded) */
 #define HKD_TOUCHDOWN_OFFSET 0.0        /* m: a flight touches down at the standing CoM height */
 #define HKD_IK_ITERATIONS 6             /* Newton steps of the reference's first IK, from the standing pose */
 #define HKD_IK_MAX_STEP 0.3             /* rad: largest joint change per IK Newton step (a trust region) */

@@ -43,11 +43,21 @@ static void stroke(double tau, double duration, double dz, double v_end, double 
   *w = v_end - a * left;
 }
 
+/* The deepest dip whose smoothstep falls at most HKD_DIP_FALL_FRACTION g, t_free the dip's time with no dip: the
+ * smaller root of a (t_free - 2 d / v0)^2 / 6 = d (sim/jumps.py, _dip_depth). */
+static double dip_depth(double t_free, double v0) {
+  if (!(t_free > 0.0)) return 0.0;
+  const double k = HKD_DIP_FALL_FRACTION * HKD_GRAVITY / 6.0, b = 2.0 / v0;
+  return 2.0 * k * t_free * t_free / (2.0 * k * b * t_free + 1.0 + sqrt(4.0 * k * b * t_free + 1.0));
+}
+
 /* A push from rest at h_start: a dip to the low point, then the stroke up to h_to at v0 (sim/jumps.py, _push). */
 static void push(double tau, double duration, double h_start, double h_to, double v0, double lowest, double hold,
                  double* z, double* w) {
   const double t_room = max2(duration - hold - HKD_MIN_STROKE, HKD_MIN_STROKE);
-  const double h_low = max2(min2(h_start, lowest), h_to - 0.5 * v0 * t_room);
+  double h_low = max2(min2(h_start, lowest), h_to - 0.5 * v0 * t_room);
+  if (v0 > 0.0 && h_low < h_start)
+    h_low = h_start - min2(h_start - h_low, dip_depth(duration + hold - 2.0 * (h_to - h_start) / v0, v0));
   double z_up, w_up;
   stroke(tau, duration, h_to - h_low, v0, hold, &z_up, &w_up);
   const double t_stroke = v0 > 0 ? duration - hold - 2.0 * (h_to - h_low - v0 * hold) / v0 : duration;
