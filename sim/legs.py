@@ -5,7 +5,7 @@
   ``leg_kinematics``).
 - Swing: a cubic Bezier from the liftoff point to the MPC's foot placement (the foothold the plan reaches at its
   touchdown; the Raibert foothold of the reference when the touchdown lies beyond the horizon), inverse kinematics
-  to joint angles, joint PD. After a jump's take-off (all four legs lift at once) the foot moves in the body frame
+  to joint angles, joint PD. A foot that meets the ground early stays at that point until its stance begins. After a jump's take-off (all four legs lift at once) the foot moves in the body frame
   instead, from its lift-off pose to :func:`landing_pose` (:meth:`LegController.swing_path`).
 - Torques are clipped to the robot's limits.
 """
@@ -64,6 +64,7 @@ def landing_pose(robot: RobotDescription, hip: np.ndarray, R: np.ndarray, body: 
 
 
 RATE_DAMPING = 0.01  # m/rad: damping of the foot-velocity-to-joint-rate solve (1 cm of foot motion per rad)
+EARLY_LANDING_PHASE = 0.5  # a swing foot touching the ground after this fraction of its swing has landed early
 KNEE_BRANCH_MARGIN = 0.1  # rad: the swing IK keeps the knee this far from straight, on its standing branch
 
 
@@ -89,8 +90,10 @@ class SwingState:
     q_des: np.ndarray = field(default_factory=lambda: np.zeros(3))
     target: np.ndarray = field(default_factory=lambda: np.zeros(3))
     duration: float = 0.2
-    landed: bool = False  # touched the ground before its scheduled touchdown
+    landed: bool = False  # a jump's swing touched the ground before its scheduled touchdown: the joints hold
     q_hold: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    held: bool = False  # any other swing touched down early: the foot holds its world touchdown point
+    p_hold: np.ndarray = field(default_factory=lambda: np.zeros(3))
     jump: bool = False  # began with all four legs lifting at once: a jump's take-off (swing_path)
     r_lift: np.ndarray = field(default_factory=lambda: np.zeros(3))  # foot relative to the abad joint, body axes
 
@@ -119,7 +122,7 @@ class LegController:
         sw = self.swing[j]
         sw.t_lift, sw.p_lift, sw.q_des, sw.duration = t, foot_world.copy(), q.copy(), max(duration, 0.02)
         sw.target = foot_world.copy()
-        sw.landed = False
+        sw.landed = sw.held = False
         sw.jump, sw.r_lift = jump, foot_rel.copy()
 
     def swing_path(self, j: int, t: float, R: np.ndarray, xb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -137,6 +140,9 @@ class LegController:
         if sw.jump:
             r_land = landing_pose(self.robot, self.hips[j], R, xb, sw.target, max(sw.t_lift + sw.duration - t, 0.0))
             return rest_to_rest(sw.r_lift, r_land, s, sw.duration)
+        if sw.held:  # touched down early: at rest where it met the ground, so relative to the body it moves at
+            r = R.T @ (sw.p_hold - xb[3:6])  # -v - omega x r (body axes; the angular part is exact here)
+            return r - self.hips[j], -R.T @ xb[9:12] - np.cross(xb[6:9], r)
         p, v = bezier_swing(sw.p_lift, sw.target, s, self.cfg.swing_height, sw.duration)
         return R.T @ (p - xb[3:6]) - self.hips[j], R.T @ (v - xb[9:12])
 
@@ -144,10 +150,12 @@ class LegController:
         """Joint torques (12,) for the measurement ``m`` and its scheduled contact.
 
         lam: the controller's world GRFs (12,); targets: swing touchdown targets (4, 3); swing_times: (4,) swing
-        duration of a leg that lifts off now. A flight segment's touchdown re-times the schedule (sim/touchdown.py);
-        inside it, and in the short flights of periodic gaits and hops, a leg that touches the
-        ground in the second half of its swing -- an early landing -- holds its joint angles with the landing PD
-        until the schedule switches it to stance, so the body does not drop onto limp legs."""
+        duration of a leg that lifts off now. A flight segment's touchdown re-times the schedule (sim/touchdown.py).
+        A leg that touches the ground in the second half of its swing -- an early landing -- waits for the schedule
+        to switch it to stance: after a jump's take-off (and with no leg in stance) it holds its joint angles with
+        the landing PD, so the body does not drop onto limp legs; in every other gait its foot holds the world point
+        where it met the ground. (Holding the joints, or going on along the Bezier, dragged the foot forward over
+        the ground: A1's bound touches down 18-28 ms early, and the scuffs braked it to 14 % under its command.)"""
         t, R, xb, q, dq, feet, contact, touching = m.t, m.R, m.body, m.q, m.dq, m.feet, m.contact, m.touching
         rel, J = self.leg_kinematics(q)
         jump = not contact.any() and bool(self.was_stance.all())  # every leg lifts off now
@@ -163,9 +171,11 @@ class LegController:
                 self.start_swing(j, t, feet[j], q[sl], swing_times[j], jump, rel[j])
                 self.was_stance[j] = False
             sw = self.swing[j]
-            if touching is not None and touching[j] and not contact.any() and (t - sw.t_lift) > 0.5 * sw.duration:
-                if not sw.landed:
-                    sw.landed, sw.q_hold = True, q[sl].copy()
+            early = touching is not None and touching[j] and (t - sw.t_lift) > EARLY_LANDING_PHASE * sw.duration
+            if early and sw.jump and not contact.any() and not sw.landed:
+                sw.landed, sw.q_hold = True, q[sl].copy()
+            if early and not sw.jump and not sw.held:
+                sw.held, sw.p_hold = True, feet[j].copy()
             if sw.landed:
                 tau[sl] = self.cfg.kp_landing * (sw.q_hold - q[sl]) - self.cfg.kd_landing * dq[sl]
                 continue

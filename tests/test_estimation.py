@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from bench.estimator_study import commanded_speed
 from codegen.robot import load_robot
 from conftest import ROBOTS
 from hkd.model import CompiledModel
@@ -49,12 +50,17 @@ def test_estimate_tracks_ground_truth(robot, motion):
 
 @pytest.mark.parametrize("robot", ["a1", "mini_cheetah"])
 def test_bound_on_the_estimate_is_like_ground_truth(robot):
+    """Issue 16's targets: with the Kalman estimate no fall, the pitch within 0.1 rad of the ground-truth run's, the
+    speed within 5 % of the command, and ground truth within 5 % too. (Until 2026-12-21 A1's bound ran 14 % slow on
+    ground truth: its early touchdowns scuffed forward over the ground; sim/legs.py now holds them.)"""
+    command = commanded_speed("bound", 5.0)
     truth = run(SimOptions(robot=robot, motion="bound", duration=5.0)).metrics
+    assert abs(truth["mean_forward_velocity"] - command) < 0.05 * command, truth["mean_forward_velocity"]
     for seed in range(3):
         m = run(SimOptions(robot=robot, motion="bound", duration=5.0, estimator="kf", seed=seed)).metrics
         assert not m["fell"], (seed, m["fell_at"], m["fall_reason"])
-        assert m["max_pitch"] < truth["max_pitch"] + 0.15, (seed, m["max_pitch"], truth["max_pitch"])
-        assert abs(m["mean_forward_velocity"] - truth["mean_forward_velocity"]) < 0.1, seed
+        assert m["max_pitch"] < truth["max_pitch"] + 0.1, (seed, m["max_pitch"], truth["max_pitch"])
+        assert abs(m["mean_forward_velocity"] - command) < 0.05 * command, (seed, m["mean_forward_velocity"])
 
 
 @pytest.mark.parametrize("robot", ROBOTS)

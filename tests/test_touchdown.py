@@ -3,6 +3,8 @@ reference, and the motion clock that re-times a flight from the measured state a
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -278,3 +280,36 @@ def test_jump_feet_leave_the_ground_at_the_scheduled_take_off(robot):
     flights = [f["flight_time"] for f in r.metrics["flights"]]
     assert len(flights) == len(asked)
     assert np.max(np.abs(np.array(flights) - asked)) <= 0.05, (flights, asked)
+
+
+def test_an_early_touchdown_holds_the_foot_where_it_met_the_ground():
+    """A trot's swing foot that bears load in the second half of its swing stays at that world point until its
+    stance begins: the desired foot moves relative to the body at -v - omega x r, at rest in the world. (It went on
+    along the Bezier, or held its joints in a gait's flight phase, and scuffed forward over the ground: A1's bound
+    touches down 18-28 ms early, and ran 14 % under its command.) A jump's early landing still holds its joints."""
+    robot, legs = _leg_controller("a1")
+    targets, times = robot.hip_positions + np.array([0.1, 0.0, 0.0]), np.full(4, 0.3)
+    targets[:, 2] = robot.foot_radius
+    lam = np.tile([0.0, 0.0, robot.mass * GRAVITY / 4], 4)
+    legs.torques(_measure(robot, 0.0, [1, 1, 1, 1]), lam, targets, times)
+    legs.torques(_measure(robot, 0.002, [0, 1, 1, 0]), lam, targets, times)  # FR and RL lift off
+    m = _measure(robot, 0.2, [0, 1, 1, 0])
+    m.body[9:12], m.body[6:9] = (1.0, 0.0, 0.0), (0.0, 0.5, 0.0)  # running, pitching
+    # FR is on the ground at 2/3 of its swing; RL is not
+    m = replace(m, touching=np.array([1, 1, 1, 0]), feet=m.feet + np.array([0.05, 0.0, 0.0]))
+    legs.torques(m, lam, targets, times)
+    held, free = legs.swing[0], legs.swing[3]
+    assert held.held and not held.landed and np.allclose(held.p_hold, m.feet[0]) and not free.held
+    r, v = legs.swing_path(0, m.t, m.R, m.body)
+    r_body = m.feet[0] - m.body[3:6]
+    assert np.allclose(r, r_body - robot.hip_positions[0])
+    assert np.allclose(v, -m.body[9:12] - np.cross(m.body[6:9], r_body))
+    r_free, _ = legs.swing_path(3, m.t, m.R, m.body)
+    assert not np.allclose(r_free, m.feet[3] - m.body[3:6] - robot.hip_positions[3])  # still on its Bezier
+    # a jump's early landing (no leg in stance) holds the joints instead
+    _, jump = _leg_controller("a1")
+    jump.torques(_measure(robot, 0.0, [1, 1, 1, 1]), lam, targets, times)
+    jump.torques(_measure(robot, 0.002, [0, 0, 0, 0]), lam, targets, times)
+    late = replace(_measure(robot, 0.2, [0, 0, 0, 0]), touching=np.array([1, 0, 0, 0]))
+    jump.torques(late, lam, targets, times)
+    assert jump.swing[0].landed and not jump.swing[0].held

@@ -13,8 +13,10 @@ typedef struct hkd_swing {
   double q_des[3];    /* the IK's last joint angles (warm start of the next tick) */
   double target[3];   /* touchdown target, world */
   double duration;    /* s */
-  int landed;         /* touched the ground before its scheduled touchdown */
+  int landed;         /* a jump's swing touched the ground before its scheduled touchdown: the joints hold */
   double q_hold[3];   /* joints held since that early landing */
+  int held;           /* any other swing touched down early: the foot holds its world touchdown point */
+  double p_hold[3];   /* that point, world */
   int jump;           /* began with all four legs lifting at once: a jump's take-off (the body-frame flight swing) */
   double r_lift[3];   /* foot at liftoff relative to its abad joint, body axes */
 } hkd_swing;

@@ -177,16 +177,23 @@ static int swing_leg(const hkd_controller* c, hkd_leg_state* st, int j, const hk
     memcpy(sw->q_des, q, sizeof sw->q_des);
     memcpy(sw->target, m->feet + 3 * j, sizeof sw->target);
     sw->duration = swing_time > HKD_MIN_SWING_TIME ? swing_time : HKD_MIN_SWING_TIME;
-    sw->landed = 0;
+    sw->landed = sw->held = 0;
     sw->jump = jump;
     memcpy(sw->r_lift, foot, sizeof sw->r_lift);
     st->was_stance[j] = 0;
   }
-  /* an early landing: the foot bears load in the second half of its swing while no leg is scheduled in stance;
-   * it holds its joints until the schedule switches it to stance, so the body does not drop onto limp legs */
-  if (m->touching[j] && !any_contact && (m->t - sw->t_lift) > HKD_EARLY_LANDING_PHASE * sw->duration && !sw->landed) {
+  /* an early landing: the foot bears load in the second half of its swing. It waits for the schedule to switch it
+   * to stance: after a jump's take-off (no leg in stance) it holds its joints, so the body does not drop onto limp
+   * legs; in any other gait the foot holds the world point where it met the ground (holding the joints, or going
+   * on along the Bezier, dragged it forward over the ground and braked the body; sim/legs.py) */
+  const int early = m->touching[j] && (m->t - sw->t_lift) > HKD_EARLY_LANDING_PHASE * sw->duration;
+  if (early && sw->jump && !any_contact && !sw->landed) {
     sw->landed = 1;
     memcpy(sw->q_hold, q, sizeof sw->q_hold);
+  }
+  if (early && !sw->jump && !sw->held) {
+    sw->held = 1;
+    memcpy(sw->p_hold, m->feet + 3 * j, sizeof sw->p_hold);
   }
   if (sw->landed) {
     for (int i = 0; i < 3; ++i)
@@ -205,6 +212,20 @@ static int swing_leg(const hkd_controller* c, hkd_leg_state* st, int j, const hk
     return 1;
   }
   double p_des[3], v_des[3], d[3], dv[3];
+  if (sw->held) { /* at rest where it met the ground: relative to the body it moves at -v - omega x r, exactly */
+    const double* omega = m->body + HKD_X_OMEGA;
+    for (int a = 0; a < 3; ++a) {
+      d[a] = sw->p_hold[a] - m->body[HKD_X_POSITION + a];
+      dv[a] = -m->body[HKD_X_VELOCITY + a];
+    }
+    rotate_back(m->R, d, r_des);
+    rotate_back(m->R, dv, v_rel);
+    v_rel[0] -= omega[1] * r_des[2] - omega[2] * r_des[1];
+    v_rel[1] -= omega[2] * r_des[0] - omega[0] * r_des[2];
+    v_rel[2] -= omega[0] * r_des[1] - omega[1] * r_des[0];
+    for (int a = 0; a < 3; ++a) r_des[a] -= c->model->hip_positions[3 * j + a];
+    return 1;
+  }
   bezier_swing(sw->p_lift, sw->target, s, cfg->swing_height, sw->duration, p_des, v_des);
   for (int a = 0; a < 3; ++a) {
     d[a] = p_des[a] - m->body[HKD_X_POSITION + a];
