@@ -272,9 +272,10 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--implementation", choices=("c", "c-parts", "python"), default="c",
                    help="the controller in C (one hkd_controller_step per tick where it applies), its C pieces "
                         "driven from Python, or the Python implementation they are tested against")
-    s.add_argument("--estimator", choices=("truth", "kf", "kf-encoders"), default="truth",
-                   help="state estimate: MuJoCo ground truth, a Kalman filter on a noisy IMU and leg kinematics, or "
-                        "the filter on the IMU and joint encoders with the kinematics in C (implementation c)")
+    s.add_argument("--estimator", choices=("truth", "truth-com", "kf", "kf-encoders"), default="truth",
+                   help="state estimate: MuJoCo ground truth (truth-com: with the whole robot's CoM, legs included, "
+                        "as the body point), a Kalman filter on a noisy IMU and leg kinematics, or the filter on the "
+                        "IMU and joint encoders with the kinematics in C (implementation c)")
     s.add_argument("--no-ddp-gain", action="store_true", help="stance force without the DDP feedback gain (eq. 5)")
     s.add_argument("--no-warm-start-gain", action="store_true", help="replan warm start without K (eq. 11)")
     s.add_argument("--no-multiplier-reuse", action="store_true", help="reset touchdown multipliers every replan")

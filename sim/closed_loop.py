@@ -24,7 +24,7 @@ from hkd.model import CompiledModel
 from .config import ControllerConfig, load_config
 from .contacts import ContactReading, ContactSensor
 from .controller import Controller, Measurement
-from .estimation import ESTIMATORS, GroundTruth, KalmanEstimator, generated_foot_kinematics
+from .estimation import ESTIMATORS, GROUND_TRUTHS, GroundTruth, KalmanEstimator, generated_foot_kinematics
 from .gaits import Motion, load_motion
 from .touchdown import MotionClock, sensed_contact
 from .cmpc import ConvexMPC
@@ -78,7 +78,8 @@ class SimOptions:
     motion: str | Motion = "stand"
     duration: float | None = None  # s; default: the motion's length
     simulate_latency: bool = False  # apply each plan only after its measured solve time
-    estimator: str = "truth"  # "truth" (MuJoCo state), "kf" (IMU + leg kinematics on noisy sensors) or
+    estimator: str = "truth"  # "truth" (MuJoCo state), "truth-com" (with the whole robot's CoM as the body point),
+    # "kf" (IMU + leg kinematics on noisy sensors) or
     # "kf-encoders" (IMU + joint encoders, the kinematics computed in the C step; needs ClosedLoop.step_mode)
     use_ddp_gain: bool | None = None  # override the config's stance feedback switch
     use_feedback_warm_start: bool = True
@@ -198,11 +199,11 @@ class ClosedLoop:
                     forward=True)
         mj.data.qvel[mj.free_dof:mj.free_dof + 3] = opts.plant.initial_velocity
         mujoco.mj_forward(mj.model, mj.data)
-        self.truth = GroundTruth(mj)
+        self.truth = GroundTruth(mj, whole_robot=opts.estimator == "truth-com")
         self.truth_now = self.truth.body()  # (body state (12), R) after the last physics step
         rng = np.random.default_rng(opts.seed)
         self.estimator = None
-        if opts.estimator != "truth":  # the same simulated sensors either way; the filter in C or in Python
+        if opts.estimator not in GROUND_TRUTHS:  # the same simulated sensors either way; the filter in C or Python
             kinematics = generated_foot_kinematics(self.model)
             self.estimator = (KalmanEstimator(mj, rng, cfg.leg_dt, kinematics) if opts.implementation == "python"
                               else KalmanEstimatorC(mj, rng, cfg.leg_dt, kinematics, self.legs.c))
@@ -234,8 +235,8 @@ class ClosedLoop:
             return LegController(self.robot, self.model, self.cfg)
         use_gain = self.cfg.use_ddp_gain if opts.use_ddp_gain is None else opts.use_ddp_gain
         c = make_controller(self.robot, replace(self.cfg, use_ddp_gain=use_gain), self.motion,
-                            estimate_state=opts.estimator if self._steps_in_c(opts) and opts.estimator != "truth"
-                            else "off")
+                            estimate_state="off" if opts.estimator in GROUND_TRUTHS or not self._steps_in_c(opts)
+                            else opts.estimator)
         if isinstance(self.controller, HKDMPC):
             self.controller.follower = PlanFollowerC(c)
         self.reference = ReferenceGeneratorC(c, self.reference)

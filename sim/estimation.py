@@ -16,14 +16,21 @@ from .rotations import cross, euler_to_rotation, rotation_to_euler
 
 # "kf": the Kalman filter on a noisy IMU and joint encoders, the leg kinematics computed here (with the generated
 # function); "kf-encoders": the same sensors, the kinematics computed inside hkd_controller_step (the C step only)
-ESTIMATORS = ("truth", "kf", "kf-encoders")
+ESTIMATORS = ("truth", "truth-com", "kf", "kf-encoders")
+GROUND_TRUTHS = ("truth", "truth-com")  # MuJoCo's state, no filter: the trunk's CoM point, or the whole robot's CoM
 
 
 class GroundTruth:
-    """The HKD body state from MuJoCo's free joint: CoM position and velocity, Euler angles, body angular rate."""
+    """The HKD body state from MuJoCo's free joint: CoM position and velocity, Euler angles, body angular rate.
 
-    def __init__(self, mj: MujocoRobot):
-        self.mj = mj
+    The CoM is the point of the trunk where the whole robot's CoM is in the standing pose (robot.toml's
+    body.com_in_trunk), or with ``whole_robot`` the whole robot's CoM as the legs move ("truth-com", a study of what
+    the HKD body should stand for: the robot description has no link inertias yet, so no estimator can give it)."""
+
+    def __init__(self, mj: MujocoRobot, whole_robot: bool = False):
+        self.mj, self.whole_robot = mj, whole_robot
+        free = int(np.nonzero(mj.model.jnt_type == mujoco.mjtJoint.mjJNT_FREE)[0][0])
+        self.root = int(mj.model.jnt_bodyid[free])  # the trunk: its subtree is the whole robot
         self.yaw = 0.0
 
     def body(self) -> tuple[np.ndarray, np.ndarray]:
@@ -38,7 +45,11 @@ class GroundTruth:
         c = R @ self.mj.com_in_trunk
         om_b = d.qvel[b + 3:b + 6].copy()  # free-joint angular velocity is in the body frame
         v = d.qvel[b:b + 3] + R @ cross(om_b, self.mj.com_in_trunk)
-        return np.concatenate([th, d.qpos[a:a + 3] + c, om_b, v]), euler_to_rotation(th)
+        p = d.qpos[a:a + 3] + c
+        if self.whole_robot:
+            mujoco.mj_subtreeVel(self.mj.model, d)
+            p, v = d.subtree_com[self.root].copy(), d.subtree_linvel[self.root].copy()
+        return np.concatenate([th, p, om_b, v]), euler_to_rotation(th)
 
 
 def mujoco_foot_kinematics(mj: MujocoRobot, xt: np.ndarray, feet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -80,3 +80,26 @@ def test_generated_foot_kinematics_is_what_mujoco_measures(robot):
         got = model.fn["foot_kinematics"](xt[0:3], xt[6:9], mj.joint_positions(), mj.data.qvel[mj.dof_adr])
         np.testing.assert_allclose(got[0], want[0].ravel(), atol=1e-12)  # seen 2e-16 m
         np.testing.assert_allclose(got[1], want[1].ravel(), atol=1e-12)  # seen 1e-15 m/s
+
+
+def test_truth_com_is_the_whole_robots_centre_of_mass():
+    """"truth-com" gives the whole robot's CoM (legs included) as the body point, and its velocity; "truth" the trunk
+    point where that CoM is in the standing pose. Checked against MuJoCo's bodies, mass-weighted, with the legs
+    moved away from the standing pose and the robot moving."""
+    robot = load_robot("a1")
+    mj = MujocoRobot(robot)
+    q = robot.q_default.reshape(-1) + np.tile([0.1, -0.4, 0.6], 4)
+    mj.set_pose(np.array([0.1, -0.2, 0.3]), np.array([0.2, -0.1, 0.3]), q)
+    mj.data.qvel[:] = np.linspace(-1.0, 1.0, mj.model.nv)
+    mujoco.mj_forward(mj.model, mj.data)
+    whole, _ = GroundTruth(mj, whole_robot=True).body()
+    trunk_point, _ = GroundTruth(mj).body()
+    m = mj.model.body_mass[1:]
+    com = (m[:, None] * mj.data.xipos[1:]).sum(axis=0) / m.sum()
+    np.testing.assert_allclose(whole[3:6], com, atol=1e-12)
+    vel = np.zeros((mj.model.nbody, 6))
+    for b in range(1, mj.model.nbody):
+        mujoco.mj_objectVelocity(mj.model, mj.data, mujoco.mjtObj.mjOBJ_BODY, b, vel[b], 0)  # at the body's CoM
+    np.testing.assert_allclose(whole[9:12], (m[:, None] * vel[1:, 3:6]).sum(axis=0) / m.sum(), atol=1e-12)
+    assert np.linalg.norm(whole[3:6] - trunk_point[3:6]) > 0.005  # the bent legs moved the CoM
+    np.testing.assert_array_equal(whole[[0, 1, 2, 6, 7, 8]], trunk_point[[0, 1, 2, 6, 7, 8]])

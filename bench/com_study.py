@@ -1,0 +1,53 @@
+"""What the HKD body should stand for: the trunk's CoM point (robot.toml's body.com_in_trunk, where the whole
+robot's CoM is in the standing pose) or the whole robot's CoM as the legs move. Runs each motion on ground truth both
+ways ("truth" and "truth-com") and prints the jumps' flights, peaks and distances against what they ask, and the
+bound's speed, side by side. The legs are 56-60 % of A1's and the Mini Cheetah's mass; in a push the trunk outruns
+the whole robot's CoM, and after the take-off only the CoM's speed counts. Run with ``python -m bench.com_study``."""
+
+from __future__ import annotations
+
+import argparse
+from datetime import date
+
+from sim.closed_loop import SimOptions, run
+from sim.gaits import load_motion
+from sim.report import machine_description
+
+MOTIONS = {"a1": ("continuous_jumping", "leap", "run_jump_run", "bound"),
+           "mini_cheetah": ("continuous_jumping", "leap_low", "run_jump_run_low", "bound")}
+BODY_POINTS = ("truth", "truth-com")
+
+
+def summary(robot: str, motion: str, estimator: str) -> str:
+    m = run(SimOptions(robot=robot, motion=motion, estimator=estimator, seed=0)).metrics
+    fell = f"falls at {m['fell_at']:.2f} s" if m["fell"] else "lands"
+    if not m["flights"]:
+        return f"{fell}, {m['mean_forward_velocity']:.3f} m/s"
+    flights = ", ".join(f"{f['flight_time']:.3f}" for f in m["flights"])
+    first = max(m["flights"], key=lambda f: f["flight_time"])
+    return f"{fell}; flights {flights} s; peak {first['peak_height']:.2f} m, {first['distance']:.2f} m far"
+
+
+def asked(motion: str) -> str:
+    flights = [s for s in load_motion(motion).segments if s.gait == "flight"]
+    if not flights:
+        return f"{load_motion(motion).segments[-1].vx:.2f} m/s"
+    return ", ".join(f"{s.duration:.3f}" for s in flights) + " s" + (
+        f"; apex {flights[0].apex:.2f} m over standing, {flights[0].distance:.2f} m" if len(flights) == 1 else "")
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m bench.com_study", description=__doc__.splitlines()[0])
+    p.add_argument("--robots", nargs="+", default=sorted(MOTIONS), choices=sorted(MOTIONS))
+    args = p.parse_args(argv)
+    print(f"# the HKD body point on {machine_description()}, {date.today()}, ground truth, seed 0, controller in C")
+    print("| robot | motion | asks | " + " | ".join(BODY_POINTS) + " |\n|---|---|---|---|---|")
+    for robot in args.robots:
+        for motion in MOTIONS[robot]:
+            cells = [summary(robot, motion, e) for e in BODY_POINTS]
+            print(f"| {robot} | {motion} | {asked(motion)} | " + " | ".join(cells) + " |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
