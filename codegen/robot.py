@@ -45,7 +45,9 @@ TOP_KEYS = ("name", "source", "mjcf", "root_link", "body", "contact", "legs")
 BODY_KEYS = ("mass", "com_in_trunk", "inertia", "standing_height")
 CONTACT_KEYS = ("foot_radius", "mu")
 LEG_KEYS = ("joints", "foot", "hip_in_trunk", "abad_axis", "thigh_offset", "hip_axis", "knee_offset", "knee_axis",
-            "foot_offset", "q_default", "q_lower", "q_upper", "dq_max", "tau_max", "armature")
+            "foot_offset", "q_default", "q_lower", "q_upper", "dq_max", "tau_max", "armature", "link_masses",
+            "link_coms")
+LINK_KEYS = ("link_masses", "link_coms")  # optional: a hand-written robot.toml may leave the legs' links out
 
 
 def name_problem(name: str) -> str | None:
@@ -86,6 +88,10 @@ class Leg:
     dq_max: tuple[float, float, float]  # joint velocity limits (rad/s)
     tau_max: tuple[float, float, float]  # joint torque limits (N m)
     armature: tuple[float, float, float]  # reflected rotor inertia for the simulator (kg m^2)
+    # what each joint moves (abad, hip, knee; the knee's with the foot): masses (kg) and CoMs from the joint, trunk
+    # axes at q = 0 (m); None when robot.toml leaves them out
+    link_masses: tuple[float, float, float] | None = None
+    link_coms: tuple[tuple[float, float, float], ...] | None = None
 
     @property
     def abad_offset(self) -> float:
@@ -341,7 +347,7 @@ def parse_robot(path: Path, data: dict[str, Any]) -> RobotDescription:
     legs = []
     for ln in LEG_NAMES:
         f = f"legs.{ln}"
-        r.table(f, LEG_KEYS, optional=("armature",))
+        r.table(f, LEG_KEYS, optional=("armature",) + LINK_KEYS)
         lo, hi = r.vec3(f"{f}.q_lower"), r.vec3(f"{f}.q_upper")
         qd = r.vec3(f"{f}.q_default")
         for key, v in (("q_lower", lo), ("q_upper", hi), ("q_default", qd)):
@@ -368,6 +374,7 @@ def parse_robot(path: Path, data: dict[str, Any]) -> RobotDescription:
         for key in ("hip_in_trunk", "thigh_offset", "knee_offset", "foot_offset"):
             offsets[key] = r.vec3(f"{f}.{key}")
             r.bounded(f"{f}.{key}", offsets[key], -LENGTH_MAX, LENGTH_MAX, "m")
+        link_masses, link_coms = _links(r, f, mass)
         leg = Leg(
             name=ln,
             joints=(joints[0], joints[1], joints[2]),
@@ -385,6 +392,8 @@ def parse_robot(path: Path, data: dict[str, Any]) -> RobotDescription:
             dq_max=dq,
             tau_max=tau,
             armature=arm,
+            link_masses=link_masses,
+            link_coms=link_coms,
         )
         if leg.thigh_length <= 0:
             r.fail(f"{f}.knee_offset", "thigh length must be > 0")
@@ -394,6 +403,11 @@ def parse_robot(path: Path, data: dict[str, Any]) -> RobotDescription:
             r.fail("contact.foot_radius", f"{foot_radius!r} m must be below the {ln} calf length "
                                           f"{leg.calf_length!r} m (norm of {f}.foot_offset)")
         legs.append(leg)
+    if len({leg.link_masses is None for leg in legs}) > 1:
+        r.fail("legs", "link_masses and link_coms are given for some legs but not all")
+    if legs[0].link_masses is not None and sum(sum(leg.link_masses) for leg in legs) >= mass:
+        r.fail("legs", f"the legs' link_masses add up to {sum(sum(leg.link_masses) for leg in legs)!r} kg, not less "
+                       f"than body.mass {mass!r} kg")
     hips = np.array([leg.hip_in_trunk for leg in legs])
     # Leg order is public API: FR (x>0, y<0), FL (x>0, y>0), RR (x<0, y<0), RL (x<0, y>0).
     for ln, h in zip(LEG_NAMES, hips):
@@ -413,6 +427,22 @@ def parse_robot(path: Path, data: dict[str, Any]) -> RobotDescription:
         mjcf=path.parent / mjcf_name,
         root_link=root_link,
     )
+
+
+def _links(r: "_Reader", f: str, mass: float):
+    """A leg's optional (link_masses, link_coms): both or neither, masses in [0, body.mass], CoMs within LENGTH_MAX."""
+    present = [key for key in LINK_KEYS if isinstance(r.get(f), dict) and key in r.get(f)]
+    if not present:
+        return None, None
+    if len(present) == 1:
+        missing = next(k for k in LINK_KEYS if k not in present)
+        r.fail(f"{f}.{missing}", f"missing (it goes with {f}.{present[0]})")
+    masses = r.vec3(f"{f}.link_masses")
+    r.bounded(f"{f}.link_masses", masses, 0.0, mass, "kg (up to body.mass)")
+    coms = r.mat3(f"{f}.link_coms")
+    for i, row in enumerate(coms):
+        r.bounded(f"{f}.link_coms[{i}]", row, -LENGTH_MAX, LENGTH_MAX, "m")
+    return masses, coms
 
 
 def robot_file(name_or_path: str | Path) -> Path:

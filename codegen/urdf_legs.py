@@ -154,6 +154,19 @@ def _by_corner(model, chains: list[_LegChain], urdf: Path) -> dict[str, _LegChai
     return by_corner
 
 
+def link_inertials(model, chain: _LegChain) -> tuple[np.ndarray, np.ndarray]:
+    """(masses (3,), CoMs (3, 3)) of what each leg joint moves on its own (Pinocchio's joint inertia: the link and
+    the fixed links under it, such as the foot), each CoM relative to its joint in trunk axes at q = 0, folded as
+    :func:`_fold` folds the offsets."""
+    R = np.eye(3)
+    masses, coms = [], []
+    for j in chain.joints:
+        R = R @ np.asarray(model.jointPlacements[j].rotation)
+        masses.append(float(model.inertias[j].mass))
+        coms.append(R @ np.asarray(model.inertias[j].lever))
+    return np.array(masses), np.array(coms)
+
+
 def _fold(model, chain: _LegChain) -> tuple[list[np.ndarray], list[np.ndarray], bool]:
     """Offsets [hip_in_trunk, thigh, knee, foot] and axes [abad, hip, knee], all in trunk axes at q = 0 (each
     joint's frame taken parallel to the trunk's): exact for a serial chain of revolute joints. Also whether a

@@ -9,7 +9,7 @@ import numpy as np
 
 from .robot import RobotFileError, parse_robot
 from .urdf_errors import URDFImportError
-from .urdf_legs import _Leg
+from .urdf_legs import _Leg, link_inertials
 from .urdf_pinocchio import _Composite
 from .urdf_text import _comment_text, _fmt, _toml_str
 
@@ -34,9 +34,11 @@ def _command_options(legs: dict[str, _Leg], mu: float, armature, foot_radius: fl
 
 def _leg_lines(ln: str, L: _Leg, model, armature) -> list[str]:
     """The table ``[legs.<ln>]``, its keys in the order robot.toml documents them."""
+    masses, coms = link_inertials(model, L.chain)
     values = dict(hip_in_trunk=L.offs[0], abad_axis=L.axes[0], thigh_offset=L.offs[1], hip_axis=L.axes[1],
                   knee_offset=L.offs[2], knee_axis=L.axes[2], foot_offset=L.offs[3], q_default=L.q, q_lower=L.lo,
-                  q_upper=L.hi, dq_max=L.dq, tau_max=L.tau, armature=np.array(armature, dtype=float))
+                  q_upper=L.hi, dq_max=L.dq, tau_max=L.tau, armature=np.array(armature, dtype=float),
+                  link_masses=masses, link_coms=coms)
     lines = ["", f"[legs.{ln}]", f"joints = [{', '.join(_toml_str(model.names[j]) for j in L.chain.joints)}]",
              f"foot = {_toml_str(L.chain.foot.name)}"]
     return lines + [f"{key} = {_fmt(v)}" for key, v in values.items()]
@@ -51,6 +53,8 @@ def render_toml(urdf: Path, name: str, src: str, options: str, rotated: bool, ro
         "# Edit by hand if you like, then `make generate`.",
         "# Units: SI (kg, m, rad, s, N m). Frames: the trunk frame is the URDF root link frame; the HKD body frame",
         "# has the trunk's axes and its origin at body.com_in_trunk. Leg order FR, FL, RR, RL; joints abad, hip, knee.",
+        "# link_masses, link_coms: what each leg joint moves (its link, and the foot with the knee): kg, and the CoM",
+        "# from the joint in trunk axes at q = 0.",
         *(["# The URDF's joint frames carry rotations: offsets and axes are folded into trunk axes at q = 0."]
           if rotated else []),
         "",

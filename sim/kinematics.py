@@ -65,6 +65,29 @@ class LegKinematics:
         J = np.stack([_cross(world_axes[i][..., 0], foot - joints[i]) for i in range(3)], axis=-1)
         return foot, J
 
+    def link_centres(self, q: Array) -> Array:
+        """The CoM of what each joint moves (robot.toml's link_coms) relative to the abad joint, body axes
+        (..., 4, 3, 3: leg, joint, xyz), for joint angles q (..., 4, 3)."""
+        legs = self.robot.legs
+        if legs[0].link_coms is None:
+            raise ValueError(f"{self.robot.path}: the legs have no link_masses / link_coms (re-import the URDF)")
+        coms = np.array([leg.link_coms for leg in legs], dtype=float)  # (4, 3, 3)
+        s, c = np.sin(q)[..., None, None], 1.0 - np.cos(q)[..., None, None]
+        R, joint, out = np.eye(3), np.zeros(q.shape), []
+        for i in range(3):
+            R = R @ (np.eye(3) + s[..., i, :, :] * self._K[i] + c[..., i, :, :] * self._K2[i])
+            out.append(joint + (R @ coms[:, i, :, None])[..., 0])
+            joint = joint + (R @ self.offsets[i][..., None])[..., 0]
+        return np.stack(out, axis=-2)
+
+    def com_offset(self, q: Array) -> Array:
+        """The whole robot's CoM minus the HKD body point (where that CoM is in the standing pose), body axes
+        (..., 3), for joint angles q (..., 4, 3): what the legs move it by."""
+        masses = np.array([leg.link_masses for leg in self.robot.legs], dtype=float)[..., None]  # (4, 3, 1)
+        q0 = np.array([leg.q_default for leg in self.robot.legs], dtype=float)
+        moved = self.link_centres(q) - self.link_centres(q0)
+        return (masses * moved).sum(axis=(-3, -2)) / self.robot.mass
+
     def inverse(self, target: Array, q0: Array | None = None, iterations: int = IK_ITERATIONS,
                 limits: tuple[Array, Array] | None = None) -> tuple[Array, Array, Array]:
         """Joint angles (..., 4, 3) that put each foot at ``target`` (..., 4, 3; relative to its abad joint, body

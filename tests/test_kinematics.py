@@ -95,6 +95,7 @@ class PinocchioRobot:
         qp[0:3] = p - R @ self.rb.com
         qp[3:7] = pin.Quaternion(R).coeffs()  # x, y, z, w
         qp[self.idx_q] = q
+        self.last_q = qp
         pin.framesForwardKinematics(self.model, self.data, qp)
         return np.array([self.data.oMf[f].translation for f in self.foot_frames])
 
@@ -112,6 +113,27 @@ def test_foot_positions_match_pinocchio_urdf(name):
         err_c = max(err_c, np.abs(compiled_feet(name, theta, p, q) - ref).max())
     print(f"{name}: max |casadi - pinocchio| = {err_sym:.3e}, max |C - pinocchio| = {err_c:.3e}")
     assert err_sym < TOL_PIN and err_c < TOL_PIN, (err_sym, err_c)
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_link_inertials_give_pinocchios_centre_of_mass(name):
+    """robot.toml's link_masses and link_coms (what each leg joint moves) put the whole robot's CoM where Pinocchio
+    puts it from the URDF, in any pose: LegKinematics.com_offset is that CoM minus the HKD body point, which is the
+    CoM of the standing pose. The legs' masses and the trunk's add up to body.mass."""
+    rb = robot(name)
+    pr = PinocchioRobot(rb, source_urdf(name))
+    kin = LegKinematics(rb)
+    rng = np.random.default_rng(3)
+    legs_mass = sum(sum(leg.link_masses) for leg in rb.legs)
+    assert 0 < legs_mass < rb.mass
+    for _ in range(N_POSES):
+        theta, p, q = random_pose(rng, rb)
+        pr.feet(theta, p, q)  # places the robot
+        com = pin.centerOfMass(pr.model, pr.data, pr.last_q)
+        R = euler_to_rotation(theta)
+        np.testing.assert_allclose(p + R @ kin.com_offset(q.reshape(4, 3)), com, rtol=0, atol=1e-9)
+    standing = np.array([leg.q_default for leg in rb.legs])
+    np.testing.assert_allclose(kin.com_offset(standing), 0.0, atol=1e-15)
 
 
 @pytest.mark.parametrize("name", ROBOTS)

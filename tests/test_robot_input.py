@@ -103,6 +103,16 @@ OUT_OF_RANGE = [
     ("tau_max absurd", _sub_line("tau_max", "[33.5, 33.5, 1e7]"), "legs.FR.tau_max[2]", "(0, 5000] N m"),
     ("armature absurd", _sub_line("armature", "[0.0, 0.0, 100.0]"), "legs.FR.armature[2]", "[0, 10] kg m^2"),
     ("name too long", _sub_line("name", '"' + "a" * 41 + '"'), "name", "at most 40 characters"),
+    ("link mass negative", _sub_line("link_masses", "[0.696, -1.0, 0.226]"), "legs.FR.link_masses[1]",
+     "[0, 13.741] kg (up to body.mass), got -1.0"),
+    ("link com in mm", _sub_line("link_coms", "[[0, 0, 0], [-3.2, 22.3, -27.3], [0, 0, 0]]"),
+     "legs.FR.link_coms[1][0]", "[-3, 3] m, got -3.2"),
+    ("link coms without masses", lambda t: re.sub(r"(?m)^link_masses = .*\n", "", t, count=1),
+     "legs.FR.link_masses", "missing (it goes with legs.FR.link_coms)"),
+    ("links on some legs only", lambda t: re.sub(r"(?m)^link_(masses|coms) = .*\n", "", t, count=2), "legs",
+     "given for some legs but not all"),
+    ("links heavier than the robot", _sub_line("link_masses", "[5.0, 5.0, 3.0]", count=4), "legs",
+     "add up to 52.0 kg, not less than body.mass 13.741000000000001 kg"),
 ]
 
 
