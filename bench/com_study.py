@@ -25,7 +25,8 @@ def summary(robot: str, motion: str, estimator: str) -> str:
         return f"{fell}, {m['mean_forward_velocity']:.3f} m/s"
     flights = ", ".join(f"{f['flight_time']:.3f}" for f in m["flights"])
     first = max(m["flights"], key=lambda f: f["flight_time"])
-    return f"{fell}; flights {flights} s; peak {first['peak_height']:.2f} m, {first['distance']:.2f} m far"
+    # the whole robot's CoM in both runs (the body point differs between them)
+    return f"{fell}; flights {flights} s; CoM peak {first['com_peak_height']:.2f} m, {first['com_distance']:.2f} m far"
 
 
 def asked(motion: str) -> str:

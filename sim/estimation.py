@@ -25,7 +25,7 @@ class GroundTruth:
 
     The CoM is the point of the trunk where the whole robot's CoM is in the standing pose (robot.toml's
     body.com_in_trunk), or with ``whole_robot`` the whole robot's CoM as the legs move ("truth-com", a study of what
-    the HKD body should stand for: the robot description has no link inertias yet, so no estimator can give it)."""
+    the HKD body should stand for; no estimator gives it yet, though robot.toml's link inertials would allow it)."""
 
     def __init__(self, mj: MujocoRobot, whole_robot: bool = False):
         self.mj, self.whole_robot = mj, whole_robot
@@ -46,8 +46,12 @@ class GroundTruth:
         om_b = d.qvel[b + 3:b + 6].copy()  # free-joint angular velocity is in the body frame
         v = d.qvel[b:b + 3] + R @ cross(om_b, self.mj.com_in_trunk)
         p = d.qpos[a:a + 3] + c
-        if self.whole_robot:
-            mujoco.mj_subtreeVel(self.mj.model, d)
+        if self.whole_robot:  # after mj_step the derived quantities are the step's start: recompute them
+            m = self.mj.model
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            mujoco.mj_comVel(m, d)
+            mujoco.mj_subtreeVel(m, d)
             p, v = d.subtree_com[self.root].copy(), d.subtree_linvel[self.root].copy()
         return np.concatenate([th, p, om_b, v]), euler_to_rotation(th)
 

@@ -127,7 +127,7 @@ class LegController:
 
     def swing_path(self, j: int, t: float, R: np.ndarray, xb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Swing leg j's desired foot relative to its abad joint and its velocity relative to the body, body
-        axes (angular motion neglected).
+        axes (angular motion neglected, except for a held foot, where it is exact).
 
         After a jump's take-off the foot moves in the body frame, at rest relative to the body at first, to the
         landing pose. A world-fixed start, as the Bezier's, held the feet on the ground while the body rose at the

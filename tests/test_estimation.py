@@ -92,14 +92,19 @@ def test_truth_com_is_the_whole_robots_centre_of_mass():
     mj.set_pose(np.array([0.1, -0.2, 0.3]), np.array([0.2, -0.1, 0.3]), q)
     mj.data.qvel[:] = np.linspace(-1.0, 1.0, mj.model.nv)
     mujoco.mj_forward(mj.model, mj.data)
+    for _ in range(3):  # after a step MuJoCo's derived quantities are the step's start, its qpos and qvel the end's
+        mujoco.mj_step(mj.model, mj.data)
     whole, _ = GroundTruth(mj, whole_robot=True).body()
     trunk_point, _ = GroundTruth(mj).body()
+    fresh = mujoco.MjData(mj.model)
+    fresh.qpos[:], fresh.qvel[:] = mj.data.qpos, mj.data.qvel
+    mujoco.mj_forward(mj.model, fresh)
     m = mj.model.body_mass[1:]
-    com = (m[:, None] * mj.data.xipos[1:]).sum(axis=0) / m.sum()
+    com = (m[:, None] * fresh.xipos[1:]).sum(axis=0) / m.sum()
     np.testing.assert_allclose(whole[3:6], com, atol=1e-12)
     vel = np.zeros((mj.model.nbody, 6))
     for b in range(1, mj.model.nbody):
-        mujoco.mj_objectVelocity(mj.model, mj.data, mujoco.mjtObj.mjOBJ_BODY, b, vel[b], 0)  # at the body's CoM
+        mujoco.mj_objectVelocity(mj.model, fresh, mujoco.mjtObj.mjOBJ_BODY, b, vel[b], 0)  # at the body's CoM
     np.testing.assert_allclose(whole[9:12], (m[:, None] * vel[1:, 3:6]).sum(axis=0) / m.sum(), atol=1e-12)
     assert np.linalg.norm(whole[3:6] - trunk_point[3:6]) > 0.005  # the bent legs moved the CoM
     np.testing.assert_array_equal(whole[[0, 1, 2, 6, 7, 8]], trunk_point[[0, 1, 2, 6, 7, 8]])

@@ -53,5 +53,6 @@ UNTUNED = [pytest.param(robot, motion, id=f"{robot}-{motion}",
 @pytest.mark.parametrize("robot,motion", UNTUNED)
 def test_robots_not_tuned_for_land_the_shipped_jumps(robot, motion):
     r = run_cell(robot, motion, GRID[0])
+    assert r["cell"] == "as shipped"
     assert not r["fell"], r
     assert r["landing_min_fraction"] >= 0.7, r

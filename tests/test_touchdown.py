@@ -20,6 +20,7 @@ from sim.hkd_mpc import HKDMPC
 from sim.jumps import DIP_FALL_FRACTION, jump_accelerations, jump_profile, lowest_offset
 from sim.legs import LegController, landing_pose
 from sim.reference import ReferenceGenerator
+from sim.rotations import euler_to_rotation
 from sim.touchdown import MAX_LATE, MotionClock
 
 DT = 0.002
@@ -294,18 +295,21 @@ def test_an_early_touchdown_holds_the_foot_where_it_met_the_ground():
     legs.torques(_measure(robot, 0.0, [1, 1, 1, 1]), lam, targets, times)
     legs.torques(_measure(robot, 0.002, [0, 1, 1, 0]), lam, targets, times)  # FR and RL lift off
     m = _measure(robot, 0.2, [0, 1, 1, 0])
-    m.body[9:12], m.body[6:9] = (1.0, 0.0, 0.0), (0.0, 0.5, 0.0)  # running, pitching
+    m.body[0:3], m.body[6:9], m.body[9:12] = (0.05, -0.15, 0.3), (0.4, 0.5, -0.2), (1.0, 0.1, -0.2)  # turned, moving
     # FR is on the ground at 2/3 of its swing; RL is not
-    m = replace(m, touching=np.array([1, 1, 1, 0]), feet=m.feet + np.array([0.05, 0.0, 0.0]))
+    m = replace(m, R=euler_to_rotation(m.body[0:3]), touching=np.array([1, 1, 1, 0]),
+                feet=m.feet + np.array([0.05, 0.0, 0.0]))
     legs.torques(m, lam, targets, times)
     held, free = legs.swing[0], legs.swing[3]
     assert held.held and not held.landed and np.allclose(held.p_hold, m.feet[0]) and not free.held
     r, v = legs.swing_path(0, m.t, m.R, m.body)
-    r_body = m.feet[0] - m.body[3:6]
-    assert np.allclose(r, r_body - robot.hip_positions[0])
-    assert np.allclose(v, -m.body[9:12] - np.cross(m.body[6:9], r_body))
+    r_body = r + robot.hip_positions[0]  # from the body point, body axes
+    np.testing.assert_allclose(m.body[3:6] + m.R @ r_body, m.feet[0], atol=1e-12)  # where it met the ground
+    omega_world = m.R @ m.body[6:9]  # the body rate is in body axes
+    foot_velocity = m.body[9:12] + np.cross(omega_world, m.R @ r_body) + m.R @ v
+    np.testing.assert_allclose(foot_velocity, 0.0, atol=1e-12)  # at rest in the world
     r_free, _ = legs.swing_path(3, m.t, m.R, m.body)
-    assert not np.allclose(r_free, m.feet[3] - m.body[3:6] - robot.hip_positions[3])  # still on its Bezier
+    assert not np.allclose(m.body[3:6] + m.R @ (r_free + robot.hip_positions[3]), m.feet[3])  # on its Bezier
     # a jump's early landing (no leg in stance) holds the joints instead
     _, jump = _leg_controller("a1")
     jump.torques(_measure(robot, 0.0, [1, 1, 1, 1]), lam, targets, times)
