@@ -30,9 +30,10 @@ def summary(robot: str, motion: str, estimator: str) -> str:
 
 
 def asked(motion: str) -> str:
-    flights = [s for s in load_motion(motion).segments if s.gait == "flight"]
+    segments = load_motion(motion).segments
+    flights = [s for s in segments if s.gait == "flight"]
     if not flights:
-        return f"{load_motion(motion).segments[-1].vx:.2f} m/s"
+        return f"{segments[-1].vx:.2f} m/s"
     return ", ".join(f"{s.duration:.3f}" for s in flights) + " s" + (
         f"; apex {flights[0].apex:.2f} m over standing, {flights[0].distance:.2f} m" if len(flights) == 1 else "")
 

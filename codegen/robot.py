@@ -347,7 +347,7 @@ def parse_robot(path: Path, data: dict[str, Any]) -> RobotDescription:
     legs = []
     for ln in LEG_NAMES:
         f = f"legs.{ln}"
-        r.table(f, LEG_KEYS, optional=("armature",) + LINK_KEYS)
+        node = r.table(f, LEG_KEYS, optional=("armature",) + LINK_KEYS)
         lo, hi = r.vec3(f"{f}.q_lower"), r.vec3(f"{f}.q_upper")
         qd = r.vec3(f"{f}.q_default")
         for key, v in (("q_lower", lo), ("q_upper", hi), ("q_default", qd)):
@@ -374,7 +374,7 @@ def parse_robot(path: Path, data: dict[str, Any]) -> RobotDescription:
         for key in ("hip_in_trunk", "thigh_offset", "knee_offset", "foot_offset"):
             offsets[key] = r.vec3(f"{f}.{key}")
             r.bounded(f"{f}.{key}", offsets[key], -LENGTH_MAX, LENGTH_MAX, "m")
-        link_masses, link_coms = _links(r, f, mass)
+        link_masses, link_coms = _links(r, f, node, mass)
         leg = Leg(
             name=ln,
             joints=(joints[0], joints[1], joints[2]),
@@ -405,9 +405,9 @@ def parse_robot(path: Path, data: dict[str, Any]) -> RobotDescription:
         legs.append(leg)
     if len({leg.link_masses is None for leg in legs}) > 1:
         r.fail("legs", "link_masses and link_coms are given for some legs but not all")
-    if legs[0].link_masses is not None and sum(sum(leg.link_masses) for leg in legs) >= mass:
-        r.fail("legs", f"the legs' link_masses add up to {sum(sum(leg.link_masses) for leg in legs)!r} kg, not less "
-                       f"than body.mass {mass!r} kg")
+    legs_mass = sum(sum(leg.link_masses) for leg in legs) if legs[0].link_masses is not None else 0.0
+    if legs_mass >= mass:
+        r.fail("legs", f"the legs' link_masses add up to {legs_mass!r} kg, not less than body.mass {mass!r} kg")
     hips = np.array([leg.hip_in_trunk for leg in legs])
     # Leg order is public API: FR (x>0, y<0), FL (x>0, y>0), RR (x<0, y<0), RL (x<0, y>0).
     for ln, h in zip(LEG_NAMES, hips):
@@ -429,9 +429,10 @@ def parse_robot(path: Path, data: dict[str, Any]) -> RobotDescription:
     )
 
 
-def _links(r: "_Reader", f: str, mass: float):
-    """A leg's optional (link_masses, link_coms): both or neither, masses in [0, body.mass], CoMs within LENGTH_MAX."""
-    present = [key for key in LINK_KEYS if isinstance(r.get(f), dict) and key in r.get(f)]
+def _links(r: "_Reader", f: str, node: dict[str, Any], mass: float):
+    """A leg's optional (link_masses, link_coms) from its table ``node``: both or neither, masses in [0, body.mass],
+    CoMs within LENGTH_MAX."""
+    present = [key for key in LINK_KEYS if key in node]
     if not present:
         return None, None
     if len(present) == 1:

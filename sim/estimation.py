@@ -42,10 +42,7 @@ class GroundTruth:
         th = rotation_to_euler(R)
         th[2] = self.yaw + (th[2] - self.yaw + math.pi) % (2 * math.pi) - math.pi  # continuous yaw
         self.yaw = th[2]
-        c = R @ self.mj.com_in_trunk
         om_b = d.qvel[b + 3:b + 6].copy()  # free-joint angular velocity is in the body frame
-        v = d.qvel[b:b + 3] + R @ cross(om_b, self.mj.com_in_trunk)
-        p = d.qpos[a:a + 3] + c
         if self.whole_robot:  # after mj_step the derived quantities are the step's start: recompute them
             m = self.mj.model
             mujoco.mj_kinematics(m, d)
@@ -53,6 +50,9 @@ class GroundTruth:
             mujoco.mj_comVel(m, d)
             mujoco.mj_subtreeVel(m, d)
             p, v = d.subtree_com[self.root].copy(), d.subtree_linvel[self.root].copy()
+        else:
+            p = d.qpos[a:a + 3] + R @ self.mj.com_in_trunk
+            v = d.qvel[b:b + 3] + R @ cross(om_b, self.mj.com_in_trunk)
         return np.concatenate([th, p, om_b, v]), euler_to_rotation(th)
 
 

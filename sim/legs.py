@@ -5,8 +5,9 @@
   ``leg_kinematics``).
 - Swing: a cubic Bezier from the liftoff point to the MPC's foot placement (the foothold the plan reaches at its
   touchdown; the Raibert foothold of the reference when the touchdown lies beyond the horizon), inverse kinematics
-  to joint angles, joint PD. A foot that meets the ground early stays at that point until its stance begins. After a jump's take-off (all four legs lift at once) the foot moves in the body frame
-  instead, from its lift-off pose to :func:`landing_pose` (:meth:`LegController.swing_path`).
+  to joint angles, joint PD. A foot that meets the ground early stays at that point until its stance begins.
+  After a jump's take-off (all four legs lift at once) the foot moves in the body frame instead, from its lift-off
+  pose to :func:`landing_pose` (:meth:`LegController.swing_path`).
 - Torques are clipped to the robot's limits.
 """
 
@@ -140,11 +141,14 @@ class LegController:
         if sw.jump:
             r_land = landing_pose(self.robot, self.hips[j], R, xb, sw.target, max(sw.t_lift + sw.duration - t, 0.0))
             return rest_to_rest(sw.r_lift, r_land, s, sw.duration)
-        if sw.held:  # touched down early: at rest where it met the ground, so relative to the body it moves at
-            r = R.T @ (sw.p_hold - xb[3:6])  # -v - omega x r (body axes; the angular part is exact here)
-            return r - self.hips[j], -R.T @ xb[9:12] - np.cross(xb[6:9], r)
-        p, v = bezier_swing(sw.p_lift, sw.target, s, self.cfg.swing_height, sw.duration)
-        return R.T @ (p - xb[3:6]) - self.hips[j], R.T @ (v - xb[9:12])
+        if sw.held:  # touched down early: at rest where it met the ground
+            p, v = sw.p_hold, np.zeros(3)
+        else:
+            p, v = bezier_swing(sw.p_lift, sw.target, s, self.cfg.swing_height, sw.duration)
+        r, v_rel = R.T @ (p - xb[3:6]), R.T @ (v - xb[9:12])
+        if sw.held:  # a foot at rest in the world moves at -v - omega x r relative to the body, exactly
+            v_rel = v_rel - np.cross(xb[6:9], r)
+        return r - self.hips[j], v_rel
 
     def torques(self, m: Measurement, lam: np.ndarray, targets: np.ndarray, swing_times: np.ndarray) -> np.ndarray:
         """Joint torques (12,) for the measurement ``m`` and its scheduled contact.

@@ -163,8 +163,8 @@ static hkd_status check_leg_inputs(const hkd_leg_sensors* m, const double* lambd
 }
 
 /* One swing leg's desired foot this tick, relative to its abad joint, and its velocity relative to the body (body
- * axes, angular motion neglected but for a held foot); or 0 when it holds a jump's early landing (tau set here). `jump`: every leg
- * lifts off now; `foot`: the foot relative to its abad joint now (body axes). */
+ * axes, angular motion neglected but for a held foot); or 0 when it holds a jump's early landing (tau set here).
+ * `jump`: every leg lifts off now; `foot`: the foot relative to its abad joint now (body axes). */
 static int swing_leg(const hkd_controller* c, hkd_leg_state* st, int j, const hkd_leg_sensors* m, int any_contact,
                      int jump, const double* foot, const double* target, double swing_time, double* tau,
                      double* r_des, double* v_rel) {
