@@ -202,8 +202,20 @@ class HKDModel:
         """dt * [ |dx_B|^2_Qb + sum_swing |dq|^2_QJ + sum_stance |d(p_f - p)|^2_Qf + sum_stance |dlambda|^2_Rl
         + sum_swing |uJ|^2_RJ + w_inactive (|lambda_swing|^2 + |uJ_stance|^2) + limb_barrier ].
 
-        The last term is the documented cost on controls that have no effect in the current mode (the GRF of a
-        swing leg, the joint-velocity command of a stance leg); it keeps Quu positive definite."""
+        The w_inactive term is the documented cost on controls that have no effect in the current mode (the GRF of
+        a swing leg, the joint-velocity command of a stance leg); it keeps Quu positive definite."""
+        return dt * (self.tracking_cost(x, u, s, ref, w) + self.limb_barrier(x, u, s, ref, w))
+
+    def running_cost_xx(self, x, u, s, ref, w, dt):
+        """The solver's d2/dx2 of :meth:`running_cost`: exact but for the reach rows' Gauss-Newton curvature (the
+        torque rows and the GRF barrier do not depend on x)."""
+        W = WEIGHTS
+        tracking = self.tracking_cost(x, u, s, ref, w)
+        frac_r = ca.fmax(w[W.reach_fraction.offset], MIN_LIMIT_FRACTION)
+        return dt * (ca.hessian(tracking, x)[0] + self.reach_curvature(x, s, w[W.limb_barrier.offset], frac_r))
+
+    def tracking_cost(self, x, u, s, ref, w):
+        """The bracket of :meth:`running_cost` without the limb barrier, per second."""
         W = WEIGHTS
         qb, qj, qf, rl, rj = (w[W.body.slice], w[W.joint.slice], w[W.foothold.slice], w[W.grf.slice],
                               w[W.joint_velocity.slice])
@@ -217,7 +229,7 @@ class HKDModel:
             dlam = lam - ref[REFERENCE.grf.leg(j)]
             c += (1 - s[j]) * (ca.sum1(qj * dq**2) + ca.sum1(rj * uj**2) + w_in * ca.sumsqr(lam))
             c += s[j] * (ca.sum1(qf * dfoot**2) + ca.sum1(rl * dlam**2) + w_in * ca.sumsqr(uj))
-        return dt * (c + self.limb_barrier(x, u, s, ref, w))
+        return c
 
     # ---- leg limits in stance ----------------------------------------------------------------------------------
     def torque_map(self, j: int, theta, q):
@@ -242,6 +254,23 @@ class HKDModel:
         """1 - |foot - abad|^2 / (frac_r reach)^2 >= 0: stance foot j within its leg's reach."""
         return 1 - ca.sumsqr(self.abad_to_foot(j, x)) / (frac_r * self.leg_reach(j)) ** 2
 
+    def reach_curvature(self, x, s, weight, frac_r):
+        """Gauss-Newton Hessian in x of the stance reach rows' barrier, weight * sum_j s_j J_d' phi_dd J_d, with
+        d = abad_to_foot(j, x) and phi(d) = b(1 - |d|^2 / (frac_r reach)^2). phi is convex in d (b is convex and
+        nonincreasing, its argument concave), so this is positive semidefinite at every x. The exact Hessian adds
+        b'(g) times the curvature of d through the attitude, which is indefinite: in flight replans it left Quu
+        indefinite at the regularisation cap (docs/measurements.md). The gradient stays exact, so the optimum does
+        not move; only the Newton model does."""
+        total = ca.SX.zeros(NX, NX)
+        for j in range(NLEG):
+            d = self.abad_to_foot(j, x)
+            z = ca.SX.sym("d", 3)
+            phi = relaxed_log_barrier(1 - ca.sumsqr(z) / (frac_r * self.leg_reach(j)) ** 2, LIMB_BARRIER_DELTA)
+            phi_dd = ca.substitute(ca.hessian(phi, z)[0], z, d)
+            jd = ca.jacobian(d, x)
+            total += s[j] * (jd.T @ phi_dd @ jd)
+        return weight * total
+
     def limb_barrier(self, x, u, s, ref, w):
         """w_limb * sum over stance legs of the relaxed log barrier of :meth:`limb_constraints` (delta =
         LIMB_BARRIER_DELTA). It keeps the plan's stance torques within the joints' limits and the stance feet
@@ -252,7 +281,7 @@ class HKDModel:
             total += s[j] * sum(relaxed_log_barrier(g[i], LIMB_BARRIER_DELTA) for i in range(g.numel()))
         return weighted(w[WEIGHTS.limb_barrier.offset], total)
 
-    def terminal_cost(self, x, s, ref, w):
+    def terminal_cost(self, x, s, ref, w, reach: bool = True):
         """Paper eq. (10) terminal cost: body tracking and foot regularisation, no GRF term; plus the reach rows of
         the leg-limit barrier (without it the terminal body cost pulled the last nodes beyond reach)."""
         WT = TERMINAL_WEIGHTS
@@ -264,8 +293,18 @@ class HKDModel:
             y = x[y_slice(j)]
             c += (1 - s[j]) * ca.sum1(qj * (y - ref[REFERENCE.joint.leg(j)]) ** 2)
             c += s[j] * ca.sum1(qf * ((y - x[POS]) - ref[REFERENCE.foothold.leg(j)]) ** 2)
-            c += s[j] * weighted(weight, relaxed_log_barrier(self.reach_constraint(j, x, frac_r), LIMB_BARRIER_DELTA))
+            if reach:
+                c += s[j] * weighted(weight, relaxed_log_barrier(self.reach_constraint(j, x, frac_r),
+                                                                 LIMB_BARRIER_DELTA))
         return c
+
+    def terminal_cost_xx(self, x, s, ref, w):
+        """The solver's d2/dx2 of :meth:`terminal_cost`: exact for the tracking terms, Gauss-Newton for the reach
+        rows (:meth:`reach_curvature`)."""
+        WT = TERMINAL_WEIGHTS
+        frac_r = ca.fmax(w[WT.reach_fraction.offset], MIN_LIMIT_FRACTION)
+        tracking = self.terminal_cost(x, s, ref, w, reach=False)
+        return ca.hessian(tracking, x)[0] + self.reach_curvature(x, s, w[WT.limb_barrier.offset], frac_r)
 
     # ---- Q-function of one DDP step, paper Sec. V-A -------------------------------------------------------------
     def stage_derivatives(self, x, u, s, ref, w, dt, eps, delta):
@@ -275,7 +314,8 @@ class HKDModel:
         A, B = ca.jacobian(xn, x), ca.jacobian(xn, u)
         l = self.running_cost(x, u, s, ref, w, dt) + dt * self.grf_barrier(u, s, eps, delta)
         lx, lu = ca.gradient(l, x), ca.gradient(l, u)
-        return A, B, lx, lu, ca.jacobian(lx, x), ca.jacobian(lu, u), ca.jacobian(lu, x)
+        lxx = self.running_cost_xx(x, u, s, ref, w, dt)
+        return A, B, lx, lu, lxx, ca.jacobian(lu, u), ca.jacobian(lu, x)
 
     def q_function(self, x, u, s, ref, w, dt, eps, delta, vx, V):
         """(Qx, Qxx, Qu, Quu, Qux) of l(x, u) + dt B(u) + V'(step(x, u)) to second order with V' = (vx, V) and
@@ -391,13 +431,13 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
     lx, lu = ca.gradient(lr, x), ca.gradient(lr, u)
     F["running_cost"] = ca.Function(
         "running_cost", [x, u, s, ref, w, dt],
-        [lr, _dense(lx), _dense(lu), _sparse(ca.jacobian(lx, x)), _sparse(ca.jacobian(lu, u)),
+        [lr, _dense(lx), _dense(lu), _sparse(m.running_cost_xx(x, u, s, ref, w, dt)), _sparse(ca.jacobian(lu, u)),
          _sparse(ca.jacobian(lu, x))],
         ["x", "u", "s", "ref", "w", "dt"], ["l", "lx", "lu", "lxx", "luu", "lux"], opts)
     lt = m.terminal_cost(x, s, ref, wt)
     ltx = ca.gradient(lt, x)
     F["terminal_cost"] = ca.Function(
-        "terminal_cost", [x, s, ref, wt], [lt, _dense(ltx), _sparse(ca.jacobian(ltx, x))],
+        "terminal_cost", [x, s, ref, wt], [lt, _dense(ltx), _sparse(m.terminal_cost_xx(x, s, ref, wt))],
         ["x", "s", "ref", "w"], ["l", "lx", "lxx"], opts)
 
     g = m.grf_constraints(u, s)

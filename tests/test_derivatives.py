@@ -5,9 +5,14 @@ O(h^2 f''') + O(eps f / h); with h = 1e-6 the tolerance 1e-6 relative to max(1, 
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
+import casadi as ca
+
+from codegen.model import LIMB_BARRIER_DELTA, HKDModel
 from codegen.robot import load_robot
 from hkd.abi import NW, W, WT
 from hkd.checks import CONTACT_MODES, random_inputs, random_state
@@ -86,6 +91,63 @@ def _limits_clear(compiled, x, u, s, ref, w) -> bool:
     return not np.any((g > 0) & (g < FD_CLEAR))
 
 
+def _barrier_slopes(g: float) -> tuple[float, float, float]:
+    """(b, b', b'') of the relaxed log barrier at g, written out from its definition (codegen/model.py)."""
+    d = LIMB_BARRIER_DELTA
+    if g > d:
+        return -np.log(g), -1.0 / g, 1.0 / g**2
+    return 0.5 * (((g - 2 * d) / d) ** 2 - 1) - np.log(d), (g - 2 * d) / d**2, 1.0 / d**2
+
+
+@functools.cache
+def _abad_to_foot(robot_name: str) -> tuple[list[ca.Function], list[float]]:
+    """Per leg x -> (d, J_d, d2 d_i/dx2 for i = 0..2): the abad-to-foot vector and its derivatives; and the legs'
+    reach."""
+    model = HKDModel(load_robot(robot_name))
+    xs = ca.SX.sym("x", 24)
+    functions = []
+    for j in range(4):
+        d = model.abad_to_foot(j, xs)
+        second = [ca.hessian(d[i], xs)[0] for i in range(3)]
+        functions.append(ca.Function("d", [xs], [d, ca.jacobian(d, xs), *second]))
+    return functions, [model.leg_reach(j) for j in range(4)]
+
+
+def _reach_hessians(compiled, x, s, weight, fraction) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Newton and exact Hessians of weight * sum over stance legs of b(g_j), built independently of the
+    generated ones from the kinematics d(x) (abad to foot): Gauss-Newton J_d' phi_dd J_d with phi_dd = b'' grad_d g
+    grad_d g' + b' hess_d g, where g = 1 - |d|^2 / r^2 (grad_d g = -2 d / r^2, hess_d g = -2 I / r^2); exact adds
+    sum_i b' (grad_d g)_i hess_x d_i, the curvature of d through the attitude."""
+    kinematics, reach = _abad_to_foot(compiled.name)
+    gauss_newton, exact = np.zeros((24, 24)), np.zeros((24, 24))
+    for j in np.flatnonzero(s):
+        d, jd, *d_xx = (np.asarray(v) for v in kinematics[j](x))
+        d = d.ravel()
+        radius = fraction * reach[j]
+        _, db, ddb = _barrier_slopes(1 - d @ d / radius**2)
+        grad_g = -2 * d / radius**2
+        term = weight * jd.T @ (ddb * np.outer(grad_g, grad_g) - db * 2 / radius**2 * np.eye(3)) @ jd
+        gauss_newton += term
+        exact += term + weight * db * sum(grad_g[i] * d_xx[i] for i in range(3))
+    return gauss_newton, exact
+
+
+def test_reach_curvature_is_gauss_newton_and_positive_semidefinite(compiled):
+    """lxx holds the reach rows' Gauss-Newton curvature, never their exact indefinite Hessian: with every weight but
+    the limb barrier's at 0 and no load, lxx is that curvature alone, and it is positive semidefinite."""
+    rng = np.random.default_rng(6)
+    f = compiled.fn["running_cost"]
+    for mode, _ in _modes(SAMPLES // 4):
+        x, u, s, ref, w, dt = random_inputs("running_cost", rng, load_robot(compiled.name), mode)
+        w_limb = np.zeros(NW)
+        for k in (W.limb_barrier.offset, W.torque_fraction.offset, W.reach_fraction.offset):
+            w_limb[k] = w[k]
+        expected, _ = _reach_hessians(compiled, x, s, w[W.limb_barrier.offset], w[W.reach_fraction.offset])
+        lxx = np.asarray(f(x, np.zeros(24), s, ref, w_limb, dt)[3]).reshape(24, 24, order="F")
+        assert np.allclose(lxx, dt * expected, rtol=1e-5, atol=1e-6 * max(1.0, np.abs(dt * expected).max()))
+        assert np.linalg.eigvalsh(0.5 * (lxx + lxx.T)).min() >= -1e-9 * max(1.0, np.abs(lxx).max())
+
+
 def test_running_cost_derivatives(compiled):
     rng = np.random.default_rng(4)
     f = compiled.fn["running_cost"]
@@ -101,10 +163,13 @@ def test_running_cost_derivatives(compiled):
         def split(z):
             return z[:24], z[24:]
 
+        reach_gn, reach_exact = _reach_hessians(compiled, x, s, w[W.limb_barrier.offset], w[W.reach_fraction.offset])
         grad = fd_jacobian(lambda z: f(*split(z), s, ref, w, dt)[0], xu)
         assert_close(np.concatenate([lx, lu]), grad.ravel(), "lx, lu")
         hess = fd_jacobian(lambda z: np.concatenate(f(*split(z), s, ref, w, dt)[1:3]), xu)
-        assert_close(lxx, hess[:24, :24], "lxx")
+        # lxx is the exact Hessian with the reach rows' curvature through the attitude left out
+        assert_close(np.asarray(lxx).reshape(24, 24, order="F") + dt * (reach_exact - reach_gn), hess[:24, :24],
+                     "lxx")
         assert_close(luu, hess[24:, 24:], "luu")
         assert_close(lux, hess[24:, :24], "lux")
     assert checked >= SAMPLES // 2, f"only {checked} samples clear of the limits' steep band"
@@ -122,8 +187,10 @@ def test_terminal_cost_derivatives(compiled):
             continue
         checked += 1
         l, lx, lxx = f(x, s, ref, w)
+        reach_gn, reach_exact = _reach_hessians(compiled, x, s, w[WT.limb_barrier.offset], w[WT.reach_fraction.offset])
+        hess = fd_jacobian(lambda z: f(z, s, ref, w)[1], x)
+        assert_close(np.asarray(lxx).reshape(24, 24, order="F") + reach_exact - reach_gn, hess, "lxx")
         assert_close(lx, fd_jacobian(lambda z: f(z, s, ref, w)[0], x), "lx")
-        assert_close(lxx, fd_jacobian(lambda z: f(z, s, ref, w)[1], x), "lxx")
     assert checked >= SAMPLES // 2, f"only {checked} samples clear of the limits' steep band"
 
 

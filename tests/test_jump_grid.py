@@ -39,15 +39,11 @@ def test_run_jump_run_lands_in_every_cell(robot, motion, cell):
 
 
 # Robots the jumps were never tuned on, imported from their URDFs, with the shipped motions as A1 runs them. Go2's
-# run-jump-run fell until the push's dip was limited to half of g (2026-12-21). Go1's has fallen since the bound's
-# early touchdowns hold their feet (2026-12-21): its run-up bound now makes its 1.2 m/s and pitches more nose-up,
-# the front feet leave 30 ms before the take-off, the body pitches nose-down in the air at 2 rad/s, and the
-# in-flight replans fail (ERR_REGULARIZATION) for the loop's 0.2 s that count as a fall (run on, it falls on its
-# attitude at 3.38 s). Not fixed yet (issue 16).
-GO1_RUN_JUMP_RUN = pytest.mark.xfail(strict=True, reason="Go1's run-jump-run take-off pitches it nose-down")
-UNTUNED = [pytest.param(robot, motion, id=f"{robot}-{motion}",
-                        marks=GO1_RUN_JUMP_RUN if (robot, motion) == ("go1", "run_jump_run") else ())
-           for robot in ("go1", "go2") for motion in ("leap", "run_jump_run")]
+# run-jump-run fell until the push's dip was limited to half of g (2026-12-21). Go1's fell from the held early
+# touchdowns until the reach barrier's Hessian became Gauss-Newton (2026-12-21): its in-flight replans had failed
+# (ERR_REGULARIZATION) on the exact Hessian's indefinite attitude curvature.
+UNTUNED = [pytest.param(robot, motion, id=f"{robot}-{motion}") for robot in ("go1", "go2")
+           for motion in ("leap", "run_jump_run")]
 
 
 @pytest.mark.parametrize("robot,motion", UNTUNED)
