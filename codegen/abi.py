@@ -66,7 +66,7 @@ STRUCTS = {
         "double swing_height; double kp_joint[3]; double kd_joint[3]; double kd_stance_joint[3]; "
         "double kp_landing[3]; double kd_landing[3]; double ik_lower[12]; double ik_upper[12]; int use_ddp_gain; "
         "double ground; int N; double dt; double max_lead; int raibert_feedback; double leg_dt; double w[NW]; "
-        "double w_terminal[NWT]; int estimate_state")),
+        "double w_terminal[NWT]; int estimate_state; int whole_body_com")),
     "hkd_sensors": _fields(
         "double body[12]; double R[9]; double feet[12]; double q[12]; double dq[12]; double foot_force[4]; "
         "double attitude[3]; double body_rate[3]; double accel_world[3]; double foot_position[12]; "

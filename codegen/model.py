@@ -146,6 +146,29 @@ class HKDModel:
         velocity = ca.cross(omega, foot) + ca.jacobian(foot, q) @ dq + rolling
         return R @ foot, R @ velocity
 
+    def link_centres(self, j: int, q):
+        """CoMs of what leg j's three joints move (robot.toml's link_coms), relative to its abad joint, body axes,
+        at joint angles q (3): a list of three (3,) expressions."""
+        leg = self.robot.legs[j]
+        frames = self.joint_frames(j, q)
+        joints = [ca.DM.zeros(3), frames[0] @ ca.DM(leg.thigh_offset),
+                  frames[0] @ ca.DM(leg.thigh_offset) + frames[1] @ ca.DM(leg.knee_offset)]
+        return [joints[i] + frames[i] @ ca.DM(leg.link_coms[i]) for i in range(3)]
+
+    def com_offset(self, q):
+        """The whole robot's CoM minus the HKD body point (where that CoM is in the standing pose), body axes (3,),
+        for the twelve joint angles q: sum over the legs' links of m_i (c_i(q) - c_i(q_default)) / m. Zero for a
+        robot.toml without link inertials (the body point is then the trunk point, as before they existed)."""
+        legs = self.robot.legs
+        if legs[0].link_masses is None:
+            return ca.SX.zeros(3)
+        total = ca.SX.zeros(3)
+        for j, leg in enumerate(legs):
+            moved = self.link_centres(j, q[3 * j: 3 * j + 3])
+            standing = self.link_centres(j, ca.DM(leg.q_default))
+            total += sum(leg.link_masses[i] * (moved[i] - standing[i]) for i in range(3))
+        return total / self.robot.mass
+
     def forward_kinematics(self, j: int, theta, p, q):
         """FW_j(theta, p, q_j): world position of leg j's foot-sphere centre (paper eq. 2)."""
         return p + euler_to_rotation(theta) @ self.foot_in_body(j, q)
@@ -476,6 +499,10 @@ def build_functions(robot: RobotDescription) -> dict[str, ca.Function]:
         "foot_kinematics", [theta, omega, q, dq], [ca.vertcat(*[a for a, _ in measured]),
                                                    ca.vertcat(*[b for _, b in measured])],
         ["theta", "omega", "q", "dq"], ["foot_position", "foot_velocity"], opts)
+
+    com = m.com_offset(q)
+    F["com_offset"] = ca.Function("com_offset", [q], [_dense(com), _dense(ca.jacobian(com, q))], ["q"],
+                                  ["c", "c_q"], opts)
 
     # One Q-function per contact mode (the mode fixed at generation: the s products vanish and the code is about 3x
     # faster than with a runtime s; see bench/q_study.py), over the mode's kept controls in the runtime's order:

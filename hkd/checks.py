@@ -101,6 +101,8 @@ def random_inputs(name: str, rng: np.random.Generator, robot: RobotDescription, 
         return [x[0:6], robot.q_default.reshape(-1) + rng.uniform(-0.4, 0.4, 12)]
     if name == "leg_kinematics":
         return [robot.q_default.reshape(-1) + rng.uniform(-0.4, 0.4, 12)]
+    if name == "com_offset":
+        return [robot.q_default.reshape(-1) + rng.uniform(-0.4, 0.4, 12)]
     if name == "foot_kinematics":
         q = robot.q_default.reshape(-1) + rng.uniform(-0.4, 0.4, 12)
         return [rng.uniform(-0.5, 0.5, 3), rng.uniform(-3, 3, 3), q, rng.uniform(-10, 10, 12)]

@@ -92,6 +92,7 @@ class Controller:
                                             C.POINTER(Commands)]
         lib.hkd_controller_restart.argtypes = [C.c_void_p]
         lib.hkd_controller_start_estimate.argtypes = [C.c_void_p, _dp, _dp]
+        lib.hkd_controller_whole_body_com.argtypes = [C.c_void_p, C.c_void_p, _dp, _dp, _dp, _dp]
         lib.hkd_controller_estimator.argtypes = [C.c_void_p]
         lib.hkd_controller_estimator.restype = C.POINTER(Estimator)
         lib.hkd_estimator_reset.argtypes = [C.POINTER(Estimator), C.c_double, _dp, _dp]
@@ -177,6 +178,17 @@ class Controller:
         pv, vv = np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(v, dtype=float)
         self._check(self._lib.hkd_controller_start_estimate(self._ctrl, pv.ctypes.data_as(_dp),
                                                             vv.ctypes.data_as(_dp)), "start_estimate")
+
+    def whole_body_com(self, body: Array, R: Array, q: Array, dq: Array) -> Array:
+        """body (12) with its point moved from the trunk point to the whole robot's CoM (hkd_controller_whole_body_com,
+        what the step does with config.whole_body_com); R (3, 3) world-from-body."""
+        out = np.array(body, dtype=float)
+        Rv = np.asfortranarray(R, dtype=float)
+        qv, dqv = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(dq, dtype=float)
+        self._check(self._lib.hkd_controller_whole_body_com(self._model, self._ctrl, Rv.ctypes.data_as(_dp),
+                                                            qv.ctypes.data_as(_dp), dqv.ctypes.data_as(_dp),
+                                                            out.ctypes.data_as(_dp)), "whole_body_com")
+        return out
 
     def step_estimator(self):
         """The hkd_estimator that hkd_controller_step runs (a ctypes view of the controller's)."""

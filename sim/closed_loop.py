@@ -24,7 +24,8 @@ from hkd.model import CompiledModel
 from .config import ControllerConfig, load_config
 from .contacts import ContactReading, ContactSensor
 from .controller import Controller, Measurement
-from .estimation import ESTIMATORS, GROUND_TRUTHS, GroundTruth, KalmanEstimator, generated_foot_kinematics
+from .estimation import (ESTIMATORS, GROUND_TRUTHS, GroundTruth, KalmanEstimator, generated_foot_kinematics,
+                         whole_body_com)
 from .gaits import Motion, load_motion
 from .touchdown import MotionClock, sensed_contact
 from .cmpc import ConvexMPC
@@ -166,6 +167,8 @@ class ClosedLoop:
         self.opts = opts
         self.robot = robot or load_robot(opts.robot)
         self.cfg = cfg = (opts.config or load_config()).scaled_for(self.robot)  # one file, any robot size
+        if opts.estimator == "truth-com":  # MuJoCo's CoM already: not moved again by the kinematics' c(q)
+            self.cfg = cfg = replace(cfg, whole_body_com=False)
         self.motion = opts.motion if isinstance(opts.motion, Motion) else load_motion(opts.motion)
         self.duration = opts.duration if opts.duration is not None else self.motion.duration
         if not self.motion.contact(1e-9).all():
@@ -272,13 +275,19 @@ class ClosedLoop:
         and the joint sensors, with the plant's sensor noise, as of the plant's latency ago."""
         contact = self.motion.contact(t + 1e-9)
         body, R, feet, q, dq = self._sense(contact)
-        m = Measurement(t=t, body=body, R=R, feet=feet, q=q, dq=dq, contact=contact, touching=self.touching)
+        leg_body = None
+        if self.cfg.whole_body_com:  # as hkd_controller_step does (run_step hands it the trunk point)
+            c = getattr(self.legs, "c", None)  # the C controller's own function where the loop drives it
+            leg_body, body = body, (c.whole_body_com(body, R, q, dq) if c is not None
+                                    else whole_body_com(body, R, q, dq, self.model.fn["com_offset"]))
+        m = Measurement(t=t, body=body, R=R, feet=feet, q=q, dq=dq, contact=contact, touching=self.touching,
+                        leg_body=leg_body)
         if self.n_delay == 0:
             return m
         self.delayed.append(m)
         old = self.delayed[0]  # n_delay ticks old once the buffer is full, the first measurement before
         return Measurement(t=t, body=old.body, R=old.R, feet=old.feet, q=old.q, dq=old.dq, contact=contact,
-                           touching=old.touching)
+                           touching=old.touching, leg_body=old.leg_body)
 
     def replan(self, t: float, x: np.ndarray) -> None:
         """One MPC update; the first must succeed. The new plan is used at once, or after its solve time."""
@@ -305,7 +314,7 @@ class ClosedLoop:
             self.controller.publish()
             self.pending_at = None
         targets, swing_times = self.controller.swing_targets(m.t, x)
-        return self.legs.torques(m, self.controller.stance_forces(m.t, m.body), targets, swing_times)
+        return self.legs.torques(m.for_legs(), self.controller.stance_forces(m.t, m.body), targets, swing_times)
 
     def physics_steps(self, tau: np.ndarray) -> ContactReading:
         """Apply tau for one leg period of MuJoCo steps (with the push and the frame callback); sense contacts."""

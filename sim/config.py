@@ -37,6 +37,7 @@ class ControllerConfig:
     kp_landing: np.ndarray
     kd_landing: np.ndarray
     use_ddp_gain: bool
+    whole_body_com: bool  # the HKD body point is the whole robot's CoM as the legs move it (mpc.whole_body_com)
     physics_dt: float
     leg_dt: float
     reference_mass: float  # kg: the robot size the numbers above are stated for (see scaled_for)
@@ -125,13 +126,16 @@ def load_config(path: str | Path = CONFIG_FILE) -> ControllerConfig:
     use_gain = data.get("legs", {}).get("use_ddp_gain", True)
     if not isinstance(use_gain, bool):
         raise ConfigError(f"{path}: legs.use_ddp_gain must be true or false, got {use_gain!r}")
+    whole_body_com = data.get(m, {}).get("whole_body_com", False)
+    if not isinstance(whole_body_com, bool):
+        raise ConfigError(f"{path}: mpc.whole_body_com must be true or false, got {whole_body_com!r}")
     return ControllerConfig(
         N=int(N), dt=get(m, "dt", positive=True), replan_iterations=int(iters),
         barrier_eps=get(m, "barrier_eps"), barrier_delta=get(m, "barrier_delta", positive=True), w=w, w_terminal=wt,
         swing_height=get("legs", "swing_height"), kp_joint=get("legs", "kp_joint", 3),
         kd_joint=get("legs", "kd_joint", 3), kp_stance_joint=get("legs", "kp_stance_joint", 3),
         kd_stance_joint=get("legs", "kd_stance_joint", 3), kp_landing=get("legs", "kp_landing", 3),
-        kd_landing=get("legs", "kd_landing", 3), use_ddp_gain=use_gain,
+        kd_landing=get("legs", "kd_landing", 3), use_ddp_gain=use_gain, whole_body_com=whole_body_com,
         physics_dt=get("rates", "physics_dt", positive=True), leg_dt=get("rates", "leg_dt", positive=True),
         reference_mass=get("scaling", "reference_mass", positive=True),
         reference_leg_length=get("scaling", "reference_leg_length", positive=True))

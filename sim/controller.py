@@ -9,7 +9,7 @@ and the swing touchdown targets of the plan in use.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Protocol
 
 import numpy as np
@@ -30,6 +30,12 @@ class Measurement:
     dq: Array  # (12,) joint rates
     contact: NDArray[np.int_]  # (4,) scheduled contact
     touching: NDArray[np.int_]  # (4,) sensed foot contact after the last physics step
+    leg_body: Array | None = None  # (12,) the estimate at the trunk point, for the leg controller, when body is the
+    # whole robot's CoM (config whole_body_com); None: body itself
+
+    def for_legs(self) -> "Measurement":
+        """The measurement the leg controller works on: its body at the trunk point, which the hips are fixed to."""
+        return self if self.leg_body is None else replace(self, body=self.leg_body, leg_body=None)
 
 
 @dataclass(frozen=True)

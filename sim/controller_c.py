@@ -51,7 +51,7 @@ def controller_config(robot: RobotDescription, cfg: ControllerConfig, ground: fl
     lower, upper = knee_branch_limits(robot)
     c = Config(swing_height=cfg.swing_height, use_ddp_gain=int(cfg.use_ddp_gain), ground=ground, N=cfg.N, dt=cfg.dt,
                max_lead=MAX_LEAD, raibert_feedback=1, leg_dt=cfg.leg_dt,
-               estimate_state=ESTIMATE_MODES[estimate_state])
+               estimate_state=ESTIMATE_MODES[estimate_state], whole_body_com=int(cfg.whole_body_com))
     c.w[:], c.w_terminal[:] = cfg.w, cfg.w_terminal
     for field in ("kp_joint", "kd_joint", "kd_stance_joint", "kp_landing", "kd_landing"):
         getattr(c, field)[:] = getattr(cfg, field)

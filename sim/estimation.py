@@ -24,8 +24,8 @@ class GroundTruth:
     """The HKD body state from MuJoCo's free joint: CoM position and velocity, Euler angles, body angular rate.
 
     The CoM is the point of the trunk where the whole robot's CoM is in the standing pose (robot.toml's
-    body.com_in_trunk), or with ``whole_robot`` the whole robot's CoM as the legs move ("truth-com", a study of what
-    the HKD body should stand for; no estimator gives it yet, though robot.toml's link inertials would allow it)."""
+    body.com_in_trunk), or with ``whole_robot`` MuJoCo's whole-robot CoM as the legs move ("truth-com": the oracle of
+    :func:`whole_body_com`, which computes that CoM from the joints for any estimate)."""
 
     def __init__(self, mj: MujocoRobot, whole_robot: bool = False):
         self.mj, self.whole_robot = mj, whole_robot
@@ -54,6 +54,18 @@ class GroundTruth:
             p = d.qpos[a:a + 3] + R @ self.mj.com_in_trunk
             v = d.qvel[b:b + 3] + R @ cross(om_b, self.mj.com_in_trunk)
         return np.concatenate([th, p, om_b, v]), euler_to_rotation(th)
+
+
+def whole_body_com(body: np.ndarray, R: np.ndarray, q: np.ndarray, dq: np.ndarray, com_offset) -> np.ndarray:
+    """The body state (12) with its point moved from the trunk point (where the whole robot's CoM is when standing)
+    to the whole robot's CoM, c(q) from the links' masses (``com_offset``, the generated function: q -> (c, dc/dq),
+    body axes): p + R c, v + R (omega x c + c_q dq). What hkd_controller_step does with config.whole_body_com."""
+    c, c_q = com_offset(q)
+    c, c_q = np.asarray(c).ravel(), np.asarray(c_q).reshape(3, 12, order="F")
+    moved = body.copy()
+    moved[3:6] += R @ c
+    moved[9:12] += R @ (cross(body[6:9], c) + c_q @ dq)
+    return moved
 
 
 def mujoco_foot_kinematics(mj: MujocoRobot, xt: np.ndarray, feet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -54,6 +54,7 @@ SIGNATURES = [
     ("foot_positions", [6, 12], [12]),
     ("leg_kinematics", [12], [12, 36]),
     ("foot_kinematics", [3, 3, 12, 12], [12, 12]),
+    ("com_offset", [12], [3, 36]),
 ]
 assert [name for name, _, _ in SIGNATURES] == list(FUNCTIONS[:len(SIGNATURES)]), "SIGNATURES out of the ABI's order"
 

@@ -11,6 +11,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -20,8 +22,10 @@ from hkd.model import CompiledModel
 from sim.closed_loop import ClosedLoop, OptionsError, SimOptions
 from sim.config import load_config
 from sim.controller_c import LegControllerC, PlanFollowerC, make_controller, motion_segments
+from sim.estimation import whole_body_com
 from sim.gaits import list_motions, load_motion
 from sim.reference import nominal_footholds
+from sim.rotations import euler_to_rotation
 
 from codegen.robot import load_robot as load_robot_cached
 
@@ -208,8 +212,12 @@ def test_the_step_estimates_from_imu_and_encoders_alone(robot, name):
     assert loop.step_mode and loop.legs.c.config.estimate_state == ESTIMATE_MODES["kf-encoders"]
     errors, physics_steps = [], loop.physics_steps
 
-    def compared(tau):
-        errors.append(loop.legs.c.command_views["body"] - loop.truth_now[0])  # the last step's estimate - truth
+    def compared(tau):  # the last step's estimate - truth (both moved to the whole robot's CoM with that option)
+        truth = loop.truth_now[0]
+        if loop.cfg.whole_body_com:
+            truth = whole_body_com(*loop.truth_now, loop.mj.joint_positions(), loop.mj.data.qvel[loop.mj.dof_adr],
+                                   loop.model.fn["com_offset"])
+        errors.append(loop.legs.c.command_views["body"] - truth)
         return physics_steps(tau)
 
     loop.physics_steps = compared
@@ -313,3 +321,34 @@ def test_kf_and_kf_encoders_run_the_same_loop():
     runs = [ClosedLoop(SimOptions(robot="a1", motion="bound", duration=2.0, estimator=e, seed=2)).run()
             for e in ("kf", "kf-encoders")]
     assert np.array_equal(runs[0].x, runs[1].x) and np.array_equal(runs[0].tau, runs[1].tau)
+
+
+def test_the_c_whole_body_com_is_the_python_one():
+    """hkd_controller_whole_body_com (what the step does with config.whole_body_com) against sim.estimation's
+    whole_body_com on the same generated com_offset; a NaN input is refused with a status, the body left as it was."""
+    robot = load_robot_cached("a1")
+    c = make_controller(robot, load_config().scaled_for(robot), load_motion("trot"))
+    fn = CompiledModel("a1").fn["com_offset"]
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        body = np.r_[rng.uniform(-0.5, 0.5, 3), rng.uniform(-1, 1, 3), rng.uniform(-3, 3, 6)]
+        R = euler_to_rotation(body[0:3])
+        q, dq = robot.q_default.reshape(-1) + rng.uniform(-0.5, 0.5, 12), rng.uniform(-10, 10, 12)
+        got, want = c.whole_body_com(body, R, q, dq), whole_body_com(body, R, q, dq, fn)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-13)
+        assert np.linalg.norm(got[3:6] - body[3:6]) > 1e-4
+    with pytest.raises(ControllerError, match="NONFINITE"):
+        c.whole_body_com(body, R, np.full(12, np.nan), dq)
+
+
+def test_whole_body_com_runs_in_the_step_as_in_the_parts_and_lifts_the_leap():
+    """config.whole_body_com: the step and the loop-driven C pieces give the same run bit for bit, and A1's leap, whose
+    CoM peaked at 0.49 m on the trunk point, meets issue 16's targets (>= 0.5 m high and far, whole robot's CoM)."""
+    config = replace(load_config(), whole_body_com=True)
+    runs = [ClosedLoop(SimOptions(robot="a1", motion="leap", config=config, implementation=impl)).run()
+            for impl in ("c", "c-parts")]
+    assert np.array_equal(runs[0].x, runs[1].x) and np.array_equal(runs[0].tau, runs[1].tau)
+    m = runs[0].metrics
+    assert not m["fell"], m["fall_reason"]
+    (flight,) = [f for f in m["flights"] if f["flight_time"] > 0.2]
+    assert flight["com_peak_height"] >= 0.5 and flight["com_distance"] >= 0.5, flight

@@ -13,7 +13,8 @@ from codegen.robot import load_robot
 from conftest import ROBOTS
 from hkd.model import CompiledModel
 from sim.closed_loop import ClosedLoop, SimOptions, run
-from sim.estimation import GroundTruth, mujoco_foot_kinematics
+from sim.estimation import GroundTruth, mujoco_foot_kinematics, whole_body_com
+from sim.kinematics import LegKinematics
 from sim.mujoco_robot import MujocoRobot
 
 
@@ -27,7 +28,9 @@ def estimated_run(robot: str, motion: str, seed: int) -> tuple[ClosedLoop, np.nd
 
     def compared(t):
         m = measure(t)
-        truth = loop.truth_now[0]
+        truth, R = loop.truth_now
+        if loop.cfg.whole_body_com:  # the estimate's point is moved to the whole robot's CoM: the truth's the same way
+            truth = whole_body_com(truth, R, m.q, m.dq, loop.model.fn["com_offset"])
         errors.append(np.r_[m.body[3:6] - truth[3:6], m.body[9:12] - truth[9:12]])
         return m
 
@@ -108,3 +111,47 @@ def test_truth_com_is_the_whole_robots_centre_of_mass():
     np.testing.assert_allclose(whole[9:12], (m[:, None] * vel[1:, 3:6]).sum(axis=0) / m.sum(), atol=1e-12)
     assert np.linalg.norm(whole[3:6] - trunk_point[3:6]) > 0.005  # the bent legs moved the CoM
     np.testing.assert_array_equal(whole[[0, 1, 2, 6, 7, 8]], trunk_point[[0, 1, 2, 6, 7, 8]])
+
+
+@pytest.mark.parametrize("robot_name", ["a1", "mini_cheetah", "go2"])
+def test_whole_body_com_from_the_joints_is_mujocos_centre_of_mass(robot_name):
+    """whole_body_com (what hkd_controller_step does with config.whole_body_com): the trunk point's state moved by
+    the generated com_offset(q) from robot.toml's link inertials is the whole robot's CoM and its velocity, as
+    MuJoCo's bodies give them ("truth-com"), with the legs away from the standing pose and the robot turning."""
+    robot = load_robot(robot_name)
+    mj = MujocoRobot(robot)
+    rng = np.random.default_rng(3)
+    model = CompiledModel(robot_name)
+    for _ in range(3):
+        q = robot.q_default.reshape(-1) + rng.uniform(-0.4, 0.4, 12)
+        mj.set_pose(rng.uniform(-0.3, 0.3, 3), np.array([0.2, -0.1, 0.3]), q)
+        mj.data.qvel[:] = rng.uniform(-2.0, 2.0, mj.model.nv)
+        mujoco.mj_forward(mj.model, mj.data)
+        mujoco.mj_step(mj.model, mj.data)
+        want, _ = GroundTruth(mj, whole_robot=True).body()
+        trunk_point, R = GroundTruth(mj).body()
+        got = whole_body_com(trunk_point, R, mj.joint_positions(), mj.data.qvel[mj.dof_adr], model.fn["com_offset"])
+        assert np.linalg.norm(want[3:6] - trunk_point[3:6]) > 1e-3  # the legs moved the CoM (3-20 mm here)
+        np.testing.assert_allclose(got[3:6], want[3:6], atol=1e-6)  # the link inertials are the URDF's, rounded
+        np.testing.assert_allclose(got[9:12], want[9:12], atol=1e-5)
+        np.testing.assert_array_equal(got[[0, 1, 2, 6, 7, 8]], trunk_point[[0, 1, 2, 6, 7, 8]])
+
+
+def test_generated_com_offset_is_the_link_inertials_centre_of_mass():
+    """The generated com_offset(q) against sim/kinematics.py's (checked against Pinocchio's centerOfMass), and its
+    Jacobian against central differences; zero at the standing pose."""
+    for name in ("a1", "solo12"):
+        robot = load_robot(name)
+        fn = CompiledModel(name).fn["com_offset"]
+        rng = np.random.default_rng(4)
+        c0, _ = fn(robot.q_default.reshape(-1))
+        np.testing.assert_allclose(np.asarray(c0).ravel(), 0.0, atol=1e-15)
+        for _ in range(20):
+            q = robot.q_default.reshape(-1) + rng.uniform(-0.5, 0.5, 12)
+            c, c_q = fn(q)
+            want = LegKinematics(robot).com_offset(q.reshape(4, 3))
+            np.testing.assert_allclose(np.asarray(c).ravel(), want, atol=1e-12)
+            h = 1e-6
+            fd = np.array([(np.asarray(fn(q + h * e)[0]) - np.asarray(fn(q - h * e)[0])).ravel() / (2 * h)
+                           for e in np.eye(12)]).T
+            np.testing.assert_allclose(np.asarray(c_q).reshape(3, 12, order="F"), fd, atol=1e-8)

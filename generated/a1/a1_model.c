@@ -39,6 +39,7 @@ static const hkd_model a1_model_table = {
     [HKD_FN_FOOT_POSITIONS] = {"a1_foot_positions", a1_foot_positions, a1_foot_positions_work, a1_foot_positions_sparsity_out, 2, 1},
     [HKD_FN_LEG_KINEMATICS] = {"a1_leg_kinematics", a1_leg_kinematics, a1_leg_kinematics_work, a1_leg_kinematics_sparsity_out, 1, 2},
     [HKD_FN_FOOT_KINEMATICS] = {"a1_foot_kinematics", a1_foot_kinematics, a1_foot_kinematics_work, a1_foot_kinematics_sparsity_out, 4, 2},
+    [HKD_FN_COM_OFFSET] = {"a1_com_offset", a1_com_offset, a1_com_offset_work, a1_com_offset_sparsity_out, 1, 2},
     [HKD_FN_Q_FUNCTION_0000] = {"a1_q_function_0000", a1_q_function_0000, a1_q_function_0000_work, a1_q_function_0000_sparsity_out, 9, 4},
     [HKD_FN_Q_FUNCTION_1000] = {"a1_q_function_1000", a1_q_function_1000, a1_q_function_1000_work, a1_q_function_1000_sparsity_out, 9, 4},
     [HKD_FN_Q_FUNCTION_0100] = {"a1_q_function_0100", a1_q_function_0100, a1_q_function_0100_work, a1_q_function_0100_sparsity_out, 9, 4},

@@ -21,6 +21,7 @@
 #include "a1_foot_positions.h"
 #include "a1_leg_kinematics.h"
 #include "a1_foot_kinematics.h"
+#include "a1_com_offset.h"
 #include "a1_q_function_0000.h"
 #include "a1_q_function_1000.h"
 #include "a1_q_function_0100.h"

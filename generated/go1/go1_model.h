@@ -21,6 +21,7 @@
 #include "go1_foot_positions.h"
 #include "go1_leg_kinematics.h"
 #include "go1_foot_kinematics.h"
+#include "go1_com_offset.h"
 #include "go1_q_function_0000.h"
 #include "go1_q_function_1000.h"
 #include "go1_q_function_0100.h"

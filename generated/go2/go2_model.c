@@ -39,6 +39,7 @@ static const hkd_model go2_model_table = {
     [HKD_FN_FOOT_POSITIONS] = {"go2_foot_positions", go2_foot_positions, go2_foot_positions_work, go2_foot_positions_sparsity_out, 2, 1},
     [HKD_FN_LEG_KINEMATICS] = {"go2_leg_kinematics", go2_leg_kinematics, go2_leg_kinematics_work, go2_leg_kinematics_sparsity_out, 1, 2},
     [HKD_FN_FOOT_KINEMATICS] = {"go2_foot_kinematics", go2_foot_kinematics, go2_foot_kinematics_work, go2_foot_kinematics_sparsity_out, 4, 2},
+    [HKD_FN_COM_OFFSET] = {"go2_com_offset", go2_com_offset, go2_com_offset_work, go2_com_offset_sparsity_out, 1, 2},
     [HKD_FN_Q_FUNCTION_0000] = {"go2_q_function_0000", go2_q_function_0000, go2_q_function_0000_work, go2_q_function_0000_sparsity_out, 9, 4},
     [HKD_FN_Q_FUNCTION_1000] = {"go2_q_function_1000", go2_q_function_1000, go2_q_function_1000_work, go2_q_function_1000_sparsity_out, 9, 4},
     [HKD_FN_Q_FUNCTION_0100] = {"go2_q_function_0100", go2_q_function_0100, go2_q_function_0100_work, go2_q_function_0100_sparsity_out, 9, 4},

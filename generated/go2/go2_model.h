@@ -21,6 +21,7 @@
 #include "go2_foot_positions.h"
 #include "go2_leg_kinematics.h"
 #include "go2_foot_kinematics.h"
+#include "go2_com_offset.h"
 #include "go2_q_function_0000.h"
 #include "go2_q_function_1000.h"
 #include "go2_q_function_0100.h"

@@ -39,6 +39,7 @@ static const hkd_model mini_cheetah_model_table = {
     [HKD_FN_FOOT_POSITIONS] = {"mini_cheetah_foot_positions", mini_cheetah_foot_positions, mini_cheetah_foot_positions_work, mini_cheetah_foot_positions_sparsity_out, 2, 1},
     [HKD_FN_LEG_KINEMATICS] = {"mini_cheetah_leg_kinematics", mini_cheetah_leg_kinematics, mini_cheetah_leg_kinematics_work, mini_cheetah_leg_kinematics_sparsity_out, 1, 2},
     [HKD_FN_FOOT_KINEMATICS] = {"mini_cheetah_foot_kinematics", mini_cheetah_foot_kinematics, mini_cheetah_foot_kinematics_work, mini_cheetah_foot_kinematics_sparsity_out, 4, 2},
+    [HKD_FN_COM_OFFSET] = {"mini_cheetah_com_offset", mini_cheetah_com_offset, mini_cheetah_com_offset_work, mini_cheetah_com_offset_sparsity_out, 1, 2},
     [HKD_FN_Q_FUNCTION_0000] = {"mini_cheetah_q_function_0000", mini_cheetah_q_function_0000, mini_cheetah_q_function_0000_work, mini_cheetah_q_function_0000_sparsity_out, 9, 4},
     [HKD_FN_Q_FUNCTION_1000] = {"mini_cheetah_q_function_1000", mini_cheetah_q_function_1000, mini_cheetah_q_function_1000_work, mini_cheetah_q_function_1000_sparsity_out, 9, 4},
     [HKD_FN_Q_FUNCTION_0100] = {"mini_cheetah_q_function_0100", mini_cheetah_q_function_0100, mini_cheetah_q_function_0100_work, mini_cheetah_q_function_0100_sparsity_out, 9, 4},

@@ -21,6 +21,7 @@
 #include "mini_cheetah_foot_positions.h"
 #include "mini_cheetah_leg_kinematics.h"
 #include "mini_cheetah_foot_kinematics.h"
+#include "mini_cheetah_com_offset.h"
 #include "mini_cheetah_q_function_0000.h"
 #include "mini_cheetah_q_function_1000.h"
 #include "mini_cheetah_q_function_0100.h"

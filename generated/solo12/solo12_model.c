@@ -39,6 +39,7 @@ static const hkd_model solo12_model_table = {
     [HKD_FN_FOOT_POSITIONS] = {"solo12_foot_positions", solo12_foot_positions, solo12_foot_positions_work, solo12_foot_positions_sparsity_out, 2, 1},
     [HKD_FN_LEG_KINEMATICS] = {"solo12_leg_kinematics", solo12_leg_kinematics, solo12_leg_kinematics_work, solo12_leg_kinematics_sparsity_out, 1, 2},
     [HKD_FN_FOOT_KINEMATICS] = {"solo12_foot_kinematics", solo12_foot_kinematics, solo12_foot_kinematics_work, solo12_foot_kinematics_sparsity_out, 4, 2},
+    [HKD_FN_COM_OFFSET] = {"solo12_com_offset", solo12_com_offset, solo12_com_offset_work, solo12_com_offset_sparsity_out, 1, 2},
     [HKD_FN_Q_FUNCTION_0000] = {"solo12_q_function_0000", solo12_q_function_0000, solo12_q_function_0000_work, solo12_q_function_0000_sparsity_out, 9, 4},
     [HKD_FN_Q_FUNCTION_1000] = {"solo12_q_function_1000", solo12_q_function_1000, solo12_q_function_1000_work, solo12_q_function_1000_sparsity_out, 9, 4},
     [HKD_FN_Q_FUNCTION_0100] = {"solo12_q_function_0100", solo12_q_function_0100, solo12_q_function_0100_work, solo12_q_function_0100_sparsity_out, 9, 4},

@@ -21,6 +21,7 @@
 #include "solo12_foot_positions.h"
 #include "solo12_leg_kinematics.h"
 #include "solo12_foot_kinematics.h"
+#include "solo12_com_offset.h"
 #include "solo12_q_function_0000.h"
 #include "solo12_q_function_1000.h"
 #include "solo12_q_function_0100.h"

@@ -34,6 +34,7 @@ extern "C" {
 #define HKD_DEFAULT_MAX_LEAD 0.1        /* m, largest lead of the commanded position over the measured one */
 #define HKD_DEFAULT_RAIBERT_FEEDBACK 1  /* the Raibert foothold's velocity-feedback term */
 #define HKD_DEFAULT_LEG_DT 0.002        /* s: the leg controller's period (500 Hz); a replan every dt / leg_dt ticks */
+#define HKD_DEFAULT_WHOLE_BODY_COM 0    /* 1: the HKD body point is the whole robot's CoM as the legs move it */
 
 /* Numerical constants of the leg controller (the same as sim/legs.py's). */
 #define HKD_RATE_DAMPING 0.01           /* m/rad: damped foot-velocity-to-joint-rate solve near the straight leg */
@@ -146,6 +147,9 @@ typedef struct hkd_controller_config {
   double w[HKD_NW];         /* the MPC's running weights (hkd_model.h layout; 0 by default: give sim/controller.toml's) */
   double w_terminal[HKD_NWT]; /* its terminal weights */
   int estimate_state;       /* hkd_estimate_mode (HKD_ESTIMATE_OFF) */
+  int whole_body_com;       /* 0/1 (HKD_DEFAULT_WHOLE_BODY_COM): the step moves the estimate's body point, the trunk
+                               point where the CoM is when standing, to the whole robot's CoM, by the generated
+                               com_offset(q); hkd_commands.body is then that CoM state */
 } hkd_controller_config;
 
 /* What a robot's main loop gives hkd_controller_step at each leg tick. */
@@ -276,6 +280,12 @@ HKD_API const double* hkd_controller_step_references(const hkd_controller* contr
 HKD_API const int* hkd_controller_step_contacts(const hkd_controller* controller);
 /* With config.estimate_state: start the controller's Kalman filter from CoM position p and velocity v (3 each);
  * until then hkd_controller_step returns HKD_ERR_NOT_INITIALIZED. */
+/* body [theta, p, omega (body axes), v] (12) with its point moved from the trunk point (where the whole robot's CoM
+ * is when standing) to the whole robot's CoM at joint angles q and rates dq (12 each), R world-from-body (9,
+ * column-major): p += R c(q), v += R (omega x c + dc/dq dq), by the generated com_offset. What hkd_controller_step
+ * does with config.whole_body_com. */
+HKD_API hkd_status hkd_controller_whole_body_com(const hkd_model* model, const hkd_controller* controller,
+                                                 const double* R, const double* q, const double* dq, double* body);
 HKD_API hkd_status hkd_controller_start_estimate(hkd_controller* controller, const double* p, const double* v);
 /* The filter hkd_controller_step runs (its state, for logs and tests). */
 HKD_API const hkd_estimator* hkd_controller_estimator(const hkd_controller* controller);

@@ -185,7 +185,8 @@ hkd_status hkd_controller_step_async(const hkd_model* model, hkd_async* a, const
   memset(&out, 0, sizeof out);
   const double t = hkd_step_begin(model, c, sensors, &out);
   hkd_sensors measured = *sensors;
-  const hkd_status estimated = hkd_step_estimate(model, c, &out, &measured);
+  double leg_body[12];
+  const hkd_status estimated = hkd_step_estimate(model, c, &out, &measured, leg_body);
   if (estimated != HKD_SUCCESS) return estimated;
   sensors = &measured;
   const hkd_plan* plan = a->front_valid ? &a->buffers[a->front].plan : NULL;
@@ -199,7 +200,7 @@ hkd_status hkd_controller_step_async(const hkd_model* model, hkd_async* a, const
     out.replanned = posted;
   }
   if (!plan) return HKD_ERR_NOT_INITIALIZED; /* tick 0 again next call: its request repeats until a plan is there */
-  const hkd_status st = hkd_step_finish(model, c, plan, t, sensors, x, &out);
+  const hkd_status st = hkd_step_finish(model, c, plan, t, sensors, leg_body, x, &out);
   if (st != HKD_SUCCESS) return st;
   out.solve_status = a->last_facts.solve_status;
   out.iterations = a->last_facts.iterations;

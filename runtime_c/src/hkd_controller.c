@@ -30,6 +30,7 @@ void hkd_controller_config_default(const hkd_model* model, hkd_controller_config
   config->max_lead = HKD_DEFAULT_MAX_LEAD;
   config->raibert_feedback = HKD_DEFAULT_RAIBERT_FEEDBACK;
   config->leg_dt = HKD_DEFAULT_LEG_DT;
+  config->whole_body_com = HKD_DEFAULT_WHOLE_BODY_COM;
 }
 
 static int nonnegative_finite(const double* v, int n) {
@@ -45,6 +46,7 @@ static int config_valid(const hkd_controller_config* c) {
     return 0;
   if (c->use_ddp_gain != 0 && c->use_ddp_gain != 1) return 0;
   if (c->raibert_feedback != 0 && c->raibert_feedback != 1) return 0;
+  if (c->whole_body_com != 0 && c->whole_body_com != 1) return 0;
   if (c->estimate_state < HKD_ESTIMATE_OFF || c->estimate_state > HKD_ESTIMATE_KF_ENCODERS) return 0;
   if (c->N < 1 || c->N > HKD_MAX_HORIZON || !(isfinite(c->dt) && c->dt > 0.0 && c->dt <= HKD_MAX_DT)) return 0;
   if (!nonnegative_finite(&c->max_lead, 1) || !nonnegative_finite(c->w, HKD_NW) ||
@@ -115,7 +117,7 @@ static int model_usable(const hkd_model* m) {
   return m->max_sz_arg >= 2 && m->max_sz_res >= 2 && m->max_sz_iw >= 0 && m->max_sz_w >= 0 &&
          m->max_sz_arg < (1 << 20) && m->max_sz_res < (1 << 20) && m->max_sz_iw < (1 << 24) &&
          m->max_sz_w < (1 << 24) && m->fn[HKD_FN_LEG_KINEMATICS].eval && m->fn[HKD_FN_FOOT_POSITIONS].eval &&
-         m->fn[HKD_FN_FOOT_KINEMATICS].eval;
+         m->fn[HKD_FN_FOOT_KINEMATICS].eval && m->fn[HKD_FN_COM_OFFSET].eval;
 }
 
 size_t hkd_controller_memory_size(const hkd_model* model, const hkd_controller_config* config, int n_segments) {

@@ -87,8 +87,11 @@ double hkd_takeoff_velocity(double duration, double takeoff);
 hkd_status hkd_step_check(const hkd_model* model, const hkd_controller* c, const hkd_mpc* mpc, const hkd_sensors* s);
 /* Leg side, first: sensed contact, the clock (ticks after the first), the scheduled contact into out; the motion time. */
 double hkd_step_begin(const hkd_model* model, hkd_controller* c, const hkd_sensors* sensors, hkd_commands* out);
-/* config.estimate_state: the Kalman filter's estimate into s->body and s->R (with out's contacts). */
-hkd_status hkd_step_estimate(const hkd_model* model, hkd_controller* c, const hkd_commands* out, hkd_sensors* s);
+/* config.estimate_state: the Kalman filter's estimate into s->body and s->R (with out's contacts); that body, the
+ * trunk point, into leg_body (12) for the leg controller; with config.whole_body_com s->body then moves to the whole
+ * robot's CoM, the point of the MPC, the reference generator and the clock. */
+hkd_status hkd_step_estimate(const hkd_model* model, hkd_controller* c, const hkd_commands* out, hkd_sensors* s,
+                             double* leg_body);
 /* The HKD state x (24) from the sensors, the contact and the plan in use (NULL: none yet). */
 void hkd_first_step_contact(const hkd_model* model, const hkd_controller* c, double t, int* contact);
 void hkd_model_state(const hkd_sensors* s, const int* contact, const hkd_plan* plan, double t, double* x);
@@ -97,9 +100,10 @@ int hkd_step_replan_due(const hkd_controller* c);
 /* Planning side: references and a solve (init the first time) from x at motion time t; its facts into out. */
 hkd_status hkd_step_replan(const hkd_model* model, hkd_controller* c, hkd_mpc* mpc, double t, const double* x,
                            hkd_commands* out);
-/* Leg side, last: stance forces, swing targets and torques from plan into out; the tick is done. */
+/* Leg side, last: stance forces (eq. 5 feedback on sensors->body), swing targets and torques (the legs on leg_body,
+ * the trunk point) from plan into out; the tick is done. */
 hkd_status hkd_step_finish(const hkd_model* model, hkd_controller* c, const hkd_plan* plan, double t,
-                           const hkd_sensors* sensors, const double* x, hkd_commands* out);
+                           const hkd_sensors* sensors, const double* leg_body, const double* x, hkd_commands* out);
 
 /* x = (J^T J + damping I)^-1 J^T r for a 3x3 J (column-major) (hkd_legs.c). */
 void hkd_damped_solve(const double* J, const double* r, double damping, double* x);

@@ -64,7 +64,8 @@ const hkd_estimator* hkd_controller_estimator(const hkd_controller* controller) 
  * p + (foot - CoM): a robot knows its feet only relative to its body, and true feet beside an estimated body would
  * give the MPC wrong lever arms (A1's trot pitched to 0.39 rad so, against 0.07 on ground truth). With
  * HKD_ESTIMATE_KF_ENCODERS the kinematics come from the encoders. */
-hkd_status hkd_step_estimate(const hkd_model* model, hkd_controller* c, const hkd_commands* out, hkd_sensors* s) {
+static hkd_status kalman_estimate(const hkd_model* model, hkd_controller* c, const hkd_commands* out,
+                                  hkd_sensors* s) {
   const int mode = c->config.estimate_state;
   if (mode == HKD_ESTIMATE_OFF) return HKD_SUCCESS;
   hkd_estimator_input in;
@@ -87,6 +88,43 @@ hkd_status hkd_step_estimate(const hkd_model* model, hkd_controller* c, const hk
   if (st == HKD_SUCCESS)
     for (int k = 0; k < 12; ++k) s->feet[k] = s->body[3 + k % 3] + in.foot_position[k];
   return st;
+}
+
+hkd_status hkd_step_estimate(const hkd_model* model, hkd_controller* c, const hkd_commands* out, hkd_sensors* s,
+                             double* leg_body) {
+  hkd_status st = kalman_estimate(model, c, out, s);
+  memcpy(leg_body, s->body, 12 * sizeof(double));
+  if (st == HKD_SUCCESS && c->config.whole_body_com)
+    st = hkd_controller_whole_body_com(model, c, s->R, s->q, s->dq, s->body);
+  return st;
+}
+
+/* config.whole_body_com: the estimate's body point (the trunk point where the whole robot's CoM is in the standing
+ * pose) moved to the whole robot's CoM as the legs move it, c(q) from the links' masses (the generated com_offset,
+ * body axes): p += R c, v += R (omega x c + c_q dq). After a take-off only the CoM is ballistic, and in a push the
+ * trunk outruns it. The world feet stay where they are; the body's R and omega are the trunk's. */
+hkd_status hkd_controller_whole_body_com(const hkd_model* model, const hkd_controller* controller, const double* R,
+                                         const double* q, const double* dq, double* body) {
+  if (!model || !controller || !R || !q || !dq || !body) return HKD_ERR_NULL_ARGUMENT;
+  if (model != controller->model) return HKD_ERR_MODEL_MISMATCH;
+  if (!hkd_all_finite(R, 9) || !hkd_all_finite(q, 12) || !hkd_all_finite(dq, 12) || !hkd_all_finite(body, 12))
+    return HKD_ERR_NONFINITE_INPUT;
+  double offset[3], offset_q[36]; /* c (3), dc/dq (3x12, column-major) */
+  const double* args[1] = {q};
+  double* res[2] = {offset, offset_q};
+  if (hkd_controller_eval(controller, &controller->leg_work, HKD_FN_COM_OFFSET, args, res) != 0)
+    return HKD_ERR_MODEL_EVAL;
+  const double* omega = body + 6;
+  double rate[3] = {omega[1] * offset[2] - omega[2] * offset[1], omega[2] * offset[0] - omega[0] * offset[2],
+                    omega[0] * offset[1] - omega[1] * offset[0]}; /* omega x c + c_q dq, body axes */
+  for (int k = 0; k < 12; ++k)
+    for (int i = 0; i < 3; ++i) rate[i] += offset_q[i + 3 * k] * dq[k];
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 3; ++k) {
+      body[3 + i] += R[i + 3 * k] * offset[k];
+      body[9 + i] += R[i + 3 * k] * rate[k];
+    }
+  return hkd_all_finite(body, 12) ? HKD_SUCCESS : HKD_ERR_NONFINITE_INPUT;
 }
 
 double hkd_step_begin(const hkd_model* model, hkd_controller* c, const hkd_sensors* sensors, hkd_commands* out) {
@@ -128,14 +166,14 @@ hkd_status hkd_step_replan(const hkd_model* model, hkd_controller* c, hkd_mpc* m
 }
 
 hkd_status hkd_step_finish(const hkd_model* model, hkd_controller* c, const hkd_plan* plan, double t,
-                           const hkd_sensors* sensors, const double* x, hkd_commands* out) {
+                           const hkd_sensors* sensors, const double* leg_body, const double* x, hkd_commands* out) {
   double lambda[12], targets[12], remaining[4];
   hkd_status st = hkd_controller_stance_forces(model, c, plan, t, sensors->body, lambda);
   if (st == HKD_SUCCESS) st = hkd_controller_swing_targets(model, c, plan, t, x, targets, remaining);
   if (st != HKD_SUCCESS) return st;
   hkd_leg_sensors legs;
   legs.t = t;
-  memcpy(legs.body, sensors->body, sizeof legs.body);
+  memcpy(legs.body, leg_body, sizeof legs.body);
   memcpy(legs.R, sensors->R, sizeof legs.R);
   memcpy(legs.feet, sensors->feet, sizeof legs.feet);
   memcpy(legs.q, sensors->q, sizeof legs.q);
@@ -163,7 +201,8 @@ hkd_status hkd_controller_step(const hkd_model* model, hkd_controller* controlle
   out.solve_status = commands->solve_status;
   const double t = hkd_step_begin(model, c, sensors, &out);
   hkd_sensors measured = *sensors; /* with config.estimate_state its body and R become the estimate */
-  const hkd_status estimated = hkd_step_estimate(model, c, &out, &measured);
+  double leg_body[12];
+  const hkd_status estimated = hkd_step_estimate(model, c, &out, &measured, leg_body);
   if (estimated != HKD_SUCCESS) return estimated;
   sensors = &measured;
   hkd_plan plan;
@@ -177,7 +216,7 @@ hkd_status hkd_controller_step(const hkd_model* model, hkd_controller* controlle
     if (!c->has_plan) return st; /* no plan to run on: the first solve failed */
   }
   if (hkd_mpc_get_plan(model, mpc, &plan) != HKD_SUCCESS) return HKD_ERR_NOT_INITIALIZED;
-  const hkd_status st = hkd_step_finish(model, c, &plan, t, sensors, x, &out);
+  const hkd_status st = hkd_step_finish(model, c, &plan, t, sensors, leg_body, x, &out);
   if (st != HKD_SUCCESS) return st;
   out.failed_replans = c->failed_replans;
   *commands = out;
