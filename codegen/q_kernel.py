@@ -6,7 +6,8 @@ between the steps of a backward sweep, and there it ran up to 55 % slower than b
 Here the C is split in two:
 
 - ``q_derivatives_<mode>``, CasADi-generated. It returns the nonzeros of A, B (kept columns), lx, lu, lxx, luu and
-  lux at one point: every first and second derivative of paper eq. (1) and the stage cost with the barrier.
+  lux at one point: the first derivatives of paper eq. (1) and of the stage cost with the barrier, and its second
+  derivatives (Gauss-Newton in the reach rows, model.HKDModel.reach_curvature).
 - ``q_function_<mode>``, rendered from ``templates/q_function.c.mako``. It calls the derivatives and forms the
   products with V. The loops run over the structural nonzeros of A and B, which are fixed at generation time, so
   each loop is a 24-long vector update the compiler vectorises.

@@ -325,7 +325,8 @@ def test_kf_and_kf_encoders_run_the_same_loop():
 
 def test_the_c_whole_body_com_is_the_python_one():
     """hkd_controller_whole_body_com (what the step does with config.whole_body_com) against sim.estimation's
-    whole_body_com on the same generated com_offset; a NaN input is refused with a status, the body left as it was."""
+    whole_body_com on the same generated com_offset; a NaN input is refused with a status (runtime_c's
+    test_controller.c checks that the body is then left as it was)."""
     robot = load_robot_cached("a1")
     c = make_controller(robot, load_config().scaled_for(robot), load_motion("trot"))
     fn = CompiledModel("a1").fn["com_offset"]
@@ -342,12 +343,16 @@ def test_the_c_whole_body_com_is_the_python_one():
 
 
 def test_whole_body_com_runs_in_the_step_as_in_the_parts_and_lifts_the_leap():
-    """config.whole_body_com: the step and the loop-driven C pieces give the same run bit for bit, and A1's leap, whose
-    CoM peaked at 0.49 m on the trunk point, meets issue 16's targets (>= 0.5 m high and far, whole robot's CoM)."""
+    """config.whole_body_com: the step and the loop-driven C pieces give the same run bit for bit, the Python loop the
+    same to 1e-9 over 2 s, and A1's leap, whose CoM peaked at 0.49 m on the trunk point, meets issue 16's targets
+    (>= 0.5 m high and far, whole robot's CoM)."""
     config = replace(load_config(), whole_body_com=True)
     runs = [ClosedLoop(SimOptions(robot="a1", motion="leap", config=config, implementation=impl)).run()
             for impl in ("c", "c-parts")]
     assert np.array_equal(runs[0].x, runs[1].x) and np.array_equal(runs[0].tau, runs[1].tau)
+    short = [ClosedLoop(SimOptions(robot="a1", motion="leap", config=config, implementation=impl,
+                                   duration=2.0)).run() for impl in ("c-parts", "python")]
+    assert np.max(np.abs(short[0].x - short[1].x)) < TOLERANCE
     m = runs[0].metrics
     assert not m["fell"], m["fall_reason"]
     (flight,) = [f for f in m["flights"] if f["flight_time"] > 0.2]

@@ -278,14 +278,14 @@ HKD_API hkd_status hkd_controller_step(const hkd_model* model, hkd_controller* c
 /* The references (N+1) x HKD_NREF and contacts (N+1) x 4 of hkd_controller_step's last replan (for logs). */
 HKD_API const double* hkd_controller_step_references(const hkd_controller* controller);
 HKD_API const int* hkd_controller_step_contacts(const hkd_controller* controller);
-/* With config.estimate_state: start the controller's Kalman filter from CoM position p and velocity v (3 each);
- * until then hkd_controller_step returns HKD_ERR_NOT_INITIALIZED. */
 /* body [theta, p, omega (body axes), v] (12) with its point moved from the trunk point (where the whole robot's CoM
  * is when standing) to the whole robot's CoM at joint angles q and rates dq (12 each), R world-from-body (9,
  * column-major): p += R c(q), v += R (omega x c + dc/dq dq), by the generated com_offset. What hkd_controller_step
- * does with config.whole_body_com. */
+ * does with config.whole_body_com. It uses the leg thread's workspace: call it from that thread (as the step). */
 HKD_API hkd_status hkd_controller_whole_body_com(const hkd_model* model, const hkd_controller* controller,
                                                  const double* R, const double* q, const double* dq, double* body);
+/* With config.estimate_state: start the controller's Kalman filter from CoM position p and velocity v (3 each);
+ * until then hkd_controller_step returns HKD_ERR_NOT_INITIALIZED. */
 HKD_API hkd_status hkd_controller_start_estimate(hkd_controller* controller, const double* p, const double* v);
 /* The filter hkd_controller_step runs (its state, for logs and tests). */
 HKD_API const hkd_estimator* hkd_controller_estimator(const hkd_controller* controller);

@@ -119,12 +119,16 @@ hkd_status hkd_controller_whole_body_com(const hkd_model* model, const hkd_contr
                     omega[0] * offset[1] - omega[1] * offset[0]}; /* omega x c + c_q dq, body axes */
   for (int k = 0; k < 12; ++k)
     for (int i = 0; i < 3; ++i) rate[i] += offset_q[i + 3 * k] * dq[k];
+  double moved[12]; /* written back only when finite: on an error body stays as it was */
+  memcpy(moved, body, sizeof moved);
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 3; ++k) {
-      body[3 + i] += R[i + 3 * k] * offset[k];
-      body[9 + i] += R[i + 3 * k] * rate[k];
+      moved[3 + i] += R[i + 3 * k] * offset[k];
+      moved[9 + i] += R[i + 3 * k] * rate[k];
     }
-  return hkd_all_finite(body, 12) ? HKD_SUCCESS : HKD_ERR_NONFINITE_INPUT;
+  if (!hkd_all_finite(moved, 12)) return HKD_ERR_NONFINITE_INPUT;
+  memcpy(body, moved, sizeof moved);
+  return HKD_SUCCESS;
 }
 
 double hkd_step_begin(const hkd_model* model, hkd_controller* c, const hkd_sensors* sensors, hkd_commands* out) {

@@ -153,17 +153,21 @@ static void error_paths(const hkd_model* m, hkd_controller* c) {
   CHECK(hkd_controller_stance_forces(m, c, &empty, 0.5, x, lambda) == HKD_ERR_NOT_INITIALIZED, "empty plan");
   CHECK(hkd_controller_contact(m, c, NAN, contacts) == HKD_ERR_NONFINITE_INPUT, "NaN contact time");
   CHECK(hkd_controller_schedule(m, c, 0.0, 0, 0.01, contacts) == HKD_ERR_INVALID_SETTINGS, "0 nodes");
-  /* the whole-body CoM: at the standing pose at rest it is the body point (tests/test_estimation.py checks it
-   * against MuJoCo elsewhere); NaN and NULL refused, body untouched */
-  double body[12] = {0.1, -0.2, 0.3, 1.0, 2.0, 0.3, 0, 0, 0, 0, 0, 0}, moved[12], zero_dq[12] = {0};
+  /* the whole-body CoM: at the standing pose with the joints at rest it is the body point, whatever the attitude and
+   * the body rate (tests/test_controller_c.py checks the values against Python elsewhere); a NaN and NULL refused,
+   * body untouched */
+  const double turn = 0.3, R_turned[9] = {cos(turn), sin(turn), 0, -sin(turn), cos(turn), 0, 0, 0, 1};
+  double body[12] = {0.1, -0.2, 0.3, 1.0, 2.0, 0.3, 0.5, -1.0, 2.0, 1.0, 0.2, -0.3}, moved[12], before[12];
+  double zero_dq[12] = {0};
   memcpy(moved, body, sizeof moved);
-  CHECK(hkd_controller_whole_body_com(m, c, s.R, m->q_default, zero_dq, moved) == HKD_SUCCESS, "whole-body CoM");
+  CHECK(hkd_controller_whole_body_com(m, c, R_turned, m->q_default, zero_dq, moved) == HKD_SUCCESS, "whole-body CoM");
   for (int k = 0; k < 12; ++k) CHECK(fabs(moved[k] - body[k]) < 1e-12, "standing CoM moved: body[%d]", k);
+  memcpy(before, moved, sizeof before);
   bad = s;
   bad.dq[7] = NAN;
-  CHECK(hkd_controller_whole_body_com(m, c, s.R, bad.q, bad.dq, moved) == HKD_ERR_NONFINITE_INPUT, "NaN dq");
-  CHECK(memcmp(moved, body, sizeof moved) == 0, "body written on error");
-  CHECK(hkd_controller_whole_body_com(m, NULL, s.R, s.q, s.dq, moved) == HKD_ERR_NULL_ARGUMENT, "NULL controller");
+  CHECK(hkd_controller_whole_body_com(m, c, R_turned, bad.q, bad.dq, moved) == HKD_ERR_NONFINITE_INPUT, "NaN dq");
+  CHECK(memcmp(moved, before, sizeof moved) == 0, "body written on error");
+  CHECK(hkd_controller_whole_body_com(m, NULL, R_turned, s.q, s.dq, moved) == HKD_ERR_NULL_ARGUMENT, "NULL");
   /* after the errors the next good tick is what it would have been without them */
   s.t = 0.502;
   CHECK(hkd_controller_leg_torques(m, c, &s, lambda, targets, times, tau) == HKD_SUCCESS, "tick after errors");
