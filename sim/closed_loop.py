@@ -12,6 +12,7 @@ import math
 import time
 from collections import deque
 from dataclasses import dataclass, field, replace
+from functools import partial
 
 import mujoco
 import numpy as np
@@ -196,6 +197,7 @@ class ClosedLoop:
             raise OptionsError("estimator 'kf-encoders' runs inside hkd_controller_step: it needs implementation "
                                "'c', controller 'hkd', no simulated or plant latency and swing_state 'plan'")
         self.legs = self._leg_controller(opts)
+        self.to_whole_body_com = self._whole_body_com() if cfg.whole_body_com else None
 
         # start standing at the nominal pose, feet on the ground
         mj.set_pose(np.zeros(3), [0.0, 0.0, self.robot.standing_com_height], self.robot.q_default.reshape(12),
@@ -246,6 +248,14 @@ class ClosedLoop:
         self.clock = MotionClockC(c)
         return LegControllerC(c)
 
+    def _whole_body_com(self):
+        """(body, R, q, dq) -> body at the whole robot's CoM: the C controller's own function where the loop drives
+        it (so that the pieces run as the step does), else the Python one on the generated com_offset."""
+        c = getattr(self.legs, "c", None)
+        if c is not None:
+            return c.whole_body_com
+        return partial(whole_body_com, com_offset=self.model.fn["com_offset"])
+
     def _sense(self, contact: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(body, R, feet, q, dq): the estimate (or ground truth) and the joint sensors, with the sensor noise."""
         q, dq = self._joints()
@@ -276,10 +286,8 @@ class ClosedLoop:
         contact = self.motion.contact(t + 1e-9)
         body, R, feet, q, dq = self._sense(contact)
         leg_body = None
-        if self.cfg.whole_body_com:  # as hkd_controller_step does (run_step hands it the trunk point)
-            c = getattr(self.legs, "c", None)  # the C controller's own function where the loop drives it
-            leg_body, body = body, (c.whole_body_com(body, R, q, dq) if c is not None
-                                    else whole_body_com(body, R, q, dq, self.model.fn["com_offset"]))
+        if self.to_whole_body_com is not None:  # as hkd_controller_step does (run_step hands it the trunk point)
+            leg_body, body = body, self.to_whole_body_com(body, R, q, dq)
         m = Measurement(t=t, body=body, R=R, feet=feet, q=q, dq=dq, contact=contact, touching=self.touching,
                         leg_body=leg_body)
         if self.n_delay == 0:

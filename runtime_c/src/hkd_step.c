@@ -90,25 +90,13 @@ static hkd_status kalman_estimate(const hkd_model* model, hkd_controller* c, con
   return st;
 }
 
-hkd_status hkd_step_estimate(const hkd_model* model, hkd_controller* c, const hkd_commands* out, hkd_sensors* s,
-                             double* leg_body) {
-  hkd_status st = kalman_estimate(model, c, out, s);
-  memcpy(leg_body, s->body, 12 * sizeof(double));
-  if (st == HKD_SUCCESS && c->config.whole_body_com)
-    st = hkd_controller_whole_body_com(model, c, s->R, s->q, s->dq, s->body);
-  return st;
-}
-
 /* config.whole_body_com: the estimate's body point (the trunk point where the whole robot's CoM is in the standing
  * pose) moved to the whole robot's CoM as the legs move it, c(q) from the links' masses (the generated com_offset,
  * body axes): p += R c, v += R (omega x c + c_q dq). After a take-off only the CoM is ballistic, and in a push the
- * trunk outruns it. The world feet stay where they are; the body's R and omega are the trunk's. */
-hkd_status hkd_controller_whole_body_com(const hkd_model* model, const hkd_controller* controller, const double* R,
-                                         const double* q, const double* dq, double* body) {
-  if (!model || !controller || !R || !q || !dq || !body) return HKD_ERR_NULL_ARGUMENT;
-  if (model != controller->model) return HKD_ERR_MODEL_MISMATCH;
-  if (!hkd_all_finite(R, 9) || !hkd_all_finite(q, 12) || !hkd_all_finite(dq, 12) || !hkd_all_finite(body, 12))
-    return HKD_ERR_NONFINITE_INPUT;
+ * trunk outruns it. The world feet stay where they are; the body's R and omega are the trunk's. The inputs are
+ * checked by the caller (the step checks its sensors, the public function below its arguments). */
+static hkd_status move_to_whole_body_com(const hkd_controller* controller, const double* R, const double* q,
+                                         const double* dq, double* body) {
   double offset[3], offset_q[36]; /* c (3), dc/dq (3x12, column-major) */
   const double* args[1] = {q};
   double* res[2] = {offset, offset_q};
@@ -129,6 +117,23 @@ hkd_status hkd_controller_whole_body_com(const hkd_model* model, const hkd_contr
   if (!hkd_all_finite(moved, 12)) return HKD_ERR_NONFINITE_INPUT;
   memcpy(body, moved, sizeof moved);
   return HKD_SUCCESS;
+}
+
+hkd_status hkd_controller_whole_body_com(const hkd_model* model, const hkd_controller* controller, const double* R,
+                                         const double* q, const double* dq, double* body) {
+  if (!model || !controller || !R || !q || !dq || !body) return HKD_ERR_NULL_ARGUMENT;
+  if (model != controller->model) return HKD_ERR_MODEL_MISMATCH;
+  if (!hkd_all_finite(R, 9) || !hkd_all_finite(q, 12) || !hkd_all_finite(dq, 12) || !hkd_all_finite(body, 12))
+    return HKD_ERR_NONFINITE_INPUT;
+  return move_to_whole_body_com(controller, R, q, dq, body);
+}
+
+hkd_status hkd_step_estimate(const hkd_model* model, hkd_controller* c, const hkd_commands* out, hkd_sensors* s,
+                             double* leg_body) {
+  hkd_status st = kalman_estimate(model, c, out, s);
+  memcpy(leg_body, s->body, 12 * sizeof(double));
+  if (st == HKD_SUCCESS && c->config.whole_body_com) st = move_to_whole_body_com(c, s->R, s->q, s->dq, s->body);
+  return st;
 }
 
 double hkd_step_begin(const hkd_model* model, hkd_controller* c, const hkd_sensors* sensors, hkd_commands* out) {
