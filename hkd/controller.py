@@ -30,7 +30,7 @@ Estimator = STRUCTS["hkd_estimator"]
 EstimatorInput = STRUCTS["hkd_estimator_input"]
 _Plan = STRUCTS["hkd_plan"]
 SEGMENT_KINDS = {"periodic": 0, "fixed": 1, "flight": 2}  # hkd_segment_kind
-EVENTS = (None, "early touchdown", "late touchdown")  # hkd_touchdown_event
+EVENTS = (None, "early touchdown", "late touchdown", "early take-off")  # hkd_touchdown_event
 ESTIMATE_MODES = {"off": 0, "kf": 1, "kf-encoders": 2}  # hkd_estimate_mode
 
 _dp = C.POINTER(C.c_double)

@@ -126,7 +126,7 @@ def load_config(path: str | Path = CONFIG_FILE) -> ControllerConfig:
     use_gain = data.get("legs", {}).get("use_ddp_gain", True)
     if not isinstance(use_gain, bool):
         raise ConfigError(f"{path}: legs.use_ddp_gain must be true or false, got {use_gain!r}")
-    whole_body_com = data.get(m, {}).get("whole_body_com", False)
+    whole_body_com = data.get(m, {}).get("whole_body_com", True)  # HKD_DEFAULT_WHOLE_BODY_COM
     if not isinstance(whole_body_com, bool):
         raise ConfigError(f"{path}: mpc.whole_body_com must be true or false, got {whole_body_com!r}")
     return ControllerConfig(

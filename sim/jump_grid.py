@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +20,7 @@ from tqdm import tqdm
 from codegen.robot import RobotDescription, load_robot
 
 from .closed_loop import SimOptions, run
+from .config import ControllerConfig, load_config
 from .gaits import Motion, Segment, gait_composer, load_motion
 from .kinematics import LegKinematics
 from .plant import Plant
@@ -76,11 +77,11 @@ def landing_capacity(robot: RobotDescription, height_offset: float) -> float:
     return float(np.sum(np.min(robot.tau_max / np.maximum(lever, 1e-9), axis=1)))
 
 
-def run_cell(robot_name: str, motion_name: str, cell: Cell) -> dict:
+def run_cell(robot_name: str, motion_name: str, cell: Cell, config: ControllerConfig | None = None) -> dict:
     robot = load_robot(robot_name)
     motion = variant(load_motion(motion_name), cell)
     plant = Plant(payload_mass=cell.payload * robot.mass)
-    r = run(SimOptions(robot=robot_name, motion=motion, plant=plant, seed=0))
+    r = run(SimOptions(robot=robot_name, motion=motion, plant=plant, seed=0, config=config))
     m = r.metrics
     flight = next(s for s in motion.segments if s.gait == "flight")
     first = max(m["flights"], key=lambda f: f["flight_time"]) if m["flights"] else None
@@ -116,10 +117,19 @@ def markdown(rows: list[dict]) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m sim.jump_grid", description=__doc__.splitlines()[0])
     ap.add_argument("--robot", action="append", choices=sorted(JUMPS), help="default: both")
+    ap.add_argument("--motion", action="append", help="default: every jump of the robot (JUMPS)")
+    ap.add_argument("--whole-body-com", choices=("true", "false"),
+                    help="override controller.toml's mpc.whole_body_com (the HKD body point)")
     ap.add_argument("--out", type=Path, default=OUT)
     args = ap.parse_args(argv)
-    jobs = [(r, mo, c) for r in (args.robot or sorted(JUMPS)) for mo in JUMPS[r] for c in GRID]
-    rows = [run_cell(*job) for job in tqdm(jobs, desc="jump grid")]
+    config = None
+    if args.whole_body_com:
+        config = replace(load_config(), whole_body_com=args.whole_body_com == "true")
+    jobs = [(r, mo, c) for r in (args.robot or sorted(JUMPS)) for mo in JUMPS[r] for c in GRID
+            if not args.motion or mo in args.motion]
+    if not jobs:
+        ap.error(f"no jump of {args.robot or sorted(JUMPS)} is named {args.motion} (JUMPS: {JUMPS})")
+    rows = [run_cell(*job, config=config) for job in tqdm(jobs, desc="jump grid")]
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "grid.json").write_text(json.dumps({"machine": machine_description(), "rows": rows}, indent=1))
     text = markdown(rows)

@@ -12,6 +12,11 @@ with the real time. Around a ``flight`` segment it is re-timed:
   the flight's end, and the landing starts now.
 - **late touchdown**: the landing has begun on the clock but no foot senses contact yet and the CoM still falls;
   the clock holds at the landing's start, at most MAX_LATE.
+- **early take-off**: in the push before a flight no foot senses contact while the CoM rises, at most
+  MAX_EARLY_TAKEOFF before the flight on the clock; the motion time jumps to the flight's start, and the legs begin
+  their flight swing now. (A1's feet left the ground 8-16 ms before the schedule's take-off; until then the stance
+  torques of the plan's push went on, into legs in the air, and whipped them out: the reaction pitched the trunk at
+  up to 1.65 rad/s before the flight.)
 
 Contact is what a robot senses: the foot's normal force above CONTACT_FORCE_FRACTION of its share of the weight
 (a foot force sensor; sim/contacts.py measures it from MuJoCo's contact forces).
@@ -33,6 +38,7 @@ CONTACT_FORCE_FRACTION = 0.1  # of m g / 4: a foot bears load (sensor noise and 
 MAX_LATE = 0.1  # s: the longest a landing waits for its touchdown
 MAX_EARLY = 0.15  # s: a touchdown this much before the flight's end (on the clock) is a landing
 MAX_RETIME = 0.1  # s: the largest shift of a flight's end by the ballistic estimate, each way
+MAX_EARLY_TAKEOFF = 0.05  # s: feet off the ground this much before the flight's start (on the clock) are a take-off
 
 
 def sensed_contact(robot: RobotDescription, normal_force: np.ndarray) -> np.ndarray:
@@ -71,6 +77,10 @@ class MotionClock:
                 left = remaining_flight_time(float(body[5]), float(body[11]), z_land)
                 target = end - float(np.clip(left, end - nominal - MAX_RETIME, end - nominal + MAX_RETIME))
                 new = max(self.time, min(target, end - 1e-6))  # never backwards; the end waits for a contact
+        elif i + 1 < len(m.segments) and self._flight(i + 1) and start + seg.duration - nominal <= MAX_EARLY_TAKEOFF \
+                and not contact.any() and body[11] > 0:
+            new = start + seg.duration + 1e-6
+            self._event(t, "early take-off", new - nominal)
         elif i > 0 and self._flight(i - 1) and nominal - start < 2 * dt + 1e-9:
             if not contact.any() and body[11] < 0 and self.waited < MAX_LATE:
                 new = min(nominal, start + 1e-6)

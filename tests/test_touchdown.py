@@ -21,7 +21,8 @@ from sim.jumps import DIP_FALL_FRACTION, jump_accelerations, jump_profile, lowes
 from sim.legs import LegController, landing_pose
 from sim.reference import ReferenceGenerator
 from sim.rotations import euler_to_rotation
-from sim.touchdown import MAX_LATE, MotionClock
+from sim.controller_c import make_controller
+from sim.touchdown import MAX_EARLY_TAKEOFF, MAX_LATE, MotionClock
 
 DT = 0.002
 
@@ -187,6 +188,55 @@ def test_late_touchdown_holds_the_landing_at_most_max_late():
     assert clock.events[0][1] == "late touchdown"
     assert held == pytest.approx(MAX_LATE / DT, abs=2)
     assert clock.time > m.starts[3] + 0.1  # and then the motion goes on
+
+
+def _push_end_clocks(robot, m, feet_off_before: float):
+    """The Python and the C clock driven through the jump's push with every foot loaded and the body at rest, to
+    ``feet_off_before`` s before the flight's start: [(python clock, C controller)]."""
+    c = make_controller(robot, load_config().scaled_for(robot), m)
+    clock = MotionClock(m, robot)
+    resting, t = np.zeros(12), 0.0
+    resting[5] = robot.standing_com_height
+    while clock.time < m.starts[2] - feet_off_before - DT / 2:
+        t += DT
+        clock.update(t, DT, resting, np.ones(4))
+        c.clock_update(DT, resting, np.ones(4, dtype=int))
+    return clock, c, t
+
+
+@pytest.mark.parametrize("before", [0.012, MAX_EARLY_TAKEOFF - 0.004])
+def test_early_take_off_starts_the_flight(before):
+    """The push's feet all off the ground while the CoM rises, within MAX_EARLY_TAKEOFF of the flight: the motion
+    time jumps to the flight's start, so the legs swing (they went on pushing into the air, A1's trunk then pitched
+    at up to 1.65 rad/s before its flight); the C clock does the same."""
+    robot = load_robot("a1")
+    m = _jump({"duration": 0.3})
+    clock, c, t = _push_end_clocks(robot, m, before)
+    rising = np.zeros(12)
+    rising[5], rising[11] = 0.32, 1.5
+    t_motion = clock.update(t + DT, DT, rising, np.zeros(4))
+    c_time, c_event, c_shift = c.clock_update(DT, rising, np.zeros(4, dtype=int))
+    assert clock.events[-1][1] == "early take-off" and m.index(t_motion) == 2
+    assert t_motion == pytest.approx(m.starts[2], abs=1e-5) and not m.contact(t_motion + 1e-9).any()
+    assert (c_time, c_event) == pytest.approx((t_motion, 3), abs=1e-12)
+    assert c_shift == pytest.approx(clock.events[-1][2], abs=1e-12)
+
+
+@pytest.mark.parametrize("case", ["too early", "a foot loaded", "not rising"])
+def test_no_early_take_off_without_a_take_off(case):
+    """A foot still loaded, a CoM that does not rise, or feet off before the push's last MAX_EARLY_TAKEOFF (a dip)
+    leave the clock on the schedule, in Python and in C."""
+    robot = load_robot("a1")
+    m = _jump({"duration": 0.3})
+    clock, c, t = _push_end_clocks(robot, m, MAX_EARLY_TAKEOFF + 0.02 if case == "too early" else 0.012)
+    body = np.zeros(12)
+    body[5], body[11] = 0.32, (0.0 if case == "not rising" else 1.5)
+    touching = np.array([0, 0, 1, 0]) if case == "a foot loaded" else np.zeros(4, dtype=int)
+    before = clock.time
+    t_motion = clock.update(t + DT, DT, body, touching)
+    c_time, c_event, _ = c.clock_update(DT, body, touching)
+    assert t_motion == pytest.approx(before + DT) and not clock.events
+    assert (c_time, c_event) == pytest.approx((t_motion, 0), abs=1e-12)
 
 
 @pytest.mark.parametrize("switch", ["lift-off", "touchdown"])

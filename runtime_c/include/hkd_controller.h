@@ -34,7 +34,7 @@ extern "C" {
 #define HKD_DEFAULT_MAX_LEAD 0.1        /* m, largest lead of the commanded position over the measured one */
 #define HKD_DEFAULT_RAIBERT_FEEDBACK 1  /* the Raibert foothold's velocity-feedback term */
 #define HKD_DEFAULT_LEG_DT 0.002        /* s: the leg controller's period (500 Hz); a replan every dt / leg_dt ticks */
-#define HKD_DEFAULT_WHOLE_BODY_COM 0    /* 1: the HKD body point is the whole robot's CoM as the legs move it */
+#define HKD_DEFAULT_WHOLE_BODY_COM 1    /* 1: the HKD body point is the whole robot's CoM as the legs move it */
 
 /* Numerical constants of the leg controller (the same as sim/legs.py's). */
 #define HKD_RATE_DAMPING 0.01           /* m/rad: damped foot-velocity-to-joint-rate solve near the straight leg */
@@ -57,6 +57,7 @@ extern "C" {
 #define HKD_MAX_LATE 0.1                /* s: the longest a landing waits for its touchdown */
 #define HKD_MAX_EARLY 0.15              /* s: a touchdown this much before the flight's end is a landing */
 #define HKD_MAX_RETIME 0.1              /* s: the largest shift of a flight's end by the ballistic estimate */
+#define HKD_MAX_EARLY_TAKEOFF 0.05      /* s: feet off the ground this much before a flight's start are a take-off */
 
 /* One segment of a motion (sim/gaits.py, Segment and its Gait): laid end to end from t = 0, the last continuing
  * after its end. A flight's apex and distance are resolved (ballistics) before it reaches C. */
@@ -242,12 +243,13 @@ HKD_API hkd_status hkd_controller_swing_targets(const hkd_model* model, const hk
 typedef enum hkd_touchdown_event {
   HKD_EVENT_NONE = 0,
   HKD_EVENT_EARLY_TOUCHDOWN = 1, /* a foot bears load while the CoM falls in a flight: the landing starts now */
-  HKD_EVENT_LATE_TOUCHDOWN = 2   /* the landing is due but no foot bears load yet: the clock waits (<= MAX_LATE) */
+  HKD_EVENT_LATE_TOUCHDOWN = 2,  /* the landing is due but no foot bears load yet: the clock waits (<= MAX_LATE) */
+  HKD_EVENT_EARLY_TAKEOFF = 3    /* no foot bears load while the CoM rises in a flight's push: the flight starts */
 } hkd_touchdown_event;
 
 /* Advance the motion time by dt (s) with the measured body state (12) and sensed contact (4 flags): in a flight
  * each tick re-times its end from the measured free fall (never backwards, at most HKD_MAX_RETIME each way); an
- * early or late touchdown re-times the landing. Writes the new motion time, the event of this tick and its shift of
+ * early or late touchdown re-times the landing, an early take-off the flight's start. Writes the new motion time, the event of this tick and its shift of
  * the motion time (s). The clock starts at 0 at create. */
 HKD_API hkd_status hkd_controller_clock_update(const hkd_model* model, hkd_controller* controller, double dt,
                                                const double* body, const int* touching, double* motion_time,

@@ -1,5 +1,5 @@
 /* hkd_touchdown.c: touchdown events (sim/touchdown.py): the motion time re-timed by the measured free fall in a
- * flight and by early and late touchdowns; contact from the feet's normal forces. */
+ * flight, by early and late touchdowns and by an early take-off; contact from the feet's normal forces. */
 #include "hkd_controller_internal.h"
 
 hkd_status hkd_controller_sensed_contact(const hkd_model* model, const double* normal_force, int* touching) {
@@ -48,6 +48,13 @@ hkd_status hkd_controller_clock_update(const hkd_model* model, hkd_controller* c
       t = target < end - 1e-6 ? target : end - 1e-6;
       if (t < c->clock_time) t = c->clock_time; /* never backwards; the end waits for a contact */
     }
+  } else if (i + 1 < c->n_segments && is_flight(c, i + 1) &&
+             start + c->segments[i].duration - nominal <= HKD_MAX_EARLY_TAKEOFF && !any_contact &&
+             body[HKD_X_VELOCITY + 2] > 0.0) {
+    /* the push's feet are off the ground while the CoM rises: the flight starts now, not its stance torques into
+     * legs in the air */
+    t = start + c->segments[i].duration + 1e-6;
+    *event = HKD_EVENT_EARLY_TAKEOFF;
   } else if (i > 0 && is_flight(c, i - 1) && nominal - start < 2 * dt + 1e-9) {
     if (!any_contact && falling && c->clock_waited < HKD_MAX_LATE) {
       t = nominal < start + 1e-6 ? nominal : start + 1e-6;
