@@ -342,11 +342,12 @@ def test_the_c_whole_body_com_is_the_python_one():
         c.whole_body_com(body, R, np.full(12, np.nan), dq)
 
 
-def test_whole_body_com_runs_in_the_step_as_in_the_parts_and_lifts_the_leap():
-    """config.whole_body_com: the step and the loop-driven C pieces give the same run bit for bit, the Python loop the
-    same to 1e-9 over 2 s, and A1's leap, whose CoM peaked at 0.49 m on the trunk point, meets issue 16's targets
-    (>= 0.5 m high and far, whole robot's CoM)."""
-    config = replace(load_config(), whole_body_com=True)
+@pytest.mark.parametrize("whole_body_com", [True, False], ids=["whole-body CoM", "trunk point"])
+def test_the_body_point_runs_in_the_step_as_in_the_parts_and_the_leap_lands(whole_body_com):
+    """config.whole_body_com (on by default) and the trunk point: the step and the loop-driven C pieces give the same
+    run bit for bit, the Python loop the same to 1e-9 over 2 s, and A1's leap lands. With the whole robot's CoM it
+    meets issue 16's targets (>= 0.5 m high and far, whole robot's CoM; 0.49 m high on the trunk point)."""
+    config = replace(load_config(), whole_body_com=whole_body_com)
     runs = [ClosedLoop(SimOptions(robot="a1", motion="leap", config=config, implementation=impl)).run()
             for impl in ("c", "c-parts")]
     assert np.array_equal(runs[0].x, runs[1].x) and np.array_equal(runs[0].tau, runs[1].tau)
@@ -356,4 +357,5 @@ def test_whole_body_com_runs_in_the_step_as_in_the_parts_and_lifts_the_leap():
     m = runs[0].metrics
     assert not m["fell"], m["fall_reason"]
     (flight,) = [f for f in m["flights"] if f["flight_time"] > 0.2]
-    assert flight["com_peak_height"] >= 0.5 and flight["com_distance"] >= 0.5, flight
+    if whole_body_com:
+        assert flight["com_peak_height"] >= 0.5 and flight["com_distance"] >= 0.5, flight

@@ -316,9 +316,10 @@ def test_a_jump_take_off_swings_the_feet_with_the_body():
 @pytest.mark.parametrize("robot", ["a1", "mini_cheetah"])
 def test_jump_feet_leave_the_ground_at_the_scheduled_take_off(robot):
     """In the closed loop the feet come off within 10 ms of the schedule's take-off (on 2026-12-20 before the
-    body-frame flight swing and the stiffer contact: 18 ms on A1, 28 ms on the Mini Cheetah) and each flight of
-    continuous jumping lasts within 0.05 s of what it asks (0.042 s short at most on 2026-12-20, 0.1 s before; the
-    issue's target is 0.03 s, not met)."""
+    body-frame flight swing and the stiffer contact: 18 ms on A1, 28 ms on the Mini Cheetah; feet that leave before
+    it start the flight, sim/touchdown.py) and each flight of continuous jumping lasts within 0.03 s of what it asks,
+    issue 16's target (met since the whole robot's CoM is the HKD body point, 2026-12-23: 0.028 s short at most,
+    on the Mini Cheetah; 0.042 s on the trunk point, 0.1 s before 2026-12-20)."""
     r = run(SimOptions(robot=robot, motion="continuous_jumping", seed=0))
     assert not r.metrics["fell"]
     air_plan, air = ~r.contact_plan.any(axis=1), ~r.contact_actual.any(axis=1)
@@ -330,7 +331,7 @@ def test_jump_feet_leave_the_ground_at_the_scheduled_take_off(robot):
     asked = [s.duration for s in load_motion("continuous_jumping").segments if s.gait == "flight"]
     flights = [f["flight_time"] for f in r.metrics["flights"]]
     assert len(flights) == len(asked)
-    assert np.max(np.abs(np.array(flights) - asked)) <= 0.05, (flights, asked)
+    assert np.max(np.abs(np.array(flights) - asked)) <= 0.03, (flights, asked)
 
 
 def test_an_early_touchdown_holds_the_foot_where_it_met_the_ground():
