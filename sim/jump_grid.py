@@ -122,16 +122,19 @@ def main(argv=None) -> int:
                     help="override controller.toml's mpc.whole_body_com (the HKD body point)")
     ap.add_argument("--out", type=Path, default=OUT)
     args = ap.parse_args(argv)
-    config = None
+    config = load_config()
     if args.whole_body_com:
-        config = replace(load_config(), whole_body_com=args.whole_body_com == "true")
-    jobs = [(r, mo, c) for r in (args.robot or sorted(JUMPS)) for mo in JUMPS[r] for c in GRID
-            if not args.motion or mo in args.motion]
-    if not jobs:
-        ap.error(f"no jump of {args.robot or sorted(JUMPS)} is named {args.motion} (JUMPS: {JUMPS})")
+        config = replace(config, whole_body_com=args.whole_body_com == "true")
+    robots = args.robot or sorted(JUMPS)
+    known = sorted({mo for r in robots for mo in JUMPS[r]})
+    for name in args.motion or []:
+        if name not in known:
+            ap.error(f"--motion {name}: not a jump of {', '.join(robots)}; known: {', '.join(known)}")
+    jobs = [(r, mo, c) for r in robots for mo in JUMPS[r] for c in GRID if not args.motion or mo in args.motion]
     rows = [run_cell(*job, config=config) for job in tqdm(jobs, desc="jump grid")]
     args.out.mkdir(parents=True, exist_ok=True)
-    (args.out / "grid.json").write_text(json.dumps({"machine": machine_description(), "rows": rows}, indent=1))
+    (args.out / "grid.json").write_text(json.dumps({"machine": machine_description(),
+                                                    "whole_body_com": config.whole_body_com, "rows": rows}, indent=1))
     text = markdown(rows)
     (args.out / "grid.md").write_text(text)
     print(text)

@@ -12,9 +12,9 @@ with the real time. Around a ``flight`` segment it is re-timed:
   the flight's end, and the landing starts now.
 - **late touchdown**: the landing has begun on the clock but no foot senses contact yet and the CoM still falls;
   the clock holds at the landing's start, at most MAX_LATE.
-- **early take-off**: in the push before a flight no foot senses contact while the CoM rises, at most
-  MAX_EARLY_TAKEOFF before the flight on the clock; the motion time jumps to the flight's start, and the legs begin
-  their flight swing now. (A1's feet left the ground 8-16 ms before the schedule's take-off; until then the stance
+- **early take-off**: in the push before a flight, after a foot has borne load in it, no foot senses contact while
+  the CoM rises, at most MAX_EARLY_TAKEOFF before the flight on the clock; the motion time jumps to the flight's
+  start, and the legs begin their flight swing now. (A1's feet left the ground 8-16 ms before the schedule's take-off; until then the stance
   torques of the plan's push went on, into legs in the air, and whipped them out: the reaction pitched the trunk at
   up to 1.65 rad/s before the flight.)
 
@@ -53,6 +53,7 @@ class MotionClock:
     ground: float = 0.0
     time: float = 0.0  # the motion time
     waited: float = 0.0  # s the current landing has waited for its touchdown
+    loaded_segment: int = -1  # the segment in which a foot last sensed contact (a push's take-off must follow load)
     events: list[tuple[float, str, float]] = field(default_factory=list)  # (real time, kind, motion-time shift)
 
     def _flight(self, i: int) -> bool:
@@ -77,8 +78,7 @@ class MotionClock:
                 left = remaining_flight_time(float(body[5]), float(body[11]), z_land)
                 target = end - float(np.clip(left, end - nominal - MAX_RETIME, end - nominal + MAX_RETIME))
                 new = max(self.time, min(target, end - 1e-6))  # never backwards; the end waits for a contact
-        elif i + 1 < len(m.segments) and self._flight(i + 1) and start + seg.duration - nominal <= MAX_EARLY_TAKEOFF \
-                and not contact.any() and body[11] > 0:
+        elif self._early_takeoff(i, nominal, body, contact):
             new = start + seg.duration + 1e-6
             self._event(t, "early take-off", new - nominal)
         elif i > 0 and self._flight(i - 1) and nominal - start < 2 * dt + 1e-9:
@@ -89,8 +89,20 @@ class MotionClock:
                 self.waited += dt
         if i == 0 or not self._flight(i - 1):
             self.waited = 0.0
+        if contact.any():
+            self.loaded_segment = i
         self.time = new
         return new
+
+    def _early_takeoff(self, i: int, nominal: float, body: np.ndarray, contact: np.ndarray) -> bool:
+        """Segment i is the push of a flight, its feet have borne load (a bounce off a landing is not a take-off), the
+        schedule has them in stance, and now none senses contact while the CoM rises, in the last MAX_EARLY_TAKEOFF."""
+        m = self.motion
+        if i + 1 >= len(m.segments) or not self._flight(i + 1) or self.loaded_segment != i:
+            return False
+        to_flight = m.starts[i] + m.segments[i].duration - nominal
+        return (to_flight <= MAX_EARLY_TAKEOFF and not contact.any() and body[11] > 0
+                and bool(m.contact(nominal).any()))
 
     def _event(self, t: float, kind: str, shift: float) -> None:
         self.events.append((t, kind, shift))

@@ -15,13 +15,13 @@ from sim.ballistics import TOUCHDOWN_OFFSET, apex_height, flight_time, remaining
 from sim.closed_loop import SimOptions, run
 from sim.config import load_config
 from sim.controller import Measurement
+from sim.controller_c import make_controller
 from sim.gaits import MotionFileError, Segment, gait_composer, load_motion
 from sim.hkd_mpc import HKDMPC
 from sim.jumps import DIP_FALL_FRACTION, jump_accelerations, jump_profile, lowest_offset
 from sim.legs import LegController, landing_pose
 from sim.reference import ReferenceGenerator
 from sim.rotations import euler_to_rotation
-from sim.controller_c import make_controller
 from sim.touchdown import MAX_EARLY_TAKEOFF, MAX_LATE, MotionClock
 
 DT = 0.002
@@ -190,21 +190,22 @@ def test_late_touchdown_holds_the_landing_at_most_max_late():
     assert clock.time > m.starts[3] + 0.1  # and then the motion goes on
 
 
-def _push_end_clocks(robot, m, feet_off_before: float):
-    """The Python and the C clock driven through the jump's push with every foot loaded and the body at rest, to
-    ``feet_off_before`` s before the flight's start: [(python clock, C controller)]."""
+def _push_end_clocks(robot, m, feet_off_before: float, loaded: bool = True):
+    """The Python and the C clock driven through the jump's push with the body at rest and every foot loaded (or
+    none), to ``feet_off_before`` s before the flight's start: (Python clock, C controller, real time)."""
     c = make_controller(robot, load_config().scaled_for(robot), m)
     clock = MotionClock(m, robot)
     resting, t = np.zeros(12), 0.0
     resting[5] = robot.standing_com_height
+    touching = np.full(4, int(loaded))
     while clock.time < m.starts[2] - feet_off_before - DT / 2:
         t += DT
-        clock.update(t, DT, resting, np.ones(4))
-        c.clock_update(DT, resting, np.ones(4, dtype=int))
+        clock.update(t, DT, resting, touching)
+        c.clock_update(DT, resting, touching)
     return clock, c, t
 
 
-@pytest.mark.parametrize("before", [0.012, MAX_EARLY_TAKEOFF - 0.004])
+@pytest.mark.parametrize("before", [0.012, MAX_EARLY_TAKEOFF])  # the update's tick then ends 0.048 s before
 def test_early_take_off_starts_the_flight(before):
     """The push's feet all off the ground while the CoM rises, within MAX_EARLY_TAKEOFF of the flight: the motion
     time jumps to the flight's start, so the legs swing (they went on pushing into the air, A1's trunk then pitched
@@ -222,13 +223,14 @@ def test_early_take_off_starts_the_flight(before):
     assert c_shift == pytest.approx(clock.events[-1][2], abs=1e-12)
 
 
-@pytest.mark.parametrize("case", ["too early", "a foot loaded", "not rising"])
+@pytest.mark.parametrize("case", ["too early", "a foot loaded", "not rising", "never loaded"])
 def test_no_early_take_off_without_a_take_off(case):
-    """A foot still loaded, a CoM that does not rise, or feet off before the push's last MAX_EARLY_TAKEOFF (a dip)
-    leave the clock on the schedule, in Python and in C."""
+    """A foot still loaded, a CoM that does not rise, feet off a tick before the push's last MAX_EARLY_TAKEOFF, or a
+    push whose feet never bore load (a bounce off a landing) leave the clock on the schedule, in Python and in C."""
     robot = load_robot("a1")
     m = _jump({"duration": 0.3})
-    clock, c, t = _push_end_clocks(robot, m, MAX_EARLY_TAKEOFF + 0.02 if case == "too early" else 0.012)
+    before = MAX_EARLY_TAKEOFF + 2 * DT if case == "too early" else 0.012  # "too early": the tick ends 0.052 s before
+    clock, c, t = _push_end_clocks(robot, m, before, loaded=case != "never loaded")
     body = np.zeros(12)
     body[5], body[11] = 0.32, (0.0 if case == "not rising" else 1.5)
     touching = np.array([0, 0, 1, 0]) if case == "a foot loaded" else np.zeros(4, dtype=int)

@@ -249,8 +249,8 @@ typedef enum hkd_touchdown_event {
 
 /* Advance the motion time by dt (s) with the measured body state (12) and sensed contact (4 flags): in a flight
  * each tick re-times its end from the measured free fall (never backwards, at most HKD_MAX_RETIME each way); an
- * early or late touchdown re-times the landing, an early take-off the flight's start. Writes the new motion time, the event of this tick and its shift of
- * the motion time (s). The clock starts at 0 at create. */
+ * early or late touchdown re-times the landing, an early take-off the flight's start. Writes the new motion time,
+ * the event of this tick and its shift of the motion time (s). The clock starts at 0 at create. */
 HKD_API hkd_status hkd_controller_clock_update(const hkd_model* model, hkd_controller* controller, double dt,
                                                const double* body, const int* touching, double* motion_time,
                                                int* event, double* shift);

@@ -64,6 +64,7 @@ struct hkd_controller {
   int* step_contacts;    /* (N+1) x 4 */
   double* step_refs;     /* (N+1) x HKD_NREF */
   double clock_waited;   /* s the current landing has waited for its touchdown */
+  int clock_loaded_segment; /* 1 + the segment in which a foot last sensed contact (0: none yet) */
   double* q_stance;      /* (N+1) x 12: the last horizon's IK angles (the next one's warm start) */
   /* reference scratch, (N+1) rows each */
   double *dz, *vz, *vx, *body, *q_work, *q_before, *J_work;

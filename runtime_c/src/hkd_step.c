@@ -237,6 +237,7 @@ void hkd_controller_restart(hkd_controller* controller) {
   hkd_controller_reset_legs(controller);
   hkd_controller_reset_references(controller);
   controller->clock_time = controller->clock_waited = 0.0;
+  controller->clock_loaded_segment = 0;
   controller->tick = 0;
   controller->has_plan = 0;
   controller->estimate_started = 0;

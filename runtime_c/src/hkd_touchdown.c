@@ -20,6 +20,17 @@ static double remaining_flight_time(double z, double vz, double z_land) {
 
 static int is_flight(const hkd_controller* c, int i) { return c->segments[i].kind == HKD_SEGMENT_FLIGHT; }
 
+/* Segment i is the push of a flight, its feet have borne load (a bounce off a landing is not a take-off), the
+ * schedule has them in stance, and now none senses contact while the CoM rises, in the last HKD_MAX_EARLY_TAKEOFF. */
+static int early_takeoff(const hkd_controller* c, int i, double nominal, const double* body, int any_contact) {
+  if (i + 1 >= c->n_segments || !is_flight(c, i + 1) || c->clock_loaded_segment != i + 1) return 0;
+  if (c->starts[i] + c->segments[i].duration - nominal > HKD_MAX_EARLY_TAKEOFF) return 0;
+  if (any_contact || !(body[HKD_X_VELOCITY + 2] > 0.0)) return 0;
+  int scheduled[HKD_NLEG] = {0, 0, 0, 0};
+  (void)hkd_controller_contact(c->model, c, nominal, scheduled); /* its inputs are checked (the clock's caller) */
+  return scheduled[0] || scheduled[1] || scheduled[2] || scheduled[3];
+}
+
 hkd_status hkd_controller_clock_update(const hkd_model* model, hkd_controller* controller, double dt,
                                        const double* body, const int* touching, double* motion_time, int* event,
                                        double* shift) {
@@ -48,11 +59,8 @@ hkd_status hkd_controller_clock_update(const hkd_model* model, hkd_controller* c
       t = target < end - 1e-6 ? target : end - 1e-6;
       if (t < c->clock_time) t = c->clock_time; /* never backwards; the end waits for a contact */
     }
-  } else if (i + 1 < c->n_segments && is_flight(c, i + 1) &&
-             start + c->segments[i].duration - nominal <= HKD_MAX_EARLY_TAKEOFF && !any_contact &&
-             body[HKD_X_VELOCITY + 2] > 0.0) {
-    /* the push's feet are off the ground while the CoM rises: the flight starts now, not its stance torques into
-     * legs in the air */
+  } else if (early_takeoff(c, i, nominal, body, any_contact)) {
+    /* the flight starts now: the push's stance torques would go on into legs in the air */
     t = start + c->segments[i].duration + 1e-6;
     *event = HKD_EVENT_EARLY_TAKEOFF;
   } else if (i > 0 && is_flight(c, i - 1) && nominal - start < 2 * dt + 1e-9) {
@@ -63,6 +71,7 @@ hkd_status hkd_controller_clock_update(const hkd_model* model, hkd_controller* c
     }
   }
   if (i == 0 || !is_flight(c, i - 1)) c->clock_waited = 0.0;
+  if (any_contact) c->clock_loaded_segment = i + 1;
   *shift = t - nominal;
   c->clock_time = *motion_time = t;
   return HKD_SUCCESS;
