@@ -113,7 +113,7 @@ def test_truth_com_is_the_whole_robots_centre_of_mass():
     np.testing.assert_array_equal(whole[[0, 1, 2, 6, 7, 8]], trunk_point[[0, 1, 2, 6, 7, 8]])
 
 
-@pytest.mark.parametrize("robot_name", ["a1", "mini_cheetah", "go2"])
+@pytest.mark.parametrize("robot_name", ["a1", "mini_cheetah", "go1", "go2", "solo12"])
 def test_whole_body_com_from_the_joints_is_mujocos_centre_of_mass(robot_name):
     """whole_body_com (what hkd_controller_step does with config.whole_body_com): the trunk point's state moved by
     the generated com_offset(q) from robot.toml's link inertials is the whole robot's CoM and its velocity, as
