@@ -3,8 +3,8 @@ robot's CoM is in the standing pose), or the whole robot's CoM as the legs move.
 three ways and prints the jumps' flights, peaks and distances against what they ask, and the bound's speed, side by
 side: "trunk point" (controller.toml's mpc.whole_body_com = false), "whole-body CoM" (mpc.whole_body_com = true,
 the default since 2026-12-23: the trunk point moved by c(q) from the links' masses, as a robot would compute it)
-and "truth-com" (MuJoCo's own whole-robot CoM, the oracle). The legs are 56-60 % of A1's and the Mini Cheetah's mass; in a push the trunk outruns the whole
-robot's CoM, and after the take-off only the CoM's speed counts. The speeds are the logged trunk point's (the same
+and "truth-com" (MuJoCo's own whole-robot CoM, the oracle). The legs are 56-60 % of A1's and the Mini Cheetah's
+mass; in a push the trunk outruns the whole robot's CoM, and after the take-off only the CoM's speed counts. The speeds are the logged trunk point's (the same
 on average), the peaks and distances the whole robot's CoM's. Run with ``python -m bench.com_study``."""
 
 from __future__ import annotations

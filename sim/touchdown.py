@@ -14,9 +14,9 @@ with the real time. Around a ``flight`` segment it is re-timed:
   the clock holds at the landing's start, at most MAX_LATE.
 - **early take-off**: in the push before a flight, after a foot has borne load in it, no foot senses contact while
   the CoM rises, at most MAX_EARLY_TAKEOFF before the flight on the clock; the motion time jumps to the flight's
-  start, and the legs begin their flight swing now. (A1's feet left the ground 8-16 ms before the schedule's take-off; until then the stance
-  torques of the plan's push went on, into legs in the air, and whipped them out: the reaction pitched the trunk at
-  up to 1.65 rad/s before the flight.)
+  start, and the legs begin their flight swing now. (A1's feet left the ground 8-20 ms before the schedule's
+  take-off; until then the stance torques of the plan's push went on, into legs in the air, and whipped them out:
+  the reaction pitched the trunk at up to 1.65 rad/s before the flight.)
 
 Contact is what a robot senses: the foot's normal force above CONTACT_FORCE_FRACTION of its share of the weight
 (a foot force sensor; sim/contacts.py measures it from MuJoCo's contact forces).

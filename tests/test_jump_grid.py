@@ -30,6 +30,14 @@ SHORT_OF_TARGET = {
 }
 
 
+@pytest.mark.parametrize("robot,motion,cell", LEAPS, ids=[f"{r}-{c.name}" for r, _, c in LEAPS])
+def test_leap_lands_in_every_cell(robot, motion, cell):
+    r = run_cell(robot, motion, cell)
+    assert not r["fell"], r
+    assert r["landing_min_fraction"] >= 0.7, r
+    assert r["peak_height"] >= r["asked"]["apex"] - 0.06, r
+
+
 @pytest.mark.parametrize("robot,motion,cell", RUN_JUMP_RUN_CELLS,
                          ids=[f"{r}-{c.name}" for r, _, c in RUN_JUMP_RUN_CELLS])
 def test_run_jump_run_lands_in_every_cell(robot, motion, cell):

@@ -234,10 +234,10 @@ def test_no_early_take_off_without_a_take_off(case):
     body = np.zeros(12)
     body[5], body[11] = 0.32, (0.0 if case == "not rising" else 1.5)
     touching = np.array([0, 0, 1, 0]) if case == "a foot loaded" else np.zeros(4, dtype=int)
-    before = clock.time
+    time_before = clock.time
     t_motion = clock.update(t + DT, DT, body, touching)
     c_time, c_event, _ = c.clock_update(DT, body, touching)
-    assert t_motion == pytest.approx(before + DT) and not clock.events
+    assert t_motion == pytest.approx(time_before + DT) and not clock.events
     assert (c_time, c_event) == pytest.approx((t_motion, 0), abs=1e-12)
 
 
