@@ -87,7 +87,7 @@ STRUCTS = {
     "hkd_model_constants": _fields(
         "const char* name; double mass; double inertia[9]; double com_in_trunk[3]; double hip_positions[12]; "
         "double q_default[12]; double q_lower[12]; double q_upper[12]; double dq_max[12]; double tau_max[12]; "
-        "double foot_radius; double mu; double standing_height"),
+        "double armature[12]; double foot_radius; double mu; double standing_height"),
 }
 # Structs whose C name differs from the description's key (a prefix of the real struct).
 STRUCT_PREFIX_OF = {"hkd_model_constants": "hkd_model"}

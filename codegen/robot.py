@@ -87,7 +87,7 @@ class Leg:
     q_upper: tuple[float, float, float]
     dq_max: tuple[float, float, float]  # joint velocity limits (rad/s)
     tau_max: tuple[float, float, float]  # joint torque limits (N m)
-    armature: tuple[float, float, float]  # reflected rotor inertia for the simulator (kg m^2)
+    armature: tuple[float, float, float]  # reflected rotor inertia (kg m^2): MuJoCo joint armature, stance feed-forward
     # what each joint moves (abad, hip, knee; the knee's with the foot): masses (kg) and CoMs from the joint, trunk
     # axes at q = 0 (m); None when robot.toml leaves them out
     link_masses: tuple[float, float, float] | None = None

@@ -116,6 +116,7 @@ class ModelConstants:
     q_upper: np.ndarray
     dq_max: np.ndarray
     tau_max: np.ndarray
+    armature: np.ndarray  # (4, 3) reflected rotor inertia (kg m^2)
     foot_radius: float
     mu: float
     standing_height: float
@@ -126,7 +127,7 @@ class ModelConstants:
         table.restype = C.POINTER(STRUCTS["hkd_model_constants"])
         c = table().contents
         legs = {f: np.array(getattr(c, f)[:]).reshape(NLEG, 3)
-                for f in ("hip_positions", "q_default", "q_lower", "q_upper", "dq_max", "tau_max")}
+                for f in ("hip_positions", "q_default", "q_lower", "q_upper", "dq_max", "tau_max", "armature")}
         inertia = np.array(c.inertia[:]).reshape(3, 3, order="F")
         return ModelConstants(name=c.name.decode(), mass=c.mass, inertia=inertia,
                               com_in_trunk=np.array(c.com_in_trunk[:]), foot_radius=c.foot_radius, mu=c.mu,

@@ -2,7 +2,8 @@
 
 - Stance: tau = -J^T R^T lambda for the controller's stance forces (with HKD-MPC, lambda* + K_lambda,B (x_B - x*_B),
   eq. 5). The minus sign: the leg pushes on the ground with -lambda. J is the foot Jacobian in body axes (generated
-  ``leg_kinematics``).
+  ``leg_kinematics``). Joints with rotor inertia (robot.toml ``armature``) add armature x the joint acceleration
+  that keeps the foot at rest while the body accelerates (:meth:`LegController.stance_acceleration`).
 - Swing: a cubic Bezier from the liftoff point to the MPC's foot placement (the foothold the plan reaches at its
   touchdown; the Raibert foothold of the reference when the touchdown lies beyond the horizon), inverse kinematics
   to joint angles, joint PD. A foot that meets the ground early stays at that point until its stance begins.
@@ -19,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from codegen.robot import RobotDescription
+from hkd.abi import GRAVITY
 from hkd.model import CompiledModel
 
 from .ballistics import TOUCHDOWN_OFFSET
@@ -64,6 +66,7 @@ def landing_pose(robot: RobotDescription, hip: np.ndarray, R: np.ndarray, body: 
     return R.T @ (target - land) - hip
 
 
+JDOT_STEP = 1e-3  # s: the time step of the second difference that gives Jdot qd
 RATE_DAMPING = 0.01  # m/rad: damping of the foot-velocity-to-joint-rate solve (1 cm of foot motion per rad)
 EARLY_LANDING_PHASE = 0.5  # a swing foot touching the ground after this fraction of its swing has landed early
 KNEE_BRANCH_MARGIN = 0.1  # rad: the swing IK keeps the knee this far from straight, on its standing branch
@@ -110,6 +113,7 @@ class LegController:
         self._q, self._p, self._J = np.zeros(12), np.zeros(12), np.zeros(36)
         self._kd_stance = np.tile(cfg.kd_stance_joint, 4)
         self.q_lower, self.q_upper = knee_branch_limits(robot)
+        self.armature = np.array([leg.armature for leg in robot.legs], dtype=float)  # (4, 3) kg m^2
 
     def leg_kinematics(self, q12: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(foot relative to the abad joint, body axes (4, 3); J (4, 3, 3)), through the generated C."""
@@ -117,6 +121,21 @@ class LegController:
         self._lk.fast((self._q,), (self._p, self._J))
         # J is 3 x 12 column-major: column 3j+i is d p_j / d q_ji
         return self._p.reshape(4, 3).copy(), self._J.reshape(4, 3, 3).transpose(0, 2, 1).copy()
+
+    def stance_acceleration(self, q: np.ndarray, dq: np.ndarray, rel: np.ndarray, J: np.ndarray, lam: np.ndarray,
+                            R: np.ndarray) -> np.ndarray:
+        """(4, 3) joint accelerations that keep each foot at rest in the world while the body accelerates as the
+        stance forces ``lam`` push it, a = sum(lam) / m - g (the trunk's rotation left out): J qdd = -R^T a - Jdot
+        qd, with Jdot qd the second difference of the foot along qd. Damped as the swing's rate solve (near the
+        straight leg J is singular)."""
+        a = R.T @ (lam.reshape(4, 3).sum(axis=0) / self.robot.mass - np.array([0.0, 0.0, GRAVITY]))
+        h = JDOT_STEP
+        ahead, _ = self.leg_kinematics(q + h * dq)
+        behind, _ = self.leg_kinematics(q - h * dq)
+        jdot_qd = (ahead - 2.0 * rel + behind) / (h * h)  # (4, 3)
+        rhs = (-a[None, :] - jdot_qd)[:, :, None]
+        JT = J.transpose(0, 2, 1)
+        return np.linalg.solve(JT @ J + RATE_DAMPING ** 2 * np.eye(3), JT @ rhs)[:, :, 0]
 
     def start_swing(self, j: int, t: float, foot_world: np.ndarray, q: np.ndarray, duration: float, jump: bool,
                     foot_rel: np.ndarray) -> None:
@@ -165,6 +184,8 @@ class LegController:
         jump = not contact.any() and bool(self.was_stance.all())  # every leg lifts off now
         # stance, all legs at once: tau = -J^T R^T lambda
         tau = -np.einsum("jab,ja->jb", J, lam.reshape(4, 3) @ R).reshape(12) - self._kd_stance * dq
+        if self.armature.any():
+            tau += (self.armature * self.stance_acceleration(q, dq, rel, J, lam, R)).reshape(12)
         swing, r_des, v_rel = [], {}, {}
         for j in range(4):
             sl = slice(3 * j, 3 * j + 3)

@@ -71,6 +71,7 @@ typedef struct hkd_model {
   double hip_positions[12];  /* (4x3) abad joints in the body frame, leg after leg */
   double q_default[12];      /* (4x3) standing pose = takeoff reset (eq. 3) */
   double q_lower[12], q_upper[12], dq_max[12], tau_max[12]; /* (4x3) joint limits */
+  double armature[12];       /* (4x3) reflected rotor inertia of each joint (kg m^2) */
   double foot_radius, mu, standing_height;
   int max_sz_arg, max_sz_res, max_sz_iw, max_sz_w; /* work sizes covering every function */
   int q_flops[HKD_NMODE];    /* arithmetic operations of q_function_<mode>, for the flop count (0 if absent) */

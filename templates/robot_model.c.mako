@@ -14,6 +14,7 @@ static const hkd_model ${name}_model_table = {
   .q_upper = {${", ".join(c(v) for v in q_upper)}},
   .dq_max = {${", ".join(c(v) for v in dq_max)}},
   .tau_max = {${", ".join(c(v) for v in tau_max)}},
+  .armature = {${", ".join(c(v) for v in armature)}},
   .foot_radius = ${c(foot_radius)},
   .mu = ${c(mu)},
   .standing_height = ${c(standing_height)},

@@ -30,7 +30,8 @@ class HkdModel(C.Structure):
     _fields_ = [("name", C.c_char_p), ("mass", C.c_double), ("inertia", C.c_double * 9),
                 ("com_in_trunk", C.c_double * 3), ("hip_positions", C.c_double * 12),
                 ("q_default", C.c_double * 12), ("q_lower", C.c_double * 12), ("q_upper", C.c_double * 12),
-                ("dq_max", C.c_double * 12), ("tau_max", C.c_double * 12), ("foot_radius", C.c_double),
+                ("dq_max", C.c_double * 12), ("tau_max", C.c_double * 12), ("armature", C.c_double * 12),
+                ("foot_radius", C.c_double),
                 ("mu", C.c_double), ("standing_height", C.c_double), ("max_sz_arg", C.c_int),
                 ("max_sz_res", C.c_int), ("max_sz_iw", C.c_int), ("max_sz_w", C.c_int),
                 ("q_flops", C.c_int * 16), ("fn", HkdFunction * len(FUNCTIONS))]  # no q_function_/stage_<mode>

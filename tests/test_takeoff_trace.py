@@ -55,10 +55,11 @@ def test_a1_leap_push_is_delivered():
     assert trace.t[0] < s.takeoff < trace.t[-1]
 
 
-@pytest.mark.xfail(strict=True, reason="Mini Cheetah's joints carry its rotors' reflected inertia (MJCF armature "
-                   "0.00227 / 0.00548 kg m^2) and the stance map has no joint-acceleration term: its leap's push "
-                   "delivers 89 % of the plan's vertical impulse (2026-12-23). Passes once the leg controller adds "
-                   "armature x the stance legs' joint acceleration.")
-def test_mini_cheetah_leap_push_is_delivered():
-    _, s, _ = run_trace("mini_cheetah", "leap_low", Cell("as shipped"))
-    assert s.delivered_ratio >= 0.95
+@pytest.mark.parametrize("motion,least", [("leap_low", 0.95), ("run_jump_run_low", 0.9)])
+def test_mini_cheetah_push_is_delivered_through_its_rotors(motion, least):
+    """Mini Cheetah's joints carry its rotors' reflected inertia (MJCF armature 0.00227 / 0.00548 kg m^2). Without
+    the leg controller's armature feed-forward (sim/legs.py, stance_acceleration) its pushes delivered 89 % and 78 %
+    of the plan's vertical impulse; with it 100 % and 96 % (2026-12-23)."""
+    robot = load_robot("mini_cheetah")
+    _, s, _ = run_trace("mini_cheetah", motion, Cell("as shipped"))
+    assert s.delivered_ratio >= least, describe(robot, s)

@@ -38,6 +38,7 @@ extern "C" {
 
 /* Numerical constants of the leg controller (the same as sim/legs.py's). */
 #define HKD_RATE_DAMPING 0.01           /* m/rad: damped foot-velocity-to-joint-rate solve near the straight leg */
+#define HKD_JDOT_STEP 1e-3              /* s: step of the second difference that gives a stance leg's Jdot qd */
 #define HKD_IK_DAMPING 1e-6             /* m^2: damped Newton step of the swing inverse kinematics */
 #define HKD_MIN_SWING_TIME 0.02         /* s: shortest swing the Bezier is stretched over */
 #define HKD_EARLY_LANDING_PHASE 0.5     /* a swing foot touching down after this fraction of its swing has landed */

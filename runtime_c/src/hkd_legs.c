@@ -40,6 +40,34 @@ static int leg_kinematics(const hkd_controller* c, const double* q, double* p, d
   return hkd_controller_eval(c, &c->leg_work, HKD_FN_LEG_KINEMATICS, in, out);
 }
 
+/* The joint accelerations qdd (12) that keep every foot at rest in the world while the body accelerates as the
+ * stance forces lambda (12, world) push it, a = sum(lambda) / m - g (the trunk's rotation left out):
+ * J qdd = -R^T a - Jdot qd, Jdot qd the second difference of the foot along qd (sim/legs.py, stance_acceleration).
+ * p, J: leg_kinematics at q. */
+static int stance_acceleration(const hkd_controller* c, const hkd_leg_sensors* m, const double* lambda,
+                               const double* p, const double* J, double* qdd) {
+  const double h = HKD_JDOT_STEP;
+  double a_world[3] = {0.0, 0.0, 0.0}, a[3], q_ahead[12], q_behind[12], ahead[12], behind[12], Jx[36];
+  for (int j = 0; j < HKD_NLEG; ++j)
+    for (int i = 0; i < 3; ++i) a_world[i] += lambda[3 * j + i] / c->model->mass;
+  a_world[2] -= HKD_GRAVITY;
+  rotate_back(m->R, a_world, a);
+  for (int n = 0; n < 12; ++n) {
+    q_ahead[n] = m->q[n] + h * m->dq[n];
+    q_behind[n] = m->q[n] - h * m->dq[n];
+  }
+  if (leg_kinematics(c, q_ahead, ahead, Jx) != 0 || leg_kinematics(c, q_behind, behind, Jx) != 0) return -1;
+  for (int j = 0; j < HKD_NLEG; ++j) {
+    double rhs[3];
+    for (int i = 0; i < 3; ++i) {
+      const int n = 3 * j + i;
+      rhs[i] = -a[i] - (ahead[n] - 2.0 * p[n] + behind[n]) / (h * h);
+    }
+    hkd_damped_solve(J + 9 * j, rhs, HKD_RATE_DAMPING * HKD_RATE_DAMPING, qdd + 3 * j);
+  }
+  return 0;
+}
+
 /* --- plan follower ------------------------------------------------------------------------------------------- */
 
 static int plan_valid(const hkd_plan* p) {
@@ -257,6 +285,15 @@ hkd_status hkd_controller_leg_torques(const hkd_model* model, hkd_controller* co
       const double* col = J + 9 * j + 3 * i;
       out[3 * j + i] = -(col[0] * f[0] + col[1] * f[1] + col[2] * f[2]) - cfg->kd_stance_joint[i] * m->dq[3 * j + i];
     }
+  }
+  /* the rotors' reflected inertia: + armature qdd, or the stroke's joint accelerations eat part of the push (Mini
+   * Cheetah's leap delivered 89 % of the plan's vertical impulse without it) */
+  int rotors = 0;
+  for (int n = 0; n < 12; ++n) rotors |= model->armature[n] > 0.0;
+  if (rotors) {
+    double qdd[12];
+    if (stance_acceleration(controller, m, lambda, p, J, qdd) != 0) return HKD_ERR_MODEL_EVAL;
+    for (int n = 0; n < 12; ++n) out[n] += model->armature[n] * qdd[n];
   }
   const int any_contact = m->contact[0] || m->contact[1] || m->contact[2] || m->contact[3];
   const int jump = !any_contact && st.was_stance[0] && st.was_stance[1] && st.was_stance[2] && st.was_stance[3];
