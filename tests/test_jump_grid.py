@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import pytest
 
+from sim.closed_loop import SimOptions, run
+from sim.gaits import load_motion
 from sim.jump_grid import GRID, JUMPS, run_cell
 
 LEAPS = [(robot, JUMPS[robot][0], cell) for robot in sorted(JUMPS) for cell in GRID]
@@ -70,3 +72,20 @@ def test_robots_not_tuned_for_land_the_shipped_jumps(robot, motion):
     assert r["cell"] == "as shipped"
     assert not r["fell"], r
     assert r["landing_min_fraction"] >= 0.7, r
+
+
+# The landings' rear knees touch the ground (measured 2026-12-23): the landing footholds lie 0.17-0.19 m ahead of the
+# hips, and with a knee that bends backwards the rear knees come down to 4-8 mm above the floor; their calves then
+# carry up to 1.8 kN for 10-16 ms (docs/measurements.md, "Knees on the ground at the landing").
+KNEELING_LANDINGS = [("a1", "leap"), ("mini_cheetah", "leap_low")]
+
+
+@pytest.mark.parametrize("robot,motion", KNEELING_LANDINGS, ids=[f"{r}-{m}" for r, m in KNEELING_LANDINGS])
+def test_leap_landings_keep_the_knees_off_the_ground(robot, motion):
+    """They land; that their knees touch the ground is an expected failure until the landing footholds keep the
+    knees clear, and a landing where only the feet touch fails the test until it leaves KNEELING_LANDINGS."""
+    r = run(SimOptions(robot=robot, motion=load_motion(motion), seed=0))
+    assert not r.metrics["fell"], r.metrics["fell_at"]
+    if r.link_contact_s:
+        pytest.xfail(f"links other than the feet on the ground (s): {r.link_contact_s}")
+    pytest.fail(f"{robot} {motion}: only the feet touch the ground now; take it out of KNEELING_LANDINGS")
