@@ -20,6 +20,13 @@ IK_DAMPING = 1e-6  # damped least squares near the straight leg, m^2
 IK_MAX_STEP = 0.3  # rad: the largest change of a joint angle per Newton step (a trust region)
 
 
+def damped_solve(J: Array, r: Array, damping: float) -> Array:
+    """x = (J^T J + damping I)^-1 J^T r for a batch of 3x3 J (..., 3, 3) and r (..., 3): damped least squares, as
+    hkd_damped_solve in C (near the straight leg J is singular and an undamped solve asks for huge joint steps)."""
+    JT = np.swapaxes(J, -1, -2)
+    return np.linalg.solve(JT @ J + damping * np.eye(3), JT @ r[..., None])[..., 0]
+
+
 def _cross_matrices(axes: Array) -> Array:
     """[a]x of each axis (..., 3) -> (..., 3, 3)."""
     K = np.zeros(axes.shape + (3,))
@@ -101,8 +108,7 @@ class LegKinematics:
         for _ in range(iterations):
             foot, J = self.chain(q)
             q_before = q.copy()
-            JT = np.swapaxes(J, -1, -2)
-            step = np.linalg.solve(JT @ J + IK_DAMPING * np.eye(3), JT @ (target - foot)[..., None])[..., 0]
+            step = damped_solve(J, target - foot, IK_DAMPING)
             largest = np.max(np.abs(step), axis=-1, keepdims=True)
             q += step * np.minimum(1.0, IK_MAX_STEP / np.maximum(largest, 1e-300))
             if limits is not None:

@@ -26,7 +26,7 @@ from hkd.model import CompiledModel
 from .ballistics import TOUCHDOWN_OFFSET
 from .config import ControllerConfig
 from .controller import Measurement
-from .kinematics import IK_DAMPING, IK_MAX_STEP
+from .kinematics import IK_DAMPING, IK_MAX_STEP, damped_solve
 
 
 def bezier_swing(p0: np.ndarray, p1: np.ndarray, s: float, height: float, duration: float):
@@ -133,9 +133,7 @@ class LegController:
         ahead, _ = self.leg_kinematics(q + h * dq)
         behind, _ = self.leg_kinematics(q - h * dq)
         jdot_qd = (ahead - 2.0 * rel + behind) / (h * h)  # (4, 3)
-        rhs = (-a[None, :] - jdot_qd)[:, :, None]
-        JT = J.transpose(0, 2, 1)
-        return np.linalg.solve(JT @ J + RATE_DAMPING ** 2 * np.eye(3), JT @ rhs)[:, :, 0]
+        return damped_solve(J, -a[None, :] - jdot_qd, RATE_DAMPING ** 2)
 
     def start_swing(self, j: int, t: float, foot_world: np.ndarray, q: np.ndarray, duration: float, jump: bool,
                     foot_rel: np.ndarray) -> None:
@@ -216,20 +214,14 @@ class LegController:
         idx = np.array(swing)
         for _ in range(1):  # one Newton step per tick, warm-started: at 500 Hz the target moves < 1 mm per tick
             pk, Jk = self.leg_kinematics(q_des)
-            Js = Jk[idx]  # (n, 3, 3), damped least squares for all swing legs in one batched solve
-            JT = Js.transpose(0, 2, 1)
-            err = np.stack([r_des[j] - pk[j] for j in swing])[:, :, None]
-            step = np.linalg.solve(JT @ Js + IK_DAMPING * np.eye(3), JT @ err)[:, :, 0]
+            err = np.stack([r_des[j] - pk[j] for j in swing])
+            step = damped_solve(Jk[idx], err, IK_DAMPING)  # all swing legs in one batched solve
             # trust region: a target that jumps (a replan in flight) asked for steps of 1 rad in one tick
             step *= np.minimum(1.0, IK_MAX_STEP / np.maximum(np.abs(step).max(axis=1, keepdims=True), 1e-300))
             for i, j in enumerate(swing):
                 q_des[3 * j:3 * j + 3] += step[i]
-        v_body = np.stack([v_rel[j] for j in swing])[:, :, None]
-        # damped least squares: near the straight leg J is singular and an undamped solve asks for huge joint rates
-        # (the kd term then kicked Solo12's knee across straight in one tick)
-        Jw = J[idx]
-        JwT = Jw.transpose(0, 2, 1)
-        dq_all = np.linalg.solve(JwT @ Jw + RATE_DAMPING ** 2 * np.eye(3), JwT @ v_body)[:, :, 0]
+        # damped: an undamped solve near the straight leg kicked Solo12's knee across straight in one tick
+        dq_all = damped_solve(J[idx], np.stack([v_rel[j] for j in swing]), RATE_DAMPING ** 2)
         for i, j in enumerate(swing):
             sl = slice(3 * j, 3 * j + 3)
             sw = self.swing[j]

@@ -84,33 +84,29 @@ def run_trace(robot_name: str, motion_name: str, cell: Cell, config: ControllerC
     loop = ClosedLoop(SimOptions(robot=robot_name, motion=motion, plant=Plant(payload_mass=cell.payload * robot.mass),
                                  seed=0, config=config or load_config(), implementation="c-parts"))
     rows = _record(loop, robot)
-    t = np.array([r[0] for r in rows])
-    scheduled = np.array([r[1] for r in rows])
-    in_flight = np.flatnonzero((scheduled.sum(axis=1) == 0) & (np.array([r[8] for r in rows]) >= i_flight))
+    t = rows["t"]
+    in_flight = np.flatnonzero((rows["scheduled"].sum(axis=1) == 0) & (rows["segment"] >= i_flight))
     if in_flight.size == 0:
         raise RuntimeError(f"{robot_name} / {motion_name}: the loop ended before the flight's take-off")
     takeoff = float(t[in_flight[0]])
     keep = (t >= takeoff - BEFORE) & (t <= takeoff + AFTER)
-    stack = [np.array([r[k] for r in rows])[keep] for k in range(9)]
-    trace = Trace(t=stack[0], scheduled=stack[1], plan_force=stack[2], delivered_force=stack[3],
-                  normal_force=stack[4], extension=stack[5], knee_margin=stack[6], com_velocity=stack[7][:, :3],
-                  pitch_rate=stack[7][:, 3])
+    trace = Trace(**{f: rows[f][keep] for f in Trace.__dataclass_fields__})
     return trace, _summarise(trace, robot, motion, i_flight, takeoff), motion
 
 
-def _record(loop: ClosedLoop, robot: RobotDescription) -> list[tuple]:
-    """Runs the loop, one row per leg tick: (t, scheduled, plan, delivered, normal, extension, knee margin,
-    (v, pitch rate), segment). The loop steps the physics before it logs the tick, so each row holds the force
-    delivered under its own command."""
+def _record(loop: ClosedLoop, robot: RobotDescription) -> dict[str, Array]:
+    """Runs the loop; every Trace field and the motion segment, one row per leg tick. The loop steps the physics
+    before it logs the tick, so each row holds the force delivered under its own command."""
     mj, kin, reach = loop.mj, LegKinematics(robot), knee_limited_reach(robot)
     mass = float(np.sum(mj.model.body_mass))
-    rows: list[tuple] = []
+    root = int(mj.model.body_rootid[loop.sensor.trunk])  # the floating base: its subtree is the whole robot
+    rows: dict[str, list] = {f: [] for f in list(Trace.__dataclass_fields__) + ["segment"]}
     delivered = np.zeros(3)
     physics_steps, log = loop.physics_steps, loop.log
 
     def momentum() -> Array:
         mujoco.mj_subtreeVel(mj.model, mj.data)
-        return mj.data.subtree_linvel[1] * mass  # body 1: the floating base, the whole robot's subtree
+        return mj.data.subtree_linvel[root] * mass
 
     def traced_steps(tau):
         p0, t0 = momentum(), mj.data.time
@@ -119,18 +115,21 @@ def _record(loop: ClosedLoop, robot: RobotDescription) -> list[tuple]:
         return reading
 
     def traced_log(t, m, tau, reading):
-        lam = loop.controller.stance_forces(m.t, m.body).reshape(4, 3)
         q = m.q.reshape(4, 3)
         feet, _ = kin.chain(q)
-        margin = np.minimum(q[:, 2] - robot.q_lower[:, 2], robot.q_upper[:, 2] - q[:, 2])
-        rows.append((t, m.contact.astype(int).copy(), lam.sum(axis=0), delivered.copy(),
-                     np.array(reading.normal_force, dtype=float), np.linalg.norm(feet, axis=1) / reach, margin,
-                     np.r_[m.body[9:12], m.body[7]], loop.motion.index(m.t)))
+        row = {"t": t, "scheduled": m.contact.astype(int), "delivered_force": delivered.copy(),
+               "plan_force": loop.controller.stance_forces(m.t, m.body).reshape(4, 3).sum(axis=0),
+               "normal_force": np.array(reading.normal_force, dtype=float),
+               "extension": np.linalg.norm(feet, axis=1) / reach,
+               "knee_margin": np.minimum(q[:, 2] - robot.q_lower[:, 2], robot.q_upper[:, 2] - q[:, 2]),
+               "com_velocity": m.body[9:12].copy(), "pitch_rate": m.body[7], "segment": loop.motion.index(m.t)}
+        for f, v in row.items():
+            rows[f].append(v)
         return log(t, m, tau, reading)
 
     loop.physics_steps, loop.log = traced_steps, traced_log
     loop.run()
-    return rows
+    return {f: np.array(v) for f, v in rows.items()}
 
 
 def _summarise(tr: Trace, robot: RobotDescription, motion: Motion, i_flight: int, takeoff: float) -> Summary:
