@@ -20,15 +20,12 @@ LEAPS = [(robot, JUMPS[robot][0], cell) for robot in sorted(JUMPS) for cell in G
 # The A1's last fall (apex -20 %) came from its push's dip: the smoothstep down asked 1.0 g, the plan gave the feet
 # no force, and the rear feet drifted 6 cm off the ground in the stance before the stroke (sim/jumps.py, _dip_depth).
 RUN_JUMP_RUN_CELLS = [(robot, JUMPS[robot][1], cell) for robot in sorted(JUMPS) for cell in GRID]
-# Two A1 cells land but miss a bound since the whole-body CoM became the HKD body point (2026-12-23; measured on the
-# AMD VM, docs/measurements.md). They must still land; their bounds are expected failures, and a cell that meets
-# them again fails the test until it leaves this list.
+# One A1 cell lands but misses a bound (measured on the AMD VM, docs/measurements.md). It must still land; its bound
+# is an expected failure, and a cell that meets it again fails the test until it leaves this list. (Flight -0.04 s
+# flew 0.26 s of 0.40 s until the push was shortened to 0.2 s, inside the legs' reach, on 2026-12-24: 0.35 s.)
 SHORT_OF_TARGET = {
-    ("a1", "flight -0.04 s"): "the push starts out of the bound's flight phase pitching at 9.5 rad/s and ends "
-                              "nose-up at 5 rad/s with the rear legs nearly unloaded: 0.26 s of the 0.40 s asked "
-                              "(0.274 s on the trunk point)",
-    ("a1", "apex +20 %"): "the landing from the 0.57 m apex sinks to 66 % of the standing height (70 % asked); its "
-                          "peak GRF, 884 N, is above the 694 N the torque limits hold",
+    ("a1", "apex +20 %"): "the landing from the 0.57 m apex sinks to 69 % of the standing height (70 % asked); its "
+                          "peak GRF, 927 N, is above the 698 N the torque limits hold",
 }
 
 

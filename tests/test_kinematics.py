@@ -279,7 +279,7 @@ def test_reference_torque_maps_are_the_generated_map(name):
 
 
 def test_a_push_that_speeds_up_plants_its_feet_under_the_mid_stance_hips():
-    """A1's run-jump-run push speeds the body from 1.2 to 2.4 m/s in 0.3 s. A foot that lands in the bound before it
+    """A1's run-jump-run push speeds the body from 1.2 to 2.4 m/s in 0.2 s. A foot that lands in the bound before it
     and stays down through the push is planted under its hip's mid-stance position (within one step's travel), not
     v T / 2 ahead at the touchdown's speed: that left the rear feet 0.3 m behind their hips at take-off, beyond
     reach, and A1 fell (2026-12-19)."""
