@@ -1,6 +1,6 @@
 """``hkd``, the toolchain's one command: the code-generation commands of :mod:`codegen.cli` (robot import,
-generate, check, bench) plus the simulator's (``hkd sim``, ``hkd motions``). Each command imports what it needs
-when it runs."""
+generate, check, bench) plus the simulator's (``hkd sim``, ``hkd motions``, ``hkd jump-check``). Each command
+imports what it needs when it runs."""
 
 from __future__ import annotations
 
@@ -190,6 +190,17 @@ def cmd_motions(a: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_jump_check(a: argparse.Namespace) -> int:
+    from codegen.robot import load_robot
+
+    from .gaits import load_motion
+    from .jump_check import describe, jump_demands
+
+    robot, motion = load_robot(a.robot), load_motion(a.motion)
+    print(describe(robot, motion, jump_demands(robot, motion)))
+    return 0
+
+
 def cmd_export_c(a: argparse.Namespace) -> int:
     from pathlib import Path
 
@@ -298,6 +309,11 @@ def main(argv: list[str] | None = None) -> int:
     c.set_defaults(func=cmd_campaign)
     mo = sub.add_parser("motions", help="list the gaits and motion files")
     mo.set_defaults(func=cmd_motions)
+    jc = sub.add_parser("jump-check", help="what a motion's jumps ask of a robot's legs: each push's and landing's "
+                                           "largest GRF against what the torque limits hold (no simulation)")
+    jc.add_argument("--robot", default="a1")
+    jc.add_argument("--motion", default="leap", help="name in sim/motions/ or a path to a motion TOML")
+    jc.set_defaults(func=cmd_jump_check)
     ex = sub.add_parser("export-c", help="write a C header with the controller configuration and a motion, for a "
                                          "C program on hkd_controller.h (examples/mujoco_c)")
     ex.add_argument("--robot", default="a1")

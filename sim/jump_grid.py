@@ -4,7 +4,8 @@ A cell changes the motion's first flight (its time, with the distance kept, or i
 payload of 10 % of the robot's mass), everything else as shipped. ``python -m sim.jump_grid`` runs every cell on
 A1 and Mini Cheetah and writes build/jump_grid/grid.{md,json}: whether it fell, the peak CoM height, the distance
 and time of the flight against what the motion asks, the lowest CoM height after landing (as a fraction of the
-standing height) and the landing's peak GRF against what the legs' torque limits hold (:func:`landing_capacity`).
+standing height) and the landing's peak GRF against what the legs' torque limits hold (sim/jump_check.py,
+:func:`leg_capacity`).
 """
 
 from __future__ import annotations
@@ -14,15 +15,14 @@ import json
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-import numpy as np
 from tqdm import tqdm
 
-from codegen.robot import RobotDescription, load_robot
+from codegen.robot import load_robot
 
 from .closed_loop import SimOptions, run
 from .config import ControllerConfig, load_config
 from .gaits import Motion, Segment, gait_composer, load_motion
-from .kinematics import LegKinematics
+from .jump_check import leg_capacity
 from .plant import Plant
 from .report import machine_description
 
@@ -65,18 +65,6 @@ def variant(motion: Motion, cell: Cell) -> Motion:
     return gait_composer(segments, name=f"{motion.name} ({cell.name})")
 
 
-def landing_capacity(robot: RobotDescription, height_offset: float) -> float:
-    """The vertical GRF (N) the four legs hold within their torque limits with the CoM at ``height_offset`` above
-    standing and each foot under its standing position: sum over legs of min_i tau_max_i / |(J^T e_z)_i|."""
-    kin = LegKinematics(robot)
-    foot, _ = kin.chain(robot.q_default)
-    target = foot - np.array([0.0, 0.0, height_offset])
-    q, _, _ = kin.inverse(target)
-    _, J = kin.chain(q)
-    lever = np.abs(J[:, 2, :])  # d foot_z / d q: the torque per newton of vertical force
-    return float(np.sum(np.min(robot.tau_max / np.maximum(lever, 1e-9), axis=1)))
-
-
 def run_cell(robot_name: str, motion_name: str, cell: Cell, config: ControllerConfig | None = None) -> dict:
     robot = load_robot(robot_name)
     motion = variant(load_motion(motion_name), cell)
@@ -94,7 +82,7 @@ def run_cell(robot_name: str, motion_name: str, cell: Cell, config: ControllerCo
             "flight_time": first["flight_time"] if first else None,
             "landing_min_fraction": low / standing if low is not None else None,
             "landing_peak_grf": first["landing_force_N"] if first else None,
-            "grf_capacity": landing_capacity(robot, (low - standing) if low is not None else 0.0)}
+            "grf_capacity": leg_capacity(robot, (low - standing) if low is not None else 0.0)}
 
 
 def markdown(rows: list[dict]) -> str:

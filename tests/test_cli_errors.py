@@ -36,6 +36,8 @@ def _one_line(r: subprocess.CompletedProcess, status: int, pattern: str) -> None
     (("sim", "--push", "1,0,50,0,-0.1"), 2, "argument --push: need finite numbers"),
     (("sim", "--estimator", "kf-encoders", "--implementation", "python", "--duration", "0.1"), 1,
      "estimator 'kf-encoders' runs inside hkd_controller_step"),
+    (("jump-check", "--robot", "nosuch"), 1, "robots/nosuch/robot.toml: (file): not found; known robots: a1"),
+    (("jump-check", "--motion", "nosuch"), 1, "no such motion file"),
     (("check", "nosuch"), 1, "robots/nosuch/robot.toml: (file): not found"),
     (("check", "--samples", "-1"), 2, "argument --samples: must be >= 1"),
     (("generate", "nosuch"), 1, "robots/nosuch/robot.toml"),

@@ -1,0 +1,126 @@
+"""What a motion's jumps ask of a robot's legs, before anything runs (``hkd jump-check``).
+
+For each flight: the ballistic take-off velocity and touchdown speed (sim/ballistics.py), and for its push and its
+landing the largest GRF the reference asks, |m (g e_z + a)| with a the profile's acceleration over each MPC step
+(sim/jumps.py, the force the reference generator hands the plan), against what the four legs hold within their
+torque limits at that height (:func:`leg_capacity`). A ratio above 1 is a jump the legs cannot follow as asked:
+the plan's torque rows then give less (a push that takes off short, a landing that sinks lower or peaks above the
+torque limits). A segment between two flights (continuous jumping) is both: its falling part lands, its rising
+part pushes.
+
+The capacity is the static one, with the feet under their standing positions: it leaves out the leg's own inertia,
+the impact, and feet placed ahead or behind the hips (which hold less).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from codegen.robot import RobotDescription
+from hkd.abi import GRAVITY
+
+from .ballistics import takeoff_velocity, touchdown_velocity
+from .gaits import Motion
+from .jumps import jump_accelerations, jump_profile, lowest_offset
+from .kinematics import LegKinematics
+
+STEP = 0.01  # s: the MPC step the reference's accelerations are taken over (controller.toml mpc.dt)
+
+
+def leg_capacity(robot: RobotDescription, height_offset: float) -> float:
+    """The vertical GRF (N) the four legs hold within their torque limits with the CoM at ``height_offset`` above
+    standing and each foot under its standing position: sum over legs of min_i tau_max_i / |(J^T e_z)_i|."""
+    kin = LegKinematics(robot)
+    foot, _ = kin.chain(robot.q_default)
+    q, _, _ = kin.inverse(foot - np.array([0.0, 0.0, height_offset]))
+    _, J = kin.chain(q)
+    lever = np.abs(J[:, 2, :])  # d foot_z / d q: the torque per newton of vertical force
+    return float(np.sum(np.min(robot.tau_max / np.maximum(lever, 1e-9), axis=1)))
+
+
+@dataclass(frozen=True)
+class Demand:
+    """The largest force a push or a landing reference asks, relative to what the legs hold where it asks it."""
+
+    time: float  # s, motion time of the step that asks it
+    force: float  # N, |m (g e_z + a)|
+    height_offset: float  # m above the standing CoM height, at that step
+    capacity: float  # N, leg_capacity at that height
+
+    @property
+    def ratio(self) -> float:
+        return self.force / self.capacity
+
+
+@dataclass(frozen=True)
+class JumpDemand:
+    flight: int  # index of the flight segment
+    takeoff_velocity: tuple[float, float]  # (forward, vertical) m/s
+    touchdown_speed: float  # m/s, downwards
+    push: Demand | None  # None: the flight does not follow a four-leg segment
+    landing: Demand | None  # None: the motion ends in the air
+
+
+def jump_demands(robot: RobotDescription, motion: Motion, step: float = STEP) -> list[JumpDemand]:
+    """One JumpDemand per flight segment of ``motion`` (an empty list for a motion without one)."""
+    t = np.arange(0.0, motion.duration, step)
+    seg = np.array([motion.index(x) for x in t])
+    cmd = motion.commands()[seg]
+    lowest = lowest_offset(robot.standing_com_height)
+    at_t = jump_profile(motion, t, seg, cmd[:, 3], cmd[:, 0], lowest, step)
+    az, ax = jump_accelerations(motion, t, seg, cmd[:, 3], cmd[:, 0], lowest, step, at_t)
+    dz, vz = at_t[0], at_t[1]
+    force = robot.mass * np.hypot(GRAVITY + az, ax)
+    out = []
+    for i, s in enumerate(motion.segments):
+        if s.gait != "flight":
+            continue
+        rising, falling = vz >= 0, vz <= 0
+        push = _largest(robot, t, dz, force, (seg == i - 1) & rising) if i > 0 else None
+        landing = _largest(robot, t, dz, force, (seg == i + 1) & falling) if i + 1 < len(motion.segments) else None
+        out.append(JumpDemand(flight=i, takeoff_velocity=(s.vx, takeoff_velocity(s.duration, s.height_offset)),
+                              touchdown_speed=-touchdown_velocity(s.duration, s.height_offset),
+                              push=push, landing=landing))
+    return out
+
+
+def _largest(robot: RobotDescription, t: np.ndarray, dz: np.ndarray, force: np.ndarray, rows: np.ndarray
+             ) -> Demand | None:
+    """The step among ``rows`` whose force is the largest share of the legs' capacity at its height."""
+    if not rows.any():
+        return None
+    idx = np.flatnonzero(rows)
+    capacity = np.array([leg_capacity(robot, float(dz[k])) for k in idx])
+    k = int(np.argmax(force[idx] / capacity))
+    return Demand(time=float(t[idx[k]]), force=float(force[idx[k]]), height_offset=float(dz[idx[k]]),
+                  capacity=float(capacity[k]))
+
+
+def describe(robot: RobotDescription, motion: Motion, demands: list[JumpDemand]) -> str:
+    """A markdown table, one row per flight, and one line with the largest ratio."""
+    if not demands:
+        return f"{motion.name}: no flight segment, nothing to check"
+    lines = [f"# {motion.name} on {robot.name} ({robot.mass:.2f} kg, standing CoM {robot.standing_com_height:.3f} m)",
+             "| flight | take-off vx, vz (m/s) | touchdown (m/s) | push: asks / legs hold (N) | "
+             "landing: asks / legs hold (N) |", "|---|---|---|---|---|"]
+    for d in demands:
+        cells = [_cell(p) for p in (d.push, d.landing)]
+        lines.append(f"| segment {d.flight} | {d.takeoff_velocity[0]:.2f}, {d.takeoff_velocity[1]:.2f} | "
+                     f"{d.touchdown_speed:.2f} | {cells[0]} | {cells[1]} |")
+    worst = max((p for d in demands for p in (d.push, d.landing) if p is not None), key=lambda p: p.ratio,
+                default=None)
+    if worst is not None:
+        verdict = ("within what the legs hold" if worst.ratio <= 1.0 else
+                   f"beyond what the legs hold: expect a short take-off, or a landing that sinks or peaks above "
+                   f"the torque limits")
+        lines.append(f"largest: {worst.ratio:.2f} x the legs' capacity at t = {worst.time:.2f} s, {verdict}")
+    return "\n".join(lines)
+
+
+def _cell(p: Demand | None) -> str:
+    if p is None:
+        return "-"
+    mark = "**" if p.ratio > 1.0 else ""
+    return f"{p.force:.0f} / {p.capacity:.0f} = {mark}{p.ratio:.2f}{mark} at {p.height_offset:+.3f} m"

@@ -1,0 +1,88 @@
+"""``hkd jump-check`` (sim/jump_check.py): what a motion's jumps ask of the legs, against closed forms."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from codegen.robot import load_robot
+from conftest import REPO
+from hkd.abi import GRAVITY
+from sim.ballistics import touchdown_velocity
+from sim.gaits import load_motion
+from sim.jump_check import jump_demands, leg_capacity
+from sim.jumps import lowest_offset
+from sim.kinematics import LegKinematics
+
+
+@pytest.mark.parametrize("robot,motion", [("a1", "leap"), ("a1", "run_jump_run"), ("mini_cheetah", "leap_low")])
+def test_a_landing_asks_the_constant_deceleration_of_its_depth(robot, motion):
+    """The landing brakes from the touchdown speed v to rest over the depth d down to the lowest height, at
+    a = v^2 / 2 d, and the forward speed over the same time: the largest force is m |(a_x, g + a)|."""
+    rb, mo = load_robot(robot), load_motion(motion)
+    (d,) = jump_demands(rb, mo)
+    flight, landing = mo.segments[d.flight], mo.segments[d.flight + 1]
+    v = -touchdown_velocity(flight.duration, flight.height_offset)
+    depth = -lowest_offset(rb.standing_com_height)
+    a = v * v / (2.0 * depth)
+    ax = abs(flight.vx - landing.vx) / (2.0 * depth / v)
+    assert d.touchdown_speed == pytest.approx(v)
+    assert d.landing.force == pytest.approx(rb.mass * math.hypot(GRAVITY + a, ax), rel=0.01)
+    assert d.landing.capacity == pytest.approx(leg_capacity(rb, d.landing.height_offset))
+    assert -depth <= d.landing.height_offset <= 0.0
+
+
+def test_capacity_is_the_weakest_joint_of_each_leg_under_a_vertical_force():
+    """By virtual work a vertical foot force f needs tau_i = f dz/dq_i at each joint: each leg holds the smallest
+    tau_max_i / |dz/dq_i|, with dz/dq_i by finite differences of the foot's position (not the Jacobian)."""
+    rb = load_robot("a1")
+    kin = LegKinematics(rb)
+    foot, _ = kin.chain(rb.q_default)
+    h = 1e-6
+    for offset in (-0.05, 0.0, 0.04):
+        q, _, _ = kin.inverse(foot - np.array([0.0, 0.0, offset]))
+        lever = np.zeros((4, 3))
+        for i in range(3):
+            dq = np.zeros((4, 3))
+            dq[:, i] = h
+            lever[:, i] = (kin.chain(q + dq)[0][:, 2] - kin.chain(q - dq)[0][:, 2]) / (2 * h)
+        expected = np.sum(np.min(rb.tau_max / np.abs(lever), axis=1))
+        assert leg_capacity(rb, offset) == pytest.approx(expected, rel=1e-6)
+
+
+def test_continuous_jumping_lands_then_pushes_in_each_rebound():
+    rb, mo = load_robot("a1"), load_motion("continuous_jumping")
+    demands = jump_demands(rb, mo)
+    assert len(demands) == sum(s.gait == "flight" for s in mo.segments) == 5
+    for before, after in zip(demands, demands[1:]):  # one segment between: its fall lands, its rise pushes
+        assert after.flight == before.flight + 2
+        assert before.landing.time < after.push.time
+        assert mo.index(before.landing.time) == mo.index(after.push.time) == before.flight + 1
+    assert [round(d.takeoff_velocity[1], 2) for d in demands] == sorted(round(d.takeoff_velocity[1], 2)
+                                                                         for d in demands)  # flights grow
+
+
+def test_the_robots_that_cannot_hold_a_landing_are_told():
+    """Solo12's 2.7 N m joints hold ~80 N; A1's leap from 0.27 m lands at 2.3 m/s and needs over twice that for
+    Solo12's 2.5 kg within its landing depth. The Mini Cheetah's lower leap is within its legs."""
+    solo = jump_demands(load_robot("solo12"), load_motion("leap"))[0]
+    cheetah = jump_demands(load_robot("mini_cheetah"), load_motion("leap_low"))[0]
+    assert solo.landing.ratio > 2.0
+    assert cheetah.landing.ratio < 1.0 and cheetah.push.ratio < 1.0
+
+
+def test_the_command_prints_a_table_and_a_verdict(tmp_path):
+    env = {"PYTHONPATH": str(REPO), "OPENBLAS_NUM_THREADS": "1", "PATH": "/usr/bin:/bin"}
+    run = lambda *a: subprocess.run([sys.executable, "-m", "sim.cli", "jump-check", *a], cwd=tmp_path, env=env,  # noqa: E731
+                                    capture_output=True, text=True)
+    r = run("--robot", "solo12", "--motion", "leap")
+    assert r.returncode == 0, r.stderr
+    assert "| segment 2 |" in r.stdout and "beyond what the legs hold" in r.stdout.splitlines()[-1]
+    r = run("--robot", "mini_cheetah", "--motion", "leap_low")
+    assert r.returncode == 0 and "within what the legs hold" in r.stdout.splitlines()[-1]
+    r = run("--motion", "trot")
+    assert r.returncode == 0 and r.stdout.strip() == "trot: no flight segment, nothing to check"
