@@ -22,12 +22,10 @@ from codegen.robot import RobotDescription
 from hkd.abi import GRAVITY
 
 from .ballistics import takeoff_velocity, touchdown_velocity
+from .config import load_config
 from .gaits import Motion
 from .jumps import jump_accelerations, jump_profile, lowest_offset
 from .kinematics import LegKinematics
-
-STEP = 0.01  # s: the MPC step the reference's accelerations are taken over (controller.toml mpc.dt)
-
 
 def leg_capacity(robot: RobotDescription, height_offset: float) -> float:
     """The vertical GRF (N) the four legs hold within their torque limits with the CoM at ``height_offset`` above
@@ -63,8 +61,10 @@ class JumpDemand:
     landing: Demand | None  # None: the motion ends in the air
 
 
-def jump_demands(robot: RobotDescription, motion: Motion, step: float = STEP) -> list[JumpDemand]:
-    """One JumpDemand per flight segment of ``motion`` (an empty list for a motion without one)."""
+def jump_demands(robot: RobotDescription, motion: Motion, step: float | None = None) -> list[JumpDemand]:
+    """One JumpDemand per flight segment of ``motion`` (an empty list for a motion without one). ``step``: the MPC
+    step the accelerations are taken over, controller.toml's mpc.dt by default (what the reference generator uses)."""
+    step = load_config().dt if step is None else step
     t = np.arange(0.0, motion.duration, step)
     seg = np.array([motion.index(x) for x in t])
     cmd = motion.commands()[seg]
@@ -73,11 +73,11 @@ def jump_demands(robot: RobotDescription, motion: Motion, step: float = STEP) ->
     az, ax = jump_accelerations(motion, t, seg, cmd[:, 3], cmd[:, 0], lowest, step, at_t)
     dz, vz = at_t[0], at_t[1]
     force = robot.mass * np.hypot(GRAVITY + az, ax)
+    rising, falling = vz >= 0, vz <= 0
     out = []
     for i, s in enumerate(motion.segments):
         if s.gait != "flight":
             continue
-        rising, falling = vz >= 0, vz <= 0
         push = _largest(robot, t, dz, force, (seg == i - 1) & rising) if i > 0 else None
         landing = _largest(robot, t, dz, force, (seg == i + 1) & falling) if i + 1 < len(motion.segments) else None
         out.append(JumpDemand(flight=i, takeoff_velocity=(s.vx, takeoff_velocity(s.duration, s.height_offset)),
@@ -113,8 +113,8 @@ def describe(robot: RobotDescription, motion: Motion, demands: list[JumpDemand])
                 default=None)
     if worst is not None:
         verdict = ("within what the legs hold" if worst.ratio <= 1.0 else
-                   f"beyond what the legs hold: expect a short take-off, or a landing that sinks or peaks above "
-                   f"the torque limits")
+                   "beyond what the legs hold: expect a short take-off, or a landing that sinks or peaks above the "
+                   "torque limits")
         lines.append(f"largest: {worst.ratio:.2f} x the legs' capacity at t = {worst.time:.2f} s, {verdict}")
     return "\n".join(lines)
 
