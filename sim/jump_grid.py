@@ -15,6 +15,7 @@ import json
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import numpy as np
 from tqdm import tqdm
 
 from codegen.robot import load_robot
@@ -102,6 +103,26 @@ def markdown(rows: list[dict]) -> str:
     return head + "\n".join(lines) + "\n"
 
 
+def summary(rows: list[dict]) -> str:
+    """One line per robot and motion over its cells: falls, the mean flight distance and flight time over what they
+    ask (the shipped cell is one sample of a chaotic outcome; the mean is the steadier figure), the lowest landing,
+    and the landings whose peak GRF is above the capacity."""
+    out = []
+    for key in dict.fromkeys((r["robot"], r["motion"]) for r in rows):
+        cells = [r for r in rows if (r["robot"], r["motion"]) == key]
+        landed = [r for r in cells if r["flight_time"] is not None]
+        line = f"{key[0]} {key[1]}: {sum(r['fell'] for r in cells)} of {len(cells)} fell"
+        if landed:
+            distance = np.mean([r["distance"] for r in landed])
+            flight = np.mean([r["flight_time"] / r["asked"]["flight_time"] for r in landed])
+            low = min(r["landing_min_fraction"] for r in landed if r["landing_min_fraction"] is not None)
+            above = sum(r["landing_peak_grf"] > r["grf_capacity"] for r in landed if r["landing_peak_grf"] is not None)
+            line += (f"; mean flight {distance:.2f} m, {flight:.2f} of the asked time; lowest landing {low:.2f} of "
+                     f"standing; {above} of {len(landed)} landings above the capacity")
+        out.append(line)
+    return "\n".join(out) + "\n"
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m sim.jump_grid", description=__doc__.splitlines()[0])
     ap.add_argument("--robot", action="append", choices=sorted(JUMPS), help="default: both")
@@ -123,7 +144,7 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "grid.json").write_text(json.dumps({"machine": machine_description(),
                                                     "whole_body_com": config.whole_body_com, "rows": rows}, indent=1))
-    text = markdown(rows)
+    text = markdown(rows) + "\n" + summary(rows)
     (args.out / "grid.md").write_text(text)
     print(text)
     falls = sum(r["fell"] for r in rows)
