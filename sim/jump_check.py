@@ -21,7 +21,7 @@ import numpy as np
 from codegen.robot import RobotDescription
 from hkd.abi import GRAVITY
 
-from .ballistics import takeoff_velocity, touchdown_velocity
+from .ballistics import apex_height, takeoff_velocity, touchdown_velocity
 from .config import load_config
 from .gaits import Motion
 from .jumps import jump_accelerations, jump_profile, lowest_offset
@@ -57,6 +57,8 @@ class JumpDemand:
     flight: int  # index of the flight segment
     takeoff_velocity: tuple[float, float]  # (forward, vertical) m/s
     touchdown_speed: float  # m/s, downwards
+    apex: float  # m above the standing CoM height
+    apex_held: float | None  # m: the highest apex whose landing the legs hold (held_apex); None: no landing
     push: Demand | None  # None: the flight does not follow a four-leg segment
     landing: Demand | None  # None: the motion ends in the air
 
@@ -80,10 +82,38 @@ def jump_demands(robot: RobotDescription, motion: Motion, step: float | None = N
             continue
         push = _largest(robot, t, dz, force, (seg == i - 1) & rising) if i > 0 else None
         landing = _largest(robot, t, dz, force, (seg == i + 1) & falling) if i + 1 < len(motion.segments) else None
+        after = motion.segments[i + 1] if i + 1 < len(motion.segments) else None
         out.append(JumpDemand(flight=i, takeoff_velocity=(s.vx, takeoff_velocity(s.duration, s.height_offset)),
                               touchdown_speed=-touchdown_velocity(s.duration, s.height_offset),
+                              apex=apex_height(s.duration, s.height_offset),
+                              apex_held=held_apex(robot, abs(s.vx - after.vx)) if after is not None else None,
                               push=push, landing=landing))
     return out
+
+
+def held_apex(robot: RobotDescription, speed_change: float) -> float:
+    """The highest apex (m above the standing CoM height, where a flight touches down) whose landing the legs hold:
+    the landing reference brakes the touchdown speed v = sqrt(2 g apex) to rest at a = v^2 / 2 d over the depth d
+    down to its lowest height, and the forward ``speed_change`` over the same 2 d / v, so it asks
+    m |(speed_change v / 2 d, g + a)|; the largest v for which that is within leg_capacity at the lowest height."""
+    depth = -lowest_offset(robot.standing_com_height)
+    capacity = leg_capacity(robot, -depth)
+
+    def asks(v: float) -> float:
+        return robot.mass * np.hypot(speed_change * v / (2 * depth), GRAVITY + v * v / (2 * depth))
+
+    if asks(0.0) >= capacity:
+        return 0.0
+    low, high = 0.0, 1.0
+    while asks(high) < capacity:
+        high *= 2.0
+    for _ in range(60):  # bisection: asks grows with v
+        mid = 0.5 * (low + high)
+        if asks(mid) < capacity:
+            low = mid
+        else:
+            high = mid
+    return low * low / (2 * GRAVITY)
 
 
 def _largest(robot: RobotDescription, t: np.ndarray, dz: np.ndarray, force: np.ndarray, rows: np.ndarray
@@ -103,12 +133,13 @@ def describe(robot: RobotDescription, motion: Motion, demands: list[JumpDemand])
     if not demands:
         return f"{motion.name}: no flight segment, nothing to check"
     lines = [f"# {motion.name} on {robot.name} ({robot.mass:.2f} kg, standing CoM {robot.standing_com_height:.3f} m)",
-             "| flight | take-off vx, vz (m/s) | touchdown (m/s) | push: asks / legs hold (N) | "
-             "landing: asks / legs hold (N) |", "|---|---|---|---|---|"]
+             "| flight | take-off vx, vz (m/s) | apex (the legs' landing holds) m | touchdown (m/s) | "
+             "push: asks / legs hold (N) | landing: asks / legs hold (N) |", "|---|---|---|---|---|---|"]
     for d in demands:
         cells = [_cell(p) for p in (d.push, d.landing)]
+        held = "-" if d.apex_held is None else f"{d.apex_held:.2f}"
         lines.append(f"| segment {d.flight} | {d.takeoff_velocity[0]:.2f}, {d.takeoff_velocity[1]:.2f} | "
-                     f"{d.touchdown_speed:.2f} | {cells[0]} | {cells[1]} |")
+                     f"{d.apex:.2f} ({held}) | {d.touchdown_speed:.2f} | {cells[0]} | {cells[1]} |")
     worst = max((p for d in demands for p in (d.push, d.landing) if p is not None), key=lambda p: p.ratio,
                 default=None)
     if worst is not None:

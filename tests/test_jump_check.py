@@ -14,7 +14,7 @@ from conftest import REPO
 from hkd.abi import GRAVITY
 from sim.ballistics import touchdown_velocity
 from sim.gaits import load_motion
-from sim.jump_check import jump_demands, leg_capacity
+from sim.jump_check import held_apex, jump_demands, leg_capacity
 from sim.jumps import lowest_offset
 from sim.kinematics import LegKinematics
 
@@ -86,3 +86,23 @@ def test_the_command_prints_a_table_and_a_verdict(tmp_path):
     assert r.returncode == 0 and "within what the legs hold" in r.stdout.splitlines()[-1]
     r = run("--motion", "trot")
     assert r.returncode == 0 and r.stdout.strip() == "trot: no flight segment, nothing to check"
+
+
+@pytest.mark.parametrize("robot,speed_change", [("a1", 0.0), ("a1", 1.37), ("solo12", 1.37)])
+def test_the_held_apex_lands_at_the_capacity(robot, speed_change):
+    """From the apex it returns the landing's constant deceleration over its depth asks exactly what the legs
+    hold at the lowest height."""
+    rb = load_robot(robot)
+    apex = held_apex(rb, speed_change)
+    v = math.sqrt(2 * GRAVITY * apex)
+    depth = -lowest_offset(rb.standing_com_height)
+    asks = rb.mass * math.hypot(speed_change * v / (2 * depth), GRAVITY + v * v / (2 * depth))
+    assert asks == pytest.approx(leg_capacity(rb, -depth), rel=1e-9)
+
+
+def test_a1s_leap_asks_a_higher_apex_than_its_landing_holds():
+    (d,) = jump_demands(load_robot("a1"), load_motion("leap"))
+    assert d.apex == pytest.approx(0.27)
+    assert d.apex_held < d.apex and d.landing.ratio > 1.0
+    (c,) = jump_demands(load_robot("mini_cheetah"), load_motion("leap_low"))
+    assert c.apex_held > c.apex and c.landing.ratio < 1.0
