@@ -11,6 +11,7 @@ its knee's joint limits allow (:func:`knee_limited_reach`; A1's knee stops at 0.
 from __future__ import annotations
 
 import argparse
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -62,6 +63,7 @@ class Trace:
     knee_margin: Array  # (n, 4) rad from the knee's nearer joint limit
     com_velocity: Array  # (n, 3) the controller's body point (m/s)
     pitch_rate: Array  # (n,) rad/s, body y
+    planned_vz: Array  # (n,) m/s: the published plan's CoM vz at its take-off node (nan: no take-off in its horizon)
 
 
 @dataclass(frozen=True)
@@ -74,6 +76,7 @@ class Summary:
     velocity_at_lift_off: Array  # (2,) forward and vertical velocity (m/s) when the last foot left
     asked_vz: float  # the ballistic take-off vz the flight asks (m/s)
     pitch_rate_at_lift_off: float
+    planned_vz: float  # m/s: the take-off vz of the last plan published before the take-off
 
 
 def run_trace(robot_name: str, motion_name: str, cell: Cell, config: ControllerConfig | None = None
@@ -122,7 +125,8 @@ def _record(loop: ClosedLoop, robot: RobotDescription) -> dict[str, Array]:
                "normal_force": np.array(reading.normal_force, dtype=float),
                "extension": np.linalg.norm(feet, axis=1) / reach,
                "knee_margin": np.minimum(q[:, 2] - robot.q_lower[:, 2], robot.q_upper[:, 2] - q[:, 2]),
-               "com_velocity": m.body[9:12].copy(), "pitch_rate": m.body[7], "segment": loop.motion.index(m.t)}
+               "com_velocity": m.body[9:12].copy(), "pitch_rate": m.body[7], "segment": loop.motion.index(m.t),
+               "planned_vz": _planned_takeoff_vz(loop.controller.plan)}
         for f, v in row.items():
             rows[f].append(v)
         return log(t, m, tau, reading)
@@ -130,6 +134,15 @@ def _record(loop: ClosedLoop, robot: RobotDescription) -> dict[str, Array]:
     loop.physics_steps, loop.log = traced_steps, traced_log
     loop.run()
     return {f: np.array(v) for f, v in rows.items()}
+
+
+def _planned_takeoff_vz(plan) -> float:
+    """The plan's CoM vz at its first node with no foot in contact after one with a foot in contact (nan: none)."""
+    if plan is None:
+        return math.nan
+    air = plan.contacts.sum(axis=1) == 0
+    starts = np.flatnonzero(air[1:] & ~air[:-1]) + 1
+    return float(plan.X[starts[0], 11]) if starts.size else math.nan
 
 
 def _summarise(tr: Trace, robot: RobotDescription, motion: Motion, i_flight: int, takeoff: float) -> Summary:
@@ -151,7 +164,9 @@ def _summarise(tr: Trace, robot: RobotDescription, motion: Motion, i_flight: int
                    delivered_ratio=float(tr.delivered_force[second_half, 2].sum()) / max(planned, 1e-9),
                    velocity_at_lift_off=np.array([np.hypot(*tr.com_velocity[last, :2]), tr.com_velocity[last, 2]]),
                    asked_vz=takeoff_velocity(flight.duration, push.height_offset),
-                   pitch_rate_at_lift_off=float(tr.pitch_rate[last]))
+                   pitch_rate_at_lift_off=float(tr.pitch_rate[last]),
+                   planned_vz=float(tr.planned_vz[before][np.isfinite(tr.planned_vz[before])][-1])
+                   if np.isfinite(tr.planned_vz[before]).any() else math.nan)
 
 
 def describe(robot: RobotDescription, s: Summary) -> str:
@@ -159,8 +174,8 @@ def describe(robot: RobotDescription, s: Summary) -> str:
     lines = [f"take-off on the schedule at {s.takeoff:.3f} s; plan's vertical impulse delivered over the push's "
              f"second half: {100 * s.delivered_ratio:.0f} %",
              f"velocity when the last foot left: forward {s.velocity_at_lift_off[0]:.2f}, vertical "
-             f"{s.velocity_at_lift_off[1]:.2f} m/s (the flight asks vz {s.asked_vz:.2f}); pitch rate "
-             f"{s.pitch_rate_at_lift_off:+.2f} rad/s",
+             f"{s.velocity_at_lift_off[1]:.2f} m/s (the flight asks vz {s.asked_vz:.2f}, the last plan before the "
+             f"take-off planned {s.planned_vz:.2f}); pitch rate {s.pitch_rate_at_lift_off:+.2f} rad/s",
              "| leg | left the ground, before the schedule (ms) | extension of the knee-limited reach "
              "| knee from its stop (rad) |", "|---|---|---|---|"]
     for j, name in enumerate(legs):

@@ -53,6 +53,9 @@ def test_a1_leap_push_is_delivered():
     assert np.all((early >= 0) & (early <= MAX_EARLY_TAKEOFF)), describe(robot, s)
     assert s.velocity_at_lift_off[1] == pytest.approx(s.asked_vz, rel=0.05), describe(robot, s)
     assert trace.t[0] < s.takeoff < trace.t[-1]
+    # the last plan before the take-off aims at the flight's vz (2.11 of 1.98 m/s measured on 2026-12-24); its
+    # forward speed (1.4 m/s) or height in that place would miss by a third
+    assert s.planned_vz == pytest.approx(s.asked_vz, rel=0.1), describe(robot, s)
 
 
 @pytest.mark.parametrize("motion,least", [("leap_low", 0.95), ("run_jump_run_low", 0.9)])
