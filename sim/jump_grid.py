@@ -83,12 +83,14 @@ def run_cell(robot_name: str, motion_name: str, cell: Cell, config: ControllerCo
             "flight_time": first["flight_time"] if first else None,
             "landing_min_fraction": low / standing if low is not None else None,
             "landing_peak_grf": first["landing_force_N"] if first else None,
-            "grf_capacity": leg_capacity(robot, (low - standing) if low is not None else 0.0)}
+            "grf_capacity": leg_capacity(robot, (low - standing) if low is not None else 0.0),
+            "links_on_ground": {k: v for k, v in m["link_contact_s"].items() if v > 0}}
 
 
 def markdown(rows: list[dict]) -> str:
     head = ("| robot | motion | change | result | peak (asked) m | distance (asked) m | flight (asked) s "
-            "| landing min / standing | landing peak GRF / capacity N |\n|---|---|---|---|---|---|---|---|---|\n")
+            "| landing min / standing | landing peak GRF / capacity N | other links on the floor (s) |\n"
+            "|---|---|---|---|---|---|---|---|---|---|\n")
 
     def f(v, fmt):
         return "—" if v is None else format(v, fmt)
@@ -99,14 +101,19 @@ def markdown(rows: list[dict]) -> str:
                      f"| {f(r['peak_height'], '.2f')} ({a['apex']:.2f}) | {f(r['distance'], '.2f')} "
                      f"({a['distance']:.2f}) | {f(r['flight_time'], '.2f')} ({a['flight_time']:.2f}) "
                      f"| {f(r['landing_min_fraction'], '.2f')} | {f(r['landing_peak_grf'], '.0f')} / "
-                     f"{r['grf_capacity']:.0f} |")
+                     f"{r['grf_capacity']:.0f} | {_links(r.get('links_on_ground', {}))} |")
     return head + "\n".join(lines) + "\n"
+
+
+def _links(links: dict) -> str:
+    return ", ".join(f"{k} {v:.3f}" for k, v in links.items()) or "—"
 
 
 def summary(rows: list[dict]) -> str:
     """One line per robot and motion over its cells: falls, the mean flight distance and flight time over what they
     ask (the shipped cell is one sample of a chaotic outcome; the mean is the steadier figure), the lowest landing,
-    and the landings whose peak GRF is above the capacity."""
+    the landings whose peak GRF is above the capacity, and the cells where links other than the feet touched the
+    floor (knees, in the leaps' landings)."""
     out = []
     for key in dict.fromkeys((r["robot"], r["motion"]) for r in rows):
         cells = [r for r in rows if (r["robot"], r["motion"]) == key]
@@ -117,8 +124,10 @@ def summary(rows: list[dict]) -> str:
             flight = np.mean([r["flight_time"] / r["asked"]["flight_time"] for r in landed])
             low = min(r["landing_min_fraction"] for r in landed if r["landing_min_fraction"] is not None)
             above = sum(r["landing_peak_grf"] > r["grf_capacity"] for r in landed if r["landing_peak_grf"] is not None)
+            kneeling = sum(bool(r.get("links_on_ground")) for r in cells)
             line += (f"; mean flight {distance:.2f} m, {flight:.2f} of the asked time; lowest landing {low:.2f} of "
-                     f"standing; {above} of {len(landed)} landings above the capacity")
+                     f"standing; {above} of {len(landed)} landings above the capacity; other links on the floor in "
+                     f"{kneeling} of {len(cells)}")
         out.append(line)
     return "\n".join(out) + "\n"
 

@@ -11,7 +11,7 @@ import pytest
 
 from sim.closed_loop import SimOptions, run
 from sim.gaits import load_motion
-from sim.jump_grid import GRID, JUMPS, run_cell, summary
+from sim.jump_grid import GRID, JUMPS, markdown, run_cell, summary
 
 LEAPS = [(robot, JUMPS[robot][0], cell) for robot in sorted(JUMPS) for cell in GRID]
 # Mini Cheetah: 3 of 10 fell until 2026-12-20, in the bound after the landing. The re-timed clock had put a replan
@@ -89,10 +89,15 @@ def test_leap_landings_keep_the_knees_off_the_ground(robot, motion):
 
 
 def test_the_summary_averages_the_cells_that_landed():
-    def row(cell, fell, distance=None, flight=None, low=None, grf=None):
-        return {"robot": "a1", "motion": "leap", "cell": cell, "fell": fell, "distance": distance,
-                "flight_time": flight, "asked": {"flight_time": 0.5}, "landing_min_fraction": low,
-                "landing_peak_grf": grf, "grf_capacity": 700.0}
-    rows = [row("x", False, 0.6, 0.4, 0.8, 800.0), row("y", True), row("z", False, 0.4, 0.5, 0.7, 600.0)]
+    def row(cell, fell, distance=None, flight=None, low=None, grf=None, links=None):
+        return {"robot": "a1", "motion": "leap", "cell": cell, "fell": fell, "distance": distance, "peak_height": None,
+                "flight_time": flight, "asked": {"flight_time": 0.5, "apex": 0.52, "distance": 0.6},
+                "landing_min_fraction": low,
+                "landing_peak_grf": grf, "grf_capacity": 700.0, "links_on_ground": links or {}}
+    rows = [row("x", False, 0.6, 0.4, 0.8, 800.0, {"RR_calf": 0.016}), row("y", True),
+            row("z", False, 0.4, 0.5, 0.7, 600.0)]
     assert summary(rows) == ("a1 leap: 1 of 3 fell; mean flight 0.50 m, 0.90 of the asked time; lowest landing "
-                             "0.70 of standing; 1 of 2 landings above the capacity\n")
+                             "0.70 of standing; 1 of 2 landings above the capacity; other links on the floor in 1 "
+                             "of 3\n")
+    table = markdown(rows).splitlines()
+    assert table[2].endswith("| RR_calf 0.016 |") and table[4].endswith("| — |")
