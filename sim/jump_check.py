@@ -14,6 +14,7 @@ the impact, and feet placed ahead or behind the hips (which hold less).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +27,7 @@ from .config import load_config
 from .gaits import Motion
 from .jumps import jump_accelerations, jump_profile, lowest_offset
 from .kinematics import LegKinematics
+
 
 def leg_capacity(robot: RobotDescription, height_offset: float) -> float:
     """The vertical GRF (N) the four legs hold within their torque limits with the CoM at ``height_offset`` above
@@ -80,14 +82,13 @@ def jump_demands(robot: RobotDescription, motion: Motion, step: float | None = N
     for i, s in enumerate(motion.segments):
         if s.gait != "flight":
             continue
-        push = _largest(robot, t, dz, force, (seg == i - 1) & rising) if i > 0 else None
-        landing = _largest(robot, t, dz, force, (seg == i + 1) & falling) if i + 1 < len(motion.segments) else None
-        after = motion.segments[i + 1] if i + 1 < len(motion.segments) else None
+        lands = i + 1 < len(motion.segments)
         out.append(JumpDemand(flight=i, takeoff_velocity=(s.vx, takeoff_velocity(s.duration, s.height_offset)),
                               touchdown_speed=-touchdown_velocity(s.duration, s.height_offset),
                               apex=apex_height(s.duration, s.height_offset),
-                              apex_held=held_apex(robot, abs(s.vx - after.vx)) if after is not None else None,
-                              push=push, landing=landing))
+                              apex_held=held_apex(robot, abs(s.vx - motion.segments[i + 1].vx)) if lands else None,
+                              push=_largest(robot, t, dz, force, (seg == i - 1) & rising) if i > 0 else None,
+                              landing=_largest(robot, t, dz, force, (seg == i + 1) & falling) if lands else None))
     return out
 
 
@@ -95,25 +96,16 @@ def held_apex(robot: RobotDescription, speed_change: float) -> float:
     """The highest apex (m above the standing CoM height, where a flight touches down) whose landing the legs hold:
     the landing reference brakes the touchdown speed v = sqrt(2 g apex) to rest at a = v^2 / 2 d over the depth d
     down to its lowest height, and the forward ``speed_change`` over the same 2 d / v, so it asks
-    m |(speed_change v / 2 d, g + a)|; the largest v for which that is within leg_capacity at the lowest height."""
+    m |(speed_change v / 2 d, g + a)|; the largest v for which that is within leg_capacity C at the lowest height.
+    With u = v^2, k = 1 / 2 d, s = speed_change k: k^2 u^2 + (s^2 + 2 g k) u + g^2 - (C / m)^2 = 0."""
     depth = -lowest_offset(robot.standing_com_height)
-    capacity = leg_capacity(robot, -depth)
-
-    def asks(v: float) -> float:
-        return robot.mass * np.hypot(speed_change * v / (2 * depth), GRAVITY + v * v / (2 * depth))
-
-    if asks(0.0) >= capacity:
+    held = leg_capacity(robot, -depth) / robot.mass  # C / m
+    if held <= GRAVITY:
         return 0.0
-    low, high = 0.0, 1.0
-    while asks(high) < capacity:
-        high *= 2.0
-    for _ in range(60):  # bisection: asks grows with v
-        mid = 0.5 * (low + high)
-        if asks(mid) < capacity:
-            low = mid
-        else:
-            high = mid
-    return low * low / (2 * GRAVITY)
+    k = 1.0 / (2.0 * depth)
+    b = (speed_change * k) ** 2 + 2.0 * GRAVITY * k
+    u = (math.sqrt(b * b - 4.0 * k * k * (GRAVITY ** 2 - held ** 2)) - b) / (2.0 * k * k)
+    return u / (2.0 * GRAVITY)
 
 
 def _largest(robot: RobotDescription, t: np.ndarray, dz: np.ndarray, force: np.ndarray, rows: np.ndarray

@@ -160,13 +160,13 @@ def _summarise(tr: Trace, robot: RobotDescription, motion: Motion, i_flight: int
     planned = float(tr.plan_force[second_half, 2].sum())
     push = motion.segments[i_flight - 1]
     flight = motion.segments[i_flight]
+    plans_vz = tr.planned_vz[before][np.isfinite(tr.planned_vz[before])]  # the plans published before the take-off
     return Summary(takeoff=takeoff, lift_off=lift, extension_at_lift_off=ext, knee_margin_at_lift_off=margin,
                    delivered_ratio=float(tr.delivered_force[second_half, 2].sum()) / max(planned, 1e-9),
                    velocity_at_lift_off=np.array([np.hypot(*tr.com_velocity[last, :2]), tr.com_velocity[last, 2]]),
                    asked_vz=takeoff_velocity(flight.duration, push.height_offset),
                    pitch_rate_at_lift_off=float(tr.pitch_rate[last]),
-                   planned_vz=float(tr.planned_vz[before][np.isfinite(tr.planned_vz[before])][-1])
-                   if np.isfinite(tr.planned_vz[before]).any() else math.nan)
+                   planned_vz=float(plans_vz[-1]) if plans_vz.size else math.nan)
 
 
 def describe(robot: RobotDescription, s: Summary) -> str:
