@@ -166,8 +166,9 @@ class ReferenceGenerator:
                     if end <= self.N:  # v_ref T_stance / 2 as the reference's travel over the stance: a push that
                         # speeds up puts the foot under its mid-stance hip, not behind it
                         t_st, v_mean = (end - k) * self.dt, body[k:end, 9:11].mean(axis=0)
-                    else:
-                        t_st, v_mean = self.motion.stance_time(t0 + k * self.dt), v_ref
+                    else:  # the stance's gait at its first step's middle, where the schedule samples it (at
+                        # t0 + k dt, up to half a step before a touchdown, it read the flight's duration)
+                        t_st, v_mean = self.motion.stance_time(t0 + (k + 0.5) * self.dt), v_ref
                     xy = raibert_foothold(hip, v_ref, v_meas if self.feedback else v_ref, t_st,
                                           body[k, 5] - self.ground, v_mean)
                     foot = np.array([xy[0], xy[1], self.ground + r])

@@ -301,3 +301,27 @@ def test_a_push_that_speeds_up_plants_its_feet_under_the_mid_stance_hips():
             assert np.all(np.abs(foot - hip.mean(axis=0)) < 2.4 * gen.dt), (j, foot, hip)
             checked += 1
     assert checked >= 2, "no stance through the push inside the horizon"
+
+
+def test_a_landing_foothold_past_the_horizon_does_not_depend_on_where_the_touchdown_falls_in_a_step():
+    """A stance that outlasts the horizon takes its stance time from the gait at its first step's middle, where the
+    schedule samples the contacts. Read at the node's own time, a touchdown up to half a step after it read the
+    flight's duration (0.44 s) instead of the landing's (0.15 s): A1's run-jump-run landing footholds jumped 0.35 m
+    ahead between replans and the plans took off 10 % short to reach them (2026-12-24, docs/measurements.md)."""
+    rb, motion = robot("a1"), load_motion("run_jump_run")
+    gen = ReferenceGenerator(rb, motion, compiled("a1"), feedback=False)
+    flight = next(i for i, s in enumerate(motion.segments) if s.gait == "flight")
+    touchdown = motion.starts[flight] + motion.segments[flight].duration
+    x = standing_state(rb)
+    x[9] = 2.4
+    ahead = []
+    for phase in (0.25, 0.75):  # the touchdown a quarter and three quarters of a step after a node's time
+        t0 = touchdown - 0.4 - phase * gen.dt  # in the flight; the landing ends past the horizon
+        contacts, refs = gen(t0, x)
+        k = int(np.argmax(contacts.sum(axis=1) == NLEG))  # the landing's first node
+        assert k > 0 and contacts[k - 1].sum() == 0 and contacts[-1].sum() == NLEG, (phase, k)
+        body = refs[k, REF.body.slice]
+        ahead.append(refs[k, REF.foothold.slice].reshape(NLEG, 3)[:, 0] - gen.nominal[:, 0])  # foot - hip, yaw 0
+        # v T / 2 of the landing's own segment (0.15 s), not of the flight
+        np.testing.assert_allclose(ahead[-1], 0.5 * motion.segments[flight + 1].duration * body[9], atol=1e-9)
+    np.testing.assert_allclose(ahead[0], ahead[1], atol=0.01)

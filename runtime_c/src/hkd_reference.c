@@ -117,7 +117,9 @@ static void footholds(const hkd_controller* c, const int* contacts, double t0, c
       const double* b = c->body + HKD_NB * k;
       const double cy = cos(b[2]), sy = sin(b[2]);
       const double hip[2] = {b[3] + cy * nominal[0] - sy * nominal[1], b[4] + sy * nominal[0] + cy * nominal[1]};
-      const double stance = end <= N ? (end - k) * dt : hkd_controller_stance_time(c, t0 + k * dt);
+      /* past the horizon: the stance's gait at its first step's middle, where the schedule samples it (at t0 + k dt,
+       * up to half a step before a touchdown, it read the flight's duration) */
+      const double stance = end <= N ? (end - k) * dt : hkd_controller_stance_time(c, t0 + (k + 0.5) * dt);
       const double height = b[5] - ground;
       const double gain = sqrt((height > 0.0 ? height : 0.0) / HKD_GRAVITY);
       for (int a = 0; a < 2; ++a) {
