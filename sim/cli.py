@@ -1,6 +1,6 @@
 """``hkd``, the toolchain's one command: the code-generation commands of :mod:`codegen.cli` (robot import,
-generate, check, bench) plus the simulator's (``hkd sim``, ``hkd motions``, ``hkd jump-check``). Each command
-imports what it needs when it runs."""
+generate, check, bench) plus the simulator's (``hkd sim``, ``hkd motions``, ``hkd jump-check``,
+``hkd ocp-sensitivity``). Each command imports what it needs when it runs."""
 
 from __future__ import annotations
 
@@ -34,6 +34,16 @@ def _push(text: str) -> tuple[float, tuple[float, float, float], float]:
     if not all(math.isfinite(v) for v in (t, fx, fy, fz, dur)) or t < 0 or dur <= 0:
         raise argparse.ArgumentTypeError(f"need finite numbers, T >= 0 and DURATION > 0, got {text!r}")
     return t, (fx, fy, fz), dur
+
+
+def _factors(text: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+    if not all(v > 0 and v == v and v != float("inf") for v in values):
+        raise argparse.ArgumentTypeError(f"every factor must be a positive finite number, got {text!r}")
+    return values
 
 
 def _duration(text: str) -> float:
@@ -201,6 +211,23 @@ def cmd_jump_check(a: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_ocp_sensitivity(a: argparse.Namespace) -> int:
+    from codegen.robot import load_robot
+
+    from .gaits import load_motion
+    from .ocp_sensitivity import capture, describe, sweep
+
+    robot, motion = load_robot(a.robot), load_motion(a.motion)
+    if not 0.0 <= a.at < motion.duration:
+        raise UserError(f"--at {a.at:g}: not a time of {motion.name} (0 to {motion.duration:.2f} s)")
+    try:
+        moment = capture(robot.name, motion, a.at)
+    except ValueError as e:  # the run fell or ended before that replan
+        raise UserError(str(e)) from None
+    print(describe(moment, sweep(moment, a.factors)))
+    return 0
+
+
 def cmd_export_c(a: argparse.Namespace) -> int:
     from pathlib import Path
 
@@ -314,6 +341,14 @@ def main(argv: list[str] | None = None) -> int:
     jc.add_argument("--robot", default="a1")
     jc.add_argument("--motion", default="leap", help="name in sim/motions/ or a path to a motion TOML")
     jc.set_defaults(func=cmd_jump_check)
+    os_ = sub.add_parser("ocp-sensitivity", help="which cost term shapes a plan: one replan of the closed loop solved to "
+                                                "convergence with each weight group scaled, and the plan's take-off")
+    os_.add_argument("--robot", default="a1")
+    os_.add_argument("--motion", default="run_jump_run", help="name in sim/motions/ or a path to a motion TOML")
+    os_.add_argument("--at", type=float, required=True, help="s: the first replan at or after this motion time")
+    os_.add_argument("--factors", type=_factors, default=(0.1, 10.0),
+                     help="comma-separated factors each weight group is scaled by (default 0.1,10)")
+    os_.set_defaults(func=cmd_ocp_sensitivity)
     ex = sub.add_parser("export-c", help="write a C header with the controller configuration and a motion, for a "
                                          "C program on hkd_controller.h (examples/mujoco_c)")
     ex.add_argument("--robot", default="a1")
