@@ -20,13 +20,12 @@ LEAPS = [(robot, JUMPS[robot][0], cell) for robot in sorted(JUMPS) for cell in G
 # The A1's last fall (apex -20 %) came from its push's dip: the smoothstep down asked 1.0 g, the plan gave the feet
 # no force, and the rear feet drifted 6 cm off the ground in the stance before the stroke (sim/jumps.py, _dip_depth).
 RUN_JUMP_RUN_CELLS = [(robot, JUMPS[robot][1], cell) for robot in sorted(JUMPS) for cell in GRID]
-# One A1 cell lands but misses a bound (measured on the AMD VM, docs/measurements.md). It must still land; its bound
-# is an expected failure, and a cell that meets it again fails the test until it leaves this list. (Flight -0.04 s
-# flew 0.26 s of 0.40 s until the push was shortened to 0.2 s, inside the legs' reach, on 2026-12-24: 0.35 s.)
-SHORT_OF_TARGET = {
-    ("a1", "apex +20 %"): "the landing from the 0.57 m apex sinks to 69 % of the standing height (70 % asked); its "
-                          "peak GRF, 927 N, is above the 698 N the torque limits hold",
-}
+# A cell that lands but misses a bound goes here with the reason (measured on the AMD VM, docs/measurements.md): it
+# must still land, its bound is an expected failure, and a listed cell that meets it again fails the test until it
+# leaves the list. None is listed since 2026-12-24. A1's flight -0.04 s flew 0.26 s of 0.40 s until its push was
+# shortened to 0.2 s, inside the legs' reach (0.35 s); its apex +20 % sank to 0.685 of the standing height until the
+# push ended 1 cm lower, inside the knees' reach (0.77).
+SHORT_OF_TARGET: dict[tuple[str, str], str] = {}
 
 
 @pytest.mark.parametrize("robot,motion,cell", LEAPS, ids=[f"{r}-{c.name}" for r, _, c in LEAPS])
