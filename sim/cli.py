@@ -41,7 +41,7 @@ def _factors(text: str) -> tuple[float, ...]:
         values = tuple(float(v) for v in text.split(","))
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
-    if not all(v > 0 and v == v and v != float("inf") for v in values):
+    if not all(v > 0 and math.isfinite(v) for v in values):
         raise argparse.ArgumentTypeError(f"every factor must be a positive finite number, got {text!r}")
     return values
 
@@ -224,7 +224,7 @@ def cmd_ocp_sensitivity(a: argparse.Namespace) -> int:
         moment = capture(robot.name, motion, a.at)
     except ValueError as e:  # the run fell or ended before that replan
         raise UserError(str(e)) from None
-    print(describe(moment, sweep(moment, a.factors)))
+    print(describe(moment, sweep(moment, a.factors) if a.factors else sweep(moment)))
     return 0
 
 
@@ -346,7 +346,7 @@ def main(argv: list[str] | None = None) -> int:
     os_.add_argument("--robot", default="a1")
     os_.add_argument("--motion", default="run_jump_run", help="name in sim/motions/ or a path to a motion TOML")
     os_.add_argument("--at", type=float, required=True, help="s: the first replan at or after this motion time")
-    os_.add_argument("--factors", type=_factors, default=(0.1, 10.0),
+    os_.add_argument("--factors", type=_factors, default=None,
                      help="comma-separated factors each weight group is scaled by (default 0.1,10)")
     os_.set_defaults(func=cmd_ocp_sensitivity)
     ex = sub.add_parser("export-c", help="write a C header with the controller configuration and a motion, for a "

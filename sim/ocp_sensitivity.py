@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from hkd.abi import REF, W, WT
+from hkd.abi import REF, W, WT, X
 from hkd.solver import MPC
 
 from .closed_loop import ClosedLoop, SimOptions
@@ -114,9 +114,9 @@ def solve(moment: Moment, w: Array, w_terminal: Array, label: str) -> Outcome:
                        np.full(3, np.nan))
     flight = np.flatnonzero(plan.contacts.sum(axis=1) == 0)
     node = int(flight[0]) if flight.size else len(plan.X) - 1
-    v = slice(REF.body.offset + 9, REF.body.offset + 12)  # the body reference's velocity, as the state's
-    return Outcome(label, info.status_name, info.iterations, info.cost, node, plan.X[node, 9:12].copy(),
-                   moment.refs[node, v].copy())
+    v = X.velocity.slice  # the body reference is laid out as the state's body part
+    return Outcome(label, info.status_name, info.iterations, info.cost, node, plan.X[node, v].copy(),
+                   moment.refs[node, REF.body.offset:][v].copy())
 
 
 def sweep(moment: Moment, factors: tuple[float, ...] = FACTORS) -> list[Outcome]:
