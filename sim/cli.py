@@ -76,6 +76,7 @@ def cmd_sim(a: argparse.Namespace) -> int:
 
     from .closed_loop import ClosedLoop, Push, SimOptions
     from .gaits import load_motion
+    from .jump_check import capacity_note
     from .report import VideoRecorder, write_metrics, write_plots
 
     from .plant import parse_plant_args
@@ -118,6 +119,9 @@ def cmd_sim(a: argparse.Namespace) -> int:
     if frame_callbacks:
         opts.frame_callback = lambda t, model, data: [f(t, model, data) for f in frame_callbacks]
     loop = ClosedLoop(opts, robot)  # refuses a motion it cannot start before the progress bar appears
+    note = capacity_note(robot, motion)  # after every input check: a user error stays one line
+    if note:
+        print(f"hkd sim: note: {note}", file=sys.stderr)
     bar = tqdm(total=round(duration, 3), unit="sim s", desc=f"{a.robot} {motion.name}", bar_format=
                "{l_bar}{bar}| {n:.2f}/{total:.2f} sim s [{elapsed}<{remaining}]")
     opts.progress = lambda dt: bar.update(min(dt, bar.total - bar.n))  # float steps may overshoot the total

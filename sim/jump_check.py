@@ -142,6 +142,22 @@ def describe(robot: RobotDescription, motion: Motion, demands: list[JumpDemand])
     return "\n".join(lines)
 
 
+def capacity_note(robot: RobotDescription, motion: Motion) -> str | None:
+    """One line when a jump of ``motion`` asks more than ``robot``'s legs hold (the largest push or landing ratio
+    above 1), for ``hkd sim`` to print before it runs; None when every jump is within the capacity."""
+    worst, kind = None, ""
+    for d in jump_demands(robot, motion):
+        for name, p in (("push", d.push), ("landing", d.landing)):
+            if p is not None and p.ratio > 1.0 and (worst is None or p.ratio > worst.ratio):
+                worst, kind = p, name
+    if worst is None:
+        return None
+    return (f"{motion.name}: its {kind} at t = {worst.time:.2f} s asks {worst.ratio:.2f} x what {robot.name}'s legs "
+            f"hold within their torque limits ({worst.force:.0f} of {worst.capacity:.0f} N); expect "
+            f"{'a short take-off' if kind == 'push' else 'a landing that sinks or peaks above the torque limits'} "
+            f"(hkd jump-check --robot {robot.name} --motion {motion.name})")
+
+
 def _cell(p: Demand | None) -> str:
     if p is None:
         return "-"

@@ -14,7 +14,7 @@ from conftest import REPO
 from hkd.abi import GRAVITY
 from sim.ballistics import touchdown_velocity
 from sim.gaits import load_motion
-from sim.jump_check import held_apex, jump_demands, leg_capacity
+from sim.jump_check import capacity_note, held_apex, jump_demands, leg_capacity
 from sim.jumps import lowest_offset
 from sim.kinematics import LegKinematics
 
@@ -86,6 +86,24 @@ def test_the_command_prints_a_table_and_a_verdict(tmp_path):
     assert r.returncode == 0 and "within what the legs hold" in r.stdout.splitlines()[-1]
     r = run("--motion", "trot")
     assert r.returncode == 0 and r.stdout.strip() == "trot: no flight segment, nothing to check"
+
+
+def test_hkd_sim_notes_a_jump_beyond_the_legs_before_it_runs(tmp_path):
+    """The note names the motion, the phase, the ratio jump-check computes and the command that explains it; a
+    motion within the legs (or without a jump) gets none."""
+    solo = load_robot("solo12")
+    (d,) = jump_demands(solo, load_motion("run_jump_run"))
+    note = capacity_note(solo, load_motion("run_jump_run"))
+    assert note is not None and f"landing at t = {d.landing.time:.2f} s asks {d.landing.ratio:.2f} x" in note
+    assert "hkd jump-check --robot solo12 --motion run_jump_run" in note
+    assert capacity_note(load_robot("mini_cheetah"), load_motion("leap_low")) is None
+    assert capacity_note(load_robot("a1"), load_motion("trot")) is None
+    env = {"PYTHONPATH": str(REPO), "OPENBLAS_NUM_THREADS": "1", "PATH": "/usr/bin:/bin", "MUJOCO_GL": "disable"}
+    r = subprocess.run([sys.executable, "-m", "sim.cli", "sim", "--robot", "solo12", "--motion", "run_jump_run",
+                        "--duration", "0.02", "--out", str(tmp_path / "out")], cwd=tmp_path, env=env,
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert f"hkd sim: note: {note}" in r.stderr.splitlines()
 
 
 @pytest.mark.parametrize("robot,speed_change", [("a1", 0.0), ("a1", 1.37), ("solo12", 1.37)])
