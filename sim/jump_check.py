@@ -132,9 +132,9 @@ def describe(robot: RobotDescription, motion: Motion, demands: list[JumpDemand])
         held = "-" if d.apex_held is None else f"{d.apex_held:.2f}"
         lines.append(f"| segment {d.flight} | {d.takeoff_velocity[0]:.2f}, {d.takeoff_velocity[1]:.2f} | "
                      f"{d.apex:.2f} ({held}) | {d.touchdown_speed:.2f} | {cells[0]} | {cells[1]} |")
-    worst = max((p for d in demands for p in (d.push, d.landing) if p is not None), key=lambda p: p.ratio,
-                default=None)
-    if worst is not None:
+    largest = largest_demand(demands)
+    if largest is not None:
+        worst = largest[1]
         verdict = ("within what the legs hold" if worst.ratio <= 1.0 else
                    "beyond what the legs hold: expect a short take-off, or a landing that sinks or peaks above the "
                    "torque limits")
@@ -142,16 +142,19 @@ def describe(robot: RobotDescription, motion: Motion, demands: list[JumpDemand])
     return "\n".join(lines)
 
 
+def largest_demand(demands: list[JumpDemand]) -> tuple[str, Demand] | None:
+    """("push" or "landing", its Demand) with the largest ratio over every flight; None without any."""
+    return max(((name, p) for d in demands for name, p in (("push", d.push), ("landing", d.landing))
+                if p is not None), key=lambda item: item[1].ratio, default=None)
+
+
 def capacity_note(robot: RobotDescription, motion: Motion) -> str | None:
     """One line when a jump of ``motion`` asks more than ``robot``'s legs hold (the largest push or landing ratio
     above 1), for ``hkd sim`` to print before it runs; None when every jump is within the capacity."""
-    worst, kind = None, ""
-    for d in jump_demands(robot, motion):
-        for name, p in (("push", d.push), ("landing", d.landing)):
-            if p is not None and p.ratio > 1.0 and (worst is None or p.ratio > worst.ratio):
-                worst, kind = p, name
-    if worst is None:
+    largest = largest_demand(jump_demands(robot, motion))
+    if largest is None or largest[1].ratio <= 1.0:
         return None
+    kind, worst = largest
     return (f"{motion.name}: its {kind} at t = {worst.time:.2f} s asks {worst.ratio:.2f} x what {robot.name}'s legs "
             f"hold within their torque limits ({worst.force:.0f} of {worst.capacity:.0f} N); expect "
             f"{'a short take-off' if kind == 'push' else 'a landing that sinks or peaks above the torque limits'} "

@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 from sim.closed_loop import Push, SimOptions, run
+from sim.gaits import load_motion
 
 PUSH_AT, PUSH_FOR, DURATION = 2.0, 0.1, 5.0
 DIRECTIONS = {"+x": (1.0, 0.0), "-x": (-1.0, 0.0), "+y": (0.0, 1.0), "-y": (0.0, -1.0)}
-COMMAND = {"trot": 0.5, "bound": 1.0}  # m/s, sim/motions/trot.toml and bound.toml after their first segments
 # N s per direction (+x, -x, +y, -y), about half the largest survived
 IMPULSES = {
     ("a1", "trot"): (17, 20, 12, 12),  # survived 33.5 / >= 41.2 / 24.5 / 25.1 (make compare)
@@ -44,7 +44,7 @@ def test_a_push_is_rejected(robot, motion, direction, impulse):
     yaw = r.x[last, 2]
     vx, vy = r.x[last, 9], r.x[last, 10]
     v = np.array([np.mean(np.cos(yaw) * vx + np.sin(yaw) * vy), np.mean(-np.sin(yaw) * vx + np.cos(yaw) * vy)])
-    command = COMMAND[motion]
+    command = load_motion(motion).segment(DURATION - 0.5).vx  # the motion file's speed in the last second
     assert abs(v[0] - command) <= 0.15 * command, f"forward speed {v[0]:.3f} m/s in the last second"
     assert abs(v[1]) <= 0.1, f"sideways speed {v[1]:.3f} m/s in the last second"
     assert np.isfinite(r.x).all()
