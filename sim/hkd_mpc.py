@@ -29,6 +29,30 @@ def next_touchdowns(plan: Plan) -> np.ndarray:
     return out
 
 
+def plan_node(plan: Plan, t: float) -> int:
+    """The plan's step at time t: floor((t - t0) / dt) within [0, N - 1]."""
+    return int(min(max((t - plan.t0) / plan.dt, 0), plan.U.shape[0] - 1))
+
+
+def planned_body(plan: Plan, t: float) -> np.ndarray:
+    """x*_B(t) (12,): the plan's body state at t. The plan holds u over a step and integrates x with explicit Euler,
+    so between nodes k and k + 1 its state is linear in t. Against node k alone, the body's own progress through
+    the step read as a deviation, and the gain took back up to a third of a push's force (docs/measurements.md)."""
+    k = plan_node(plan, t)
+    along = min(max((t - plan.t0) / plan.dt - k, 0.0), 1.0)
+    body = slice(0, X.feet.offset)
+    return (1.0 - along) * plan.X[k, body] + along * plan.X[k + 1, body]
+
+
+def plan_stance_forces(plan: Plan, t: float, body: np.ndarray, use_ddp_gain: bool = True) -> np.ndarray:
+    """(12,) lambda = lambda*_k + K_lambda,B (x_B - x*_B(t)) (eq. 5) at step k of time t."""
+    k, grf = plan_node(plan, t), U.grf.slice
+    lam = plan.U[k, grf].copy()
+    if use_ddp_gain:
+        lam += plan.K[k, grf, :X.feet.offset] @ (body - planned_body(plan, t))
+    return lam
+
+
 class HKDMPC:
     """One robot's HS-DDP MPC in the loop. ``swing_state``: the state of a swing leg given to the solver, "plan"
     (the previous plan's joints) or "measured"."""
@@ -53,7 +77,7 @@ class HKDMPC:
         return self.plan is not None
 
     def _node(self, t: float) -> int:
-        return int(min(max((t - self.plan.t0) / self.plan.dt, 0), self.plan.U.shape[0] - 1))
+        return plan_node(self.plan, t)
 
     def first_step_contact(self, t: float) -> np.ndarray:
         """(4,) the contact of the horizon's first step from t, which the solver reads x's y_j by. The schedule
@@ -103,12 +127,7 @@ class HKDMPC:
         """lambda = lambda* + K_lambda,B (x_B - x*_B) (eq. 5): the planned GRF with the DDP gain on the body."""
         if self.follower is not None:
             return self.follower.stance_forces(t, body)
-        k = self._node(t)
-        grf = U.grf.slice
-        lam = self.plan.U[k, grf].copy()
-        if self.use_ddp_gain:
-            lam += self.plan.K[k, grf, :X.feet.offset] @ (body - self.plan.X[k, :X.feet.offset])
-        return lam
+        return plan_stance_forces(self.plan, t, body, self.use_ddp_gain)
 
     def swing_targets(self, t: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The plan's foothold (its post-reset state) at each leg's next touchdown inside the horizon; beyond the

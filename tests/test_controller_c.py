@@ -19,11 +19,13 @@ import pytest
 from hkd.abi import REF
 from hkd.controller import ESTIMATE_MODES, ControllerError
 from hkd.model import CompiledModel
+from hkd.solver import Plan
 from sim.closed_loop import ClosedLoop, OptionsError, SimOptions
 from sim.config import load_config
 from sim.controller_c import LegControllerC, PlanFollowerC, make_controller, motion_segments
 from sim.estimation import whole_body_com
 from sim.gaits import list_motions, load_motion
+from sim.hkd_mpc import plan_stance_forces, planned_body
 from sim.reference import nominal_footholds
 from sim.rotations import euler_to_rotation
 
@@ -359,3 +361,34 @@ def test_the_body_point_runs_in_the_step_as_in_the_parts_and_the_leap_lands(whol
     (flight,) = [f for f in m["flights"] if f["flight_time"] > 0.2]
     if whole_body_com:
         assert flight["com_peak_height"] >= 0.5 and flight["com_distance"] >= 0.5, flight
+
+
+def _random_plan(rng, N=6, dt=0.01, t0=0.37):
+    """A plan with random states, controls and gains: what the follower reads of a published plan."""
+    return Plan(t0=t0, dt=dt, contacts=np.ones((N + 1, 4), dtype=np.int32), X=rng.normal(size=(N + 1, 24)),
+                U=rng.normal(size=(N, 24)) * 50.0, K=rng.normal(size=(N, 24, 24)), k_ff=np.zeros((N, 24)),
+                lambda_td=np.zeros((N, 4)), Vx0=np.zeros(24))
+
+
+def test_stance_forces_follow_the_plan_between_its_nodes(a1):
+    """eq. (5) against the plan's state at the tick's time: a body on the plan's path (linear between nodes, as
+    explicit Euler integrates it) gets the planned GRF exactly, anywhere in a step; a deviation from that path gets
+    K times it. Until 2026-12-24 the gain compared with the step's first node, and a body on the plan lost force
+    through every step. C and Python alike."""
+    rng = np.random.default_rng(3)
+    plan = _random_plan(rng)
+    follower = PlanFollowerC(make_controller(a1, load_config().scaled_for(a1), load_motion("trot")))
+    follower.publish(plan)
+    for k, along in [(0, 0.0), (0, 0.3), (2, 0.5), (4, 0.99), (5, 0.6)]:
+        t = plan.t0 + (k + along) * plan.dt
+        on_path = (1 - along) * plan.X[k, :12] + along * plan.X[k + 1, :12]
+        np.testing.assert_allclose(planned_body(plan, t), on_path, atol=1e-12)
+        for lam in (plan_stance_forces(plan, t, on_path), follower.stance_forces(t, on_path)):
+            np.testing.assert_allclose(lam, plan.U[k, :12], atol=1e-9)
+        off = rng.normal(size=12) * 0.01
+        expected = plan.U[k, :12] + plan.K[k, :12, :12] @ off
+        for lam in (plan_stance_forces(plan, t, on_path + off), follower.stance_forces(t, on_path + off)):
+            np.testing.assert_allclose(lam, expected, atol=1e-9)
+    # the node's own state is not the reference mid-step: a body at x_k halfway through a step is off the plan
+    t = plan.t0 + 2.5 * plan.dt
+    assert np.abs(plan_stance_forces(plan, t, plan.X[2, :12]) - plan.U[2, :12]).max() > 1.0

@@ -230,8 +230,9 @@ HKD_API double hkd_controller_stance_time(const hkd_controller* controller, doub
 HKD_API const double* hkd_controller_nominal_footholds(const hkd_controller* controller);
 
 /* --- plan follower (sim/hkd_mpc.py) ------------------------------------------------------------------------------ */
-/* lambda (12, world) = lambda* + K_lambda,B (x_B - x*_B) (eq. 5) at the plan's node of time t; without the gain
- * when config.use_ddp_gain is 0. body: the body estimate (12). */
+/* lambda (12, world) = lambda*_k + K_lambda,B,k (x_B - x*_B(t)) (eq. 5) at the plan's step k of time t, with
+ * x*_B(t) the plan's body state at t (linear between nodes k and k + 1, as explicit Euler integrates it); without
+ * the gain when config.use_ddp_gain is 0. body: the body estimate (12). */
 HKD_API hkd_status hkd_controller_stance_forces(const hkd_model* model, const hkd_controller* controller,
                                                 const hkd_plan* plan, double t, const double* body, double* lambda);
 /* targets (4x3): each leg's foothold at its next touchdown inside the plan (the post-reset state), beyond it the

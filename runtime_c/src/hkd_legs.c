@@ -90,8 +90,15 @@ hkd_status hkd_controller_stance_forces(const hkd_model* model, const hkd_contro
   if (!isfinite(t) || !hkd_all_finite(body, HKD_NB)) return HKD_ERR_NONFINITE_INPUT;
   const int k = plan_node(plan, t);
   const double* u = plan->U + HKD_NU * k;
-  const double* x = plan->X + HKD_NX * k;
   const double* K = plan->K + HKD_NU * HKD_NX * k; /* K[i + 24 j] = d u_i / d x_j */
+  /* x*(t): the plan's state at t, not at its step's start. The plan holds u over the step and integrates x with
+   * explicit Euler, so between nodes k and k + 1 its state is linear in t; against x_k alone the body's own
+   * progress through the step read as a deviation, and the gain took back up to a third of a push's force. */
+  double along = (t - plan->t0) / plan->dt - k;
+  along = along < 0.0 ? 0.0 : (along > 1.0 ? 1.0 : along);
+  double x[HKD_X_FEET];
+  for (int j = 0; j < HKD_X_FEET; ++j)
+    x[j] = (1.0 - along) * plan->X[HKD_NX * k + j] + along * plan->X[HKD_NX * (k + 1) + j];
   for (int i = 0; i < 12; ++i) {
     double v = u[HKD_U_GRF + i];
     if (controller->config.use_ddp_gain)
