@@ -240,9 +240,10 @@ def cmd_export_c(a: argparse.Namespace) -> int:
     from .config import load_config
     from .controller_c import c_header
     from .gaits import load_motion
+    from .jump_check import absorbing_touchdowns
 
     robot = load_robot(a.robot)
-    text = c_header(robot, load_config().scaled_for(robot), load_motion(a.motion))
+    text = c_header(robot, load_config().scaled_for(robot), absorbing_touchdowns(robot, load_motion(a.motion)))
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_suffix(out.suffix + ".tmp")

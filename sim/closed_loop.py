@@ -28,6 +28,7 @@ from .controller import Controller, Measurement
 from .estimation import (ESTIMATORS, GROUND_TRUTHS, GroundTruth, KalmanEstimator, generated_foot_kinematics,
                          whole_body_com)
 from .gaits import Motion, load_motion
+from .jump_check import absorbing_touchdowns
 from .touchdown import MotionClock, sensed_contact
 from .cmpc import ConvexMPC
 from .controller_c import KalmanEstimatorC, LegControllerC, MotionClockC, PlanFollowerC, ReferenceGeneratorC, make_controller
@@ -84,6 +85,7 @@ class SimOptions:
     # "kf" (IMU + leg kinematics on noisy sensors) or
     # "kf-encoders" (IMU + joint encoders, the kinematics computed in the C step; needs ClosedLoop.step_mode)
     use_ddp_gain: bool | None = None  # override the config's stance feedback switch
+    absorbing_touchdowns: bool = True  # flights touch down higher where their landings need it (False: standing)
     use_feedback_warm_start: bool = True
     reuse_multipliers: bool = True
     push: Push | None = None
@@ -170,7 +172,9 @@ class ClosedLoop:
         self.cfg = cfg = (opts.config or load_config()).scaled_for(self.robot)  # one file, any robot size
         if opts.estimator == "truth-com":  # MuJoCo's CoM already: not moved again by the kinematics' c(q)
             self.cfg = cfg = replace(cfg, whole_body_com=False)
-        self.motion = opts.motion if isinstance(opts.motion, Motion) else load_motion(opts.motion)
+        motion = opts.motion if isinstance(opts.motion, Motion) else load_motion(opts.motion)
+        # each flight touches down where its landing has the stroke it needs on this robot (sim/jump_check.py)
+        self.motion = absorbing_touchdowns(self.robot, motion) if opts.absorbing_touchdowns else motion
         self.duration = opts.duration if opts.duration is not None else self.motion.duration
         if not self.motion.contact(1e-9).all():
             # The robot starts at rest on four feet; lifting legs in the very first step of a cold start is what
@@ -237,7 +241,7 @@ class ClosedLoop:
         """The leg controller; with the C implementation on one C controller, which also generates the references
         and follows HKD-MPC's plan."""
         if opts.implementation == "python":
-            return LegController(self.robot, self.model, self.cfg)
+            return LegController(self.robot, self.model, self.cfg, self.motion)
         use_gain = self.cfg.use_ddp_gain if opts.use_ddp_gain is None else opts.use_ddp_gain
         c = make_controller(self.robot, replace(self.cfg, use_ddp_gain=use_gain), self.motion,
                             estimate_state="off" if opts.estimator in GROUND_TRUTHS or not self._steps_in_c(opts)

@@ -83,6 +83,9 @@ class Segment:
     yaw_rate: float = 0.0  # rad/s
     apex: float | None = None  # flight: CoM apex relative to the standing CoM height, m (sim/jumps.py)
     distance: float | None = None  # flight: horizontal CoM travel in the air, m
+    # flight: CoM height offset (m) at its touchdown; derived for a robot, not read from motion files
+    # (sim/jump_check.py, absorbing_touchdowns): 0 (the standing height) unless its landing needs more stroke
+    touchdown_offset: float = 0.0
 
 
 SEGMENT_FIELDS = {"gait": str, "duration": float, "height_offset": float, "vx": float, "vy": float,
@@ -203,8 +206,10 @@ def gait_composer(segments, name: str = "motion", source: str = "<segments>") ->
     if len(segments) > MAX_SEGMENTS:
         raise MotionFileError(f"{source}: {len(segments)} segments; at most {MAX_SEGMENTS}")
     for i, s in enumerate(segments):
+        derived = {}
         if isinstance(s, Segment):
             d = {k: v for k, v in s.__dict__.items() if v is not None}  # a non-flight's apex, distance: unset
+            derived["touchdown_offset"] = d.pop("touchdown_offset")  # a robot's, not a file's (Segment)
         elif isinstance(s, dict):
             d = dict(s)
         else:
@@ -238,7 +243,7 @@ def gait_composer(segments, name: str = "motion", source: str = "<segments>") ->
                 raise MotionFileError(f"{source}: segment {i}: field {key!r} must be in [{low}, {high}], got {d[key]}")
         if d["gait"] == "flight" and not (isinstance(s, Segment) and s.apex is not None):  # not yet resolved
             d = ballistic_flight(d, out[-1] if out else None, f"{source}: segment {i}", f"{source}: segment {i - 1}")
-        out.append(Segment(**d))
+        out.append(Segment(**d, **derived))
     total = sum(seg.duration for seg in out)
     if total > MAX_MOTION_DURATION:
         raise MotionFileError(f"{source}: the segments last {total:g} s; at most {MAX_MOTION_DURATION:g} s")

@@ -15,18 +15,20 @@ the impact, and feet placed ahead or behind the hips (which hold less).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from codegen.robot import RobotDescription
 from hkd.abi import GRAVITY
 
-from .ballistics import apex_height, takeoff_velocity, touchdown_velocity
+from .ballistics import apex_height, flight_time, takeoff_velocity, touchdown_velocity
 from .config import load_config
 from .gaits import Motion
 from .jumps import jump_accelerations, jump_profile, lowest_offset
 from .kinematics import LegKinematics
+
+TOUCHDOWN_BISECTIONS = 40  # absorbing_touchdown's bisection steps: 2^-40 of the take-off height
 
 
 def leg_capacity(robot: RobotDescription, height_offset: float) -> float:
@@ -59,6 +61,7 @@ class JumpDemand:
     flight: int  # index of the flight segment
     takeoff_velocity: tuple[float, float]  # (forward, vertical) m/s
     touchdown_speed: float  # m/s, downwards
+    touchdown_offset: float  # m above the standing CoM height where it touches down (absorbing_touchdowns)
     apex: float  # m above the standing CoM height
     apex_held: float | None  # m: the highest apex whose landing the legs hold (held_apex); None: no landing
     push: Demand | None  # None: the flight does not follow a four-leg segment
@@ -66,9 +69,11 @@ class JumpDemand:
 
 
 def jump_demands(robot: RobotDescription, motion: Motion, step: float | None = None) -> list[JumpDemand]:
-    """One JumpDemand per flight segment of ``motion`` (an empty list for a motion without one). ``step``: the MPC
+    """One JumpDemand per flight segment of ``motion`` on ``robot`` (its flights' touchdowns raised where their
+    landings need it, :func:`absorbing_touchdowns`; an empty list for a motion without a flight). ``step``: the MPC
     step the accelerations are taken over, controller.toml's mpc.dt by default (what the reference generator uses)."""
     step = load_config().dt if step is None else step
+    motion = absorbing_touchdowns(robot, motion)  # as the controller runs it on this robot
     t = np.arange(0.0, motion.duration, step)
     seg = np.array([motion.index(x) for x in t])
     cmd = motion.commands()[seg]
@@ -83,9 +88,10 @@ def jump_demands(robot: RobotDescription, motion: Motion, step: float | None = N
         if s.gait != "flight":
             continue
         lands = i + 1 < len(motion.segments)
-        out.append(JumpDemand(flight=i, takeoff_velocity=(s.vx, takeoff_velocity(s.duration, s.height_offset)),
-                              touchdown_speed=-touchdown_velocity(s.duration, s.height_offset),
-                              apex=apex_height(s.duration, s.height_offset),
+        h_to, h_td = s.height_offset, s.touchdown_offset
+        out.append(JumpDemand(flight=i, takeoff_velocity=(s.vx, takeoff_velocity(s.duration, h_to, h_td)),
+                              touchdown_speed=-touchdown_velocity(s.duration, h_to, h_td), touchdown_offset=h_td,
+                              apex=apex_height(s.duration, h_to, h_td),
                               apex_held=held_apex(robot, abs(s.vx - motion.segments[i + 1].vx)) if lands else None,
                               push=_largest(robot, t, dz, force, (seg == i - 1) & rising) if i > 0 else None,
                               landing=_largest(robot, t, dz, force, (seg == i + 1) & falling) if lands else None))
@@ -108,6 +114,49 @@ def held_apex(robot: RobotDescription, speed_change: float) -> float:
     return u / (2.0 * GRAVITY)
 
 
+def landing_ask(robot: RobotDescription, apex: float, touchdown: float, speed_change: float) -> float:
+    """The GRF (N) the landing reference asks of a flight that peaks at ``apex`` and touches down at ``touchdown``
+    (offsets from the standing CoM height, m): it brakes v = sqrt(2 g (apex - touchdown)) to rest over the depth
+    d = touchdown - lowest at a = v^2 / 2 d, and the forward ``speed_change`` over the same 2 d / v, so it asks
+    m |(speed_change v / 2 d, g + a)| (sim/jumps.py, _landing)."""
+    depth = touchdown - lowest_offset(robot.standing_com_height)
+    v2 = 2.0 * GRAVITY * max(apex - touchdown, 0.0)
+    return robot.mass * math.hypot(speed_change * math.sqrt(v2) / (2.0 * depth), GRAVITY + v2 / (2.0 * depth))
+
+
+def absorbing_touchdown(robot: RobotDescription, apex: float, takeoff: float, speed_change: float) -> float:
+    """The touchdown offset (m) that gives a landing the stroke it needs: 0 (the standing height) when its landing
+    asks no more than the legs hold (leg_capacity at the landing's lowest height), else the lowest touchdown whose
+    landing asks exactly that, and never above the take-off height, where the legs left the ground."""
+    capacity = leg_capacity(robot, lowest_offset(robot.standing_com_height))
+    if landing_ask(robot, apex, 0.0, speed_change) <= capacity or takeoff <= 0.0:
+        return 0.0
+    high = min(takeoff, apex)
+    if landing_ask(robot, apex, high, speed_change) > capacity:
+        return high
+    low = 0.0
+    for _ in range(TOUCHDOWN_BISECTIONS):  # the ask falls as the touchdown rises: less speed, more depth
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if landing_ask(robot, apex, mid, speed_change) > capacity else (low, mid)
+    return high
+
+
+def absorbing_touchdowns(robot: RobotDescription, motion: Motion) -> Motion:
+    """``motion`` for ``robot``: each flight that lands touches down at its absorbing_touchdown, with its apex and
+    distance kept (its duration then ends at that touchdown, and its speed covers the distance in it)."""
+    segments = list(motion.segments)
+    for i, s in enumerate(segments[:-1]):
+        if s.gait != "flight":
+            continue
+        # the speed of the same flight down to the standing height: what the motion states, so a bound motion
+        # binds to itself
+        speed = s.distance / flight_time(s.apex, s.height_offset)
+        offset = absorbing_touchdown(robot, s.apex, s.height_offset, abs(speed - segments[i + 1].vx))
+        duration = flight_time(s.apex, s.height_offset, offset)
+        segments[i] = replace(s, touchdown_offset=offset, duration=duration, vx=s.distance / duration)
+    return Motion(name=motion.name, segments=tuple(segments))
+
+
 def _largest(robot: RobotDescription, t: np.ndarray, dz: np.ndarray, force: np.ndarray, rows: np.ndarray
              ) -> Demand | None:
     """The step among ``rows`` whose force is the largest share of the legs' capacity at its height."""
@@ -125,13 +174,14 @@ def describe(robot: RobotDescription, motion: Motion, demands: list[JumpDemand])
     if not demands:
         return f"{motion.name}: no flight segment, nothing to check"
     lines = [f"# {motion.name} on {robot.name} ({robot.mass:.2f} kg, standing CoM {robot.standing_com_height:.3f} m)",
-             "| flight | take-off vx, vz (m/s) | apex (the legs' landing holds) m | touchdown (m/s) | "
+             "| flight | take-off vx, vz (m/s) | apex (the legs' landing holds) m | touchdown: height (m), speed (m/s) | "
              "push: asks / legs hold (N) | landing: asks / legs hold (N) |", "|---|---|---|---|---|---|"]
     for d in demands:
         cells = [_cell(p) for p in (d.push, d.landing)]
         held = "-" if d.apex_held is None else f"{d.apex_held:.2f}"
         lines.append(f"| segment {d.flight} | {d.takeoff_velocity[0]:.2f}, {d.takeoff_velocity[1]:.2f} | "
-                     f"{d.apex:.2f} ({held}) | {d.touchdown_speed:.2f} | {cells[0]} | {cells[1]} |")
+                     f"{d.apex:.2f} ({held}) | {d.touchdown_offset:+.3f}, {d.touchdown_speed:.2f} | {cells[0]} | "
+                     f"{cells[1]} |")
     largest = largest_demand(demands)
     if largest is not None:
         worst = largest[1]

@@ -23,7 +23,7 @@ from codegen.robot import load_robot
 from .closed_loop import SimOptions, run
 from .config import ControllerConfig, load_config
 from .gaits import Motion, Segment, gait_composer, load_motion
-from .jump_check import leg_capacity
+from .jump_check import absorbing_touchdowns, leg_capacity
 from .plant import Plant
 from .report import machine_description
 
@@ -68,7 +68,7 @@ def variant(motion: Motion, cell: Cell) -> Motion:
 
 def run_cell(robot_name: str, motion_name: str, cell: Cell, config: ControllerConfig | None = None) -> dict:
     robot = load_robot(robot_name)
-    motion = variant(load_motion(motion_name), cell)
+    motion = absorbing_touchdowns(robot, variant(load_motion(motion_name), cell))  # what the loop runs and asks
     plant = Plant(payload_mass=cell.payload * robot.mass)
     r = run(SimOptions(robot=robot_name, motion=motion, plant=plant, seed=0, config=config))
     m = r.metrics

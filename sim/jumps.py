@@ -11,7 +11,8 @@ leaves the ground at vz0 = (g T^2 / 2 - h_to) / T and rises to apex = h_to + vz0
   (h_to, vz0) one MPC step before the segment ends and holds vz0 for that step (:func:`_push`, :func:`_stroke`).
   Horizontally vx ramps from the speed before the push over the whole push.
 - **flight**: the ballistic arc z = h_to + vz0 tau - g tau^2 / 2, vz = vz0 - g tau, at the take-off vx.
-- **landing** (the segment after a flight): a constant deceleration from the touchdown (0, vz_td) to rest at the
+- **landing** (the segment after a flight): a constant deceleration from the touchdown (the flight's
+  touchdown_offset, vz_td) to rest at the
   lowest height the landing may reach (LOWEST_FRACTION of the standing CoM height: the gentlest deceleration,
   v^2 / 2 d), then a smooth rise to the landing segment's height_offset; vx from the flight's speed to the landing
   segment's. A segment between two flights lands and pushes again (continuous jumping), with its low point as
@@ -30,7 +31,7 @@ from numpy.typing import NDArray
 
 from hkd.abi import GRAVITY
 
-from .ballistics import TOUCHDOWN_OFFSET, takeoff_velocity, touchdown_velocity
+from .ballistics import takeoff_velocity, touchdown_velocity
 from .gaits import Motion, Segment
 
 Array = NDArray[np.float64]
@@ -107,9 +108,9 @@ def _rebound(tau: Array, s: Segment, landed: Segment, next_flight: Segment, lowe
     point, a hold, then a constant-acceleration stroke back to s.height_offset at the next take-off velocity. The
     low point is the highest for which both fit in the segment (2 d_in / v_in + 2 d_out / v_out = duration), and
     never below ``lowest``."""
-    v_in = -touchdown_velocity(landed.duration, landed.height_offset)
-    v_out = takeoff_velocity(next_flight.duration, s.height_offset)
-    h_in, h_out = TOUCHDOWN_OFFSET, s.height_offset
+    v_in = -touchdown_velocity(landed.duration, landed.height_offset, landed.touchdown_offset)
+    v_out = takeoff_velocity(next_flight.duration, s.height_offset, next_flight.touchdown_offset)
+    h_in, h_out = landed.touchdown_offset, s.height_offset
     h_low = (h_in / v_in + h_out / v_out - 0.5 * s.duration) / (1.0 / v_in + 1.0 / v_out)
     h_low = min(max(h_low, lowest), h_in, h_out)
     t_down = max(2.0 * (h_in - h_low) / v_in, MIN_STROKE)
@@ -125,8 +126,8 @@ def _rebound(tau: Array, s: Segment, landed: Segment, next_flight: Segment, lowe
 def _landing(tau: Array, s: Segment, landed: Segment, lowest: float) -> tuple[Array, Array, Array]:
     """After a flight: a constant deceleration from the touchdown velocity to rest at ``lowest`` (the gentlest the
     absorbing depth allows), then a smooth rise to s.height_offset over the rest of the segment."""
-    v0 = -touchdown_velocity(landed.duration, landed.height_offset)
-    h_to = TOUCHDOWN_OFFSET
+    v0 = -touchdown_velocity(landed.duration, landed.height_offset, landed.touchdown_offset)
+    h_to = landed.touchdown_offset
     h_low = min(lowest, h_to, s.height_offset)
     stop = float(np.clip(2.0 * (h_to - h_low) / v0, MIN_STROKE, s.duration)) if v0 > 0 else MIN_STROKE
     down_z, down_w = _brake(tau, h_to, v0, stop)
@@ -162,7 +163,7 @@ def jump_profile(motion: Motion, t: Array, seg: NDArray[np.int_], dz: Array, vx:
             continue
         jumping[rows] = True
         if s.gait == "flight":
-            v0 = takeoff_velocity(s.duration, s.height_offset)
+            v0 = takeoff_velocity(s.duration, s.height_offset, s.touchdown_offset)
             dz[rows] = s.height_offset + v0 * tau - 0.5 * GRAVITY * tau ** 2
             vz[rows] = v0 - GRAVITY * tau
         elif before_flight and after_flight:  # land and push again (continuous jumping)
@@ -171,7 +172,7 @@ def jump_profile(motion: Motion, t: Array, seg: NDArray[np.int_], dz: Array, vx:
             f = segs[i + 1]
             start = segs[i - 1] if i > 0 else None
             h0, v_before = (start.height_offset, start.vx) if start else (s.height_offset, 0.0)
-            v0 = takeoff_velocity(f.duration, s.height_offset)
+            v0 = takeoff_velocity(f.duration, s.height_offset, f.touchdown_offset)
             dz[rows], vz[rows] = _push(tau, s.duration, h0, s.height_offset, v0, lowest, hold)
             # forward speed over the whole push (the stroke alone asked for more than friction gives)
             vx[rows] = v_before + (f.vx - v_before) * np.clip(tau / max(s.duration - hold, MIN_STROKE), 0.0, 1.0)

@@ -23,9 +23,9 @@ from codegen.robot import RobotDescription
 from hkd.abi import GRAVITY
 from hkd.model import CompiledModel
 
-from .ballistics import TOUCHDOWN_OFFSET
 from .config import ControllerConfig
 from .controller import Measurement
+from .gaits import Motion
 from .kinematics import IK_DAMPING, IK_MAX_STEP, damped_solve
 
 
@@ -56,13 +56,14 @@ def rest_to_rest(p0: np.ndarray, p1: np.ndarray, s: float, duration: float):
 
 
 def landing_pose(robot: RobotDescription, hip: np.ndarray, R: np.ndarray, body: np.ndarray, target: np.ndarray,
-                 left: float) -> np.ndarray:
+                 left: float, touchdown_offset: float = 0.0) -> np.ndarray:
     """Foot at the touchdown target relative to its abad joint ``hip`` (body axes, 3) as the body will be at the
     touchdown, ``left`` s from now: moved on at its measured horizontal velocity, its CoM at the flight's touchdown
-    height above the ground under the target (sim/ballistics.py), the attitude as now."""
+    height (``touchdown_offset`` above standing, sim/ballistics.py) over the ground under the target, the attitude
+    as now."""
     ground = target[2] - robot.foot_radius
     land = np.array([body[3] + body[9] * left, body[4] + body[10] * left,
-                     ground + robot.standing_com_height + TOUCHDOWN_OFFSET])
+                     ground + robot.standing_com_height + touchdown_offset])
     return R.T @ (target - land) - hip
 
 
@@ -100,11 +101,13 @@ class SwingState:
     p_hold: np.ndarray = field(default_factory=lambda: np.zeros(3))
     jump: bool = False  # began with all four legs lifting at once: a jump's take-off (swing_path)
     r_lift: np.ndarray = field(default_factory=lambda: np.zeros(3))  # foot relative to the abad joint, body axes
+    touchdown_offset: float = 0.0  # a jump's: its flight's CoM height offset at the touchdown (landing_pose)
 
 
 class LegController:
-    def __init__(self, robot: RobotDescription, model: CompiledModel, cfg: ControllerConfig):
-        self.robot, self.model, self.cfg = robot, model, cfg
+    def __init__(self, robot: RobotDescription, model: CompiledModel, cfg: ControllerConfig,
+                 motion: Motion | None = None):
+        self.robot, self.model, self.cfg, self.motion = robot, model, cfg, motion  # motion: its flights' touchdowns
         self.hips = robot.hip_positions  # (4, 3) abad joints, body frame
         self.tau_max = robot.tau_max.reshape(12)
         self.swing = [SwingState() for _ in range(4)]
@@ -142,6 +145,8 @@ class LegController:
         sw.target = foot_world.copy()
         sw.landed = sw.held = False
         sw.jump, sw.r_lift = jump, foot_rel.copy()
+        flight = self.motion.segments[self.motion.index(t)] if jump and self.motion is not None else None
+        sw.touchdown_offset = flight.touchdown_offset if flight is not None and flight.gait == "flight" else 0.0
 
     def swing_path(self, j: int, t: float, R: np.ndarray, xb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Swing leg j's desired foot relative to its abad joint and its velocity relative to the body, body
@@ -156,7 +161,8 @@ class LegController:
         sw = self.swing[j]
         s = (t - sw.t_lift) / sw.duration
         if sw.jump:
-            r_land = landing_pose(self.robot, self.hips[j], R, xb, sw.target, max(sw.t_lift + sw.duration - t, 0.0))
+            r_land = landing_pose(self.robot, self.hips[j], R, xb, sw.target, max(sw.t_lift + sw.duration - t, 0.0),
+                                  sw.touchdown_offset)
             return rest_to_rest(sw.r_lift, r_land, s, sw.duration)
         if sw.held:  # touched down early: at rest where it met the ground
             p, v = sw.p_hold, np.zeros(3)

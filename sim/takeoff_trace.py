@@ -26,6 +26,7 @@ from .ballistics import takeoff_velocity
 from .closed_loop import ClosedLoop, SimOptions
 from .config import ControllerConfig, load_config
 from .gaits import Motion, MotionFileError, load_motion
+from .jump_check import absorbing_touchdowns
 from .jump_grid import JUMPS, Cell, variant
 from .kinematics import LegKinematics
 from .plant import Plant
@@ -82,7 +83,7 @@ class Summary:
 def run_trace(robot_name: str, motion_name: str, cell: Cell, config: ControllerConfig | None = None
               ) -> tuple[Trace, Summary, Motion]:
     robot = load_robot(robot_name)
-    motion = variant(load_motion(motion_name), cell)
+    motion = absorbing_touchdowns(robot, variant(load_motion(motion_name), cell))  # as the loop runs it
     i_flight = next(i for i, s in enumerate(motion.segments) if s.gait == "flight")
     loop = ClosedLoop(SimOptions(robot=robot_name, motion=motion, plant=Plant(payload_mass=cell.payload * robot.mass),
                                  seed=0, config=config or load_config(), implementation="c-parts"))
@@ -164,7 +165,7 @@ def _summarise(tr: Trace, robot: RobotDescription, motion: Motion, i_flight: int
     return Summary(takeoff=takeoff, lift_off=lift, extension_at_lift_off=ext, knee_margin_at_lift_off=margin,
                    delivered_ratio=float(tr.delivered_force[second_half, 2].sum()) / max(planned, 1e-9),
                    velocity_at_lift_off=np.array([np.hypot(*tr.com_velocity[last, :2]), tr.com_velocity[last, 2]]),
-                   asked_vz=takeoff_velocity(flight.duration, push.height_offset),
+                   asked_vz=takeoff_velocity(flight.duration, push.height_offset, flight.touchdown_offset),
                    pitch_rate_at_lift_off=float(tr.pitch_rate[last]),
                    planned_vz=float(plans_vz[-1]) if plans_vz.size else math.nan)
 

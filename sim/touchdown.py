@@ -31,7 +31,7 @@ import numpy as np
 from codegen.robot import RobotDescription
 from hkd.abi import GRAVITY
 
-from .ballistics import TOUCHDOWN_OFFSET, remaining_flight_time
+from .ballistics import remaining_flight_time
 from .gaits import Motion
 
 CONTACT_FORCE_FRACTION = 0.1  # of m g / 4: a foot bears load (sensor noise and a grazing swing foot stay below)
@@ -74,7 +74,7 @@ class MotionClock:
                 new = end + 1e-6
                 self._event(t, "early touchdown", new - nominal)
             elif not contact.any() and nominal - start > dt:
-                z_land = self.ground + self.robot.standing_com_height + TOUCHDOWN_OFFSET
+                z_land = self.ground + self.robot.standing_com_height + seg.touchdown_offset
                 left = remaining_flight_time(float(body[5]), float(body[11]), z_land)
                 target = end - float(np.clip(left, end - nominal - MAX_RETIME, end - nominal + MAX_RETIME))
                 new = max(self.time, min(target, end - 1e-6))  # never backwards; the end waits for a contact

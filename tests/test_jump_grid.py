@@ -24,16 +24,11 @@ RUN_JUMP_RUN_CELLS = [(robot, JUMPS[robot][1], cell) for robot in sorted(JUMPS) 
 # must still land, its bound is an expected failure, and a listed cell that meets it again fails the test until it
 # leaves the list. A1's flight -0.04 s flew 0.26 s of 0.40 s until its push was shortened to 0.2 s, inside the legs'
 # reach (0.35 s); its apex +20 % sank to 0.685 of the standing height until the push ended 1 cm lower, inside the
-# knees' reach (0.77). The two below sink since the stance forces follow the plan between its nodes (2026-12-24):
-# the take-offs now deliver what the plans ask, so these flights fly as high as they ask, and their landings need
-# more than the legs hold (`hkd jump-check`); before, they flew lower and the gain's node error added braking.
-SHORT_OF_TARGET: dict[tuple[str, str], str] = {
-    ("a1", "flight +0.04 s"): "lands at 0.65 of standing: the landing asks 1.34x the torque-limited capacity, and "
-                              "even the capacity from the first instant of a touchdown at standing height stops "
-                              "the CoM at 0.67; it needs a higher touchdown (more stroke)",
-    ("a1", "payload +10 %"): "lands at 0.69 of standing: the landing asks 1.21x the capacity before the payload the "
-                             "controller does not know (1.33x with it)",
-}
+# knees' reach (0.77). When the stance gain came to follow the plan between its nodes (2026-12-24) the take-offs
+# flew as high as they asked, and flight +0.04 s and payload +10 % sank to 0.65 and 0.69: their landings asked
+# 1.34x and 1.33x what the legs hold. They hold since the touchdowns rise where the landings need the stroke
+# (sim/jump_check.py, absorbing_touchdowns).
+SHORT_OF_TARGET: dict[tuple[str, str], str] = {}
 
 
 @pytest.mark.parametrize("robot,motion,cell", LEAPS, ids=[f"{r}-{c.name}" for r, _, c in LEAPS])

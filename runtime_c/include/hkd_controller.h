@@ -50,7 +50,6 @@ extern "C" {
 #define HKD_LOWEST_FRACTION 0.78        /* a landing reference stays above this fraction of the standing height */
 #define HKD_MIN_STROKE 0.02             /* s: shortest push stroke or landing deceleration */
 #define HKD_DIP_FALL_FRACTION 0.5       /* of g: the fastest a push's dip falls (the feet stay loaded) */
-#define HKD_TOUCHDOWN_OFFSET 0.0        /* m: a flight touches down at the standing CoM height */
 #define HKD_IK_ITERATIONS 6             /* Newton steps of the reference's first IK, from the standing pose */
 #define HKD_IK_MAX_STEP 0.3             /* rad: largest joint change per IK Newton step (a trust region) */
 /* Touchdown events (sim/touchdown.py) */
@@ -78,6 +77,8 @@ typedef struct hkd_segment {
   double height_offset;     /* CoM height relative to standing, m */
   double vx, vy, yaw_rate;  /* commanded velocities (body heading), m/s, rad/s */
   double apex, distance;    /* HKD_SEGMENT_FLIGHT: CoM apex over standing, horizontal travel, m (0 otherwise) */
+  double touchdown_offset;  /* HKD_SEGMENT_FLIGHT: CoM height offset at its touchdown, m (0: the standing height;
+                             * higher where its landing needs the stroke, sim/jump_check.py absorbing_touchdowns) */
 } hkd_segment;
 
 /* --- state estimator (sim/estimation.py, KalmanEstimator) --------------------------------------------------------- */

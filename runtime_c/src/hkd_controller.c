@@ -61,7 +61,8 @@ static int config_valid(const hkd_controller_config* c) {
 }
 
 static int segment_valid(const hkd_segment* s) {
-  const double values[] = {s->duration, s->height_offset, s->vx, s->vy, s->yaw_rate, s->apex, s->distance};
+  const double values[] = {s->duration, s->height_offset, s->vx, s->vy, s->yaw_rate, s->apex, s->distance,
+                           s->touchdown_offset};
   if (!hkd_all_finite(values, (int)(sizeof values / sizeof values[0])) || !(s->duration > 0.0)) return 0;
   switch (s->kind) {
     case HKD_SEGMENT_PERIODIC:

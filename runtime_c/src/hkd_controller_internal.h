@@ -18,6 +18,7 @@ typedef struct hkd_swing {
   int held;           /* any other swing touched down early: the foot holds its world touchdown point */
   double p_hold[3];   /* that point, world */
   int jump;           /* began with all four legs lifting at once: a jump's take-off (the body-frame flight swing) */
+  double touchdown_offset; /* a jump's: its flight's CoM height offset at the touchdown, m (the landing pose) */
   double r_lift[3];   /* foot at liftoff relative to its abad joint, body axes */
 } hkd_swing;
 
@@ -80,8 +81,8 @@ struct hkd_controller {
  * part of a jump (else the outputs are the segment's commands and 0). lowest: the landing's lowest offset. */
 int hkd_jump_profile(const hkd_controller* c, double t, int i, double lowest, double hold, double* dz, double* vz,
                      double* vx);
-/* vz0 of a flight of `duration` from the offset `takeoff` that touches down at HKD_TOUCHDOWN_OFFSET. */
-double hkd_takeoff_velocity(double duration, double takeoff);
+/* vz0 of a flight of `duration` from the offset `takeoff` that touches down at the offset `touchdown`. */
+double hkd_takeoff_velocity(double duration, double takeoff, double touchdown);
 
 /* hkd_step.c: the pieces of hkd_controller_step, shared with the two-thread mode (hkd_async.c). */
 /* The input checks of a step with solver mpc. */

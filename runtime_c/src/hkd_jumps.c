@@ -5,12 +5,14 @@
 static double min2(double a, double b) { return a < b ? a : b; }
 static double max2(double a, double b) { return a > b ? a : b; }
 
-double hkd_takeoff_velocity(double duration, double takeoff) {
-  return (0.5 * HKD_GRAVITY * duration * duration + HKD_TOUCHDOWN_OFFSET - takeoff) / duration;
+/* vz0 of a flight of `duration` from `takeoff` down to `touchdown` (offsets, m; sim/ballistics.py) */
+double hkd_takeoff_velocity(double duration, double takeoff, double touchdown) {
+  return (0.5 * HKD_GRAVITY * duration * duration + touchdown - takeoff) / duration;
 }
 
-static double touchdown_velocity(double duration, double takeoff) {
-  return hkd_takeoff_velocity(duration, takeoff) - HKD_GRAVITY * duration;
+/* vz at the touchdown of `flight` taking off from `takeoff` (negative) */
+static double touchdown_velocity(const hkd_segment* flight, double takeoff) {
+  return hkd_takeoff_velocity(flight->duration, takeoff, flight->touchdown_offset) - HKD_GRAVITY * flight->duration;
 }
 
 /* The rest-to-rest cubic from 0 to 1 over `duration` and its rate at tau (held outside). */
@@ -77,9 +79,9 @@ static void push(double tau, double duration, double h_start, double h_to, doubl
  * the highest for which both fit, never below `lowest` (sim/jumps.py, _rebound). */
 static void rebound(double tau, const hkd_segment* s, const hkd_segment* landed, const hkd_segment* next_flight,
                     double lowest, double hold, double* z, double* w, double* v) {
-  const double v_in = -touchdown_velocity(landed->duration, landed->height_offset);
-  const double v_out = hkd_takeoff_velocity(next_flight->duration, s->height_offset);
-  const double h_in = HKD_TOUCHDOWN_OFFSET, h_out = s->height_offset;
+  const double v_in = -touchdown_velocity(landed, landed->height_offset);
+  const double v_out = hkd_takeoff_velocity(next_flight->duration, s->height_offset, next_flight->touchdown_offset);
+  const double h_in = landed->touchdown_offset, h_out = s->height_offset;
   double h_low = (h_in / v_in + h_out / v_out - 0.5 * s->duration) / (1.0 / v_in + 1.0 / v_out);
   h_low = min2(min2(max2(h_low, lowest), h_in), h_out);
   const double t_down = max2(2.0 * (h_in - h_low) / v_in, HKD_MIN_STROKE);
@@ -97,8 +99,8 @@ static void rebound(double tau, const hkd_segment* s, const hkd_segment* landed,
  * (sim/jumps.py, _landing). */
 static void landing(double tau, const hkd_segment* s, const hkd_segment* landed, double lowest, double* z, double* w,
                     double* v) {
-  const double v0 = -touchdown_velocity(landed->duration, landed->height_offset);
-  const double h_to = HKD_TOUCHDOWN_OFFSET;
+  const double v0 = -touchdown_velocity(landed, landed->height_offset);
+  const double h_to = landed->touchdown_offset;
   const double h_low = min2(min2(lowest, h_to), s->height_offset);
   const double stop = v0 > 0 ? hkd_clip(2.0 * (h_to - h_low) / v0, HKD_MIN_STROKE, s->duration) : HKD_MIN_STROKE;
   if (tau < stop) {
@@ -123,7 +125,7 @@ int hkd_jump_profile(const hkd_controller* c, double t, int i, double lowest, do
   *vz = 0.0;
   *vx = s->vx;
   if (s->kind == HKD_SEGMENT_FLIGHT) {
-    const double v0 = hkd_takeoff_velocity(s->duration, s->height_offset);
+    const double v0 = hkd_takeoff_velocity(s->duration, s->height_offset, s->touchdown_offset);
     *dz = s->height_offset + v0 * tau - 0.5 * HKD_GRAVITY * tau * tau;
     *vz = v0 - HKD_GRAVITY * tau;
   } else if (before_flight && after_flight) { /* land and push again (continuous jumping) */
@@ -132,8 +134,8 @@ int hkd_jump_profile(const hkd_controller* c, double t, int i, double lowest, do
     const hkd_segment* f = &segs[i + 1];
     const double h0 = i > 0 ? segs[i - 1].height_offset : s->height_offset;
     const double v_before = i > 0 ? segs[i - 1].vx : 0.0;
-    push(tau, s->duration, h0, s->height_offset, hkd_takeoff_velocity(f->duration, s->height_offset), lowest, hold,
-         dz, vz);
+    push(tau, s->duration, h0, s->height_offset, hkd_takeoff_velocity(f->duration, s->height_offset,
+         f->touchdown_offset), lowest, hold, dz, vz);
     /* forward speed over the whole push (the stroke alone asked for more than friction gives) */
     *vx = v_before + (f->vx - v_before) * hkd_clip(tau / max2(s->duration - hold, HKD_MIN_STROKE), 0.0, 1.0);
   } else if (after_flight) {

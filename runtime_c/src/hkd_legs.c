@@ -175,14 +175,14 @@ static void bezier_swing(const double* p0, const double* p1, double s, double he
 
 /* The touchdown target relative to leg j's abad joint (body axes) as the body will be at the touchdown, `left` s
  * from now (sim/legs.py, landing_pose): moved on at its measured horizontal velocity, its CoM at the flight's
- * touchdown height above the ground under the target, the attitude as now. */
+ * touchdown height (`touchdown_offset` above standing) over the ground under the target, the attitude as now. */
 static void landing_pose(const hkd_model* model, int j, const hkd_leg_sensors* m, const double* target, double left,
-                         double* r) {
+                         double touchdown_offset, double* r) {
   const double* b = m->body;
   const double ground = target[2] - model->foot_radius;
   const double d[3] = {target[0] - (b[HKD_X_POSITION] + b[HKD_X_VELOCITY] * left),
                        target[1] - (b[HKD_X_POSITION + 1] + b[HKD_X_VELOCITY + 1] * left),
-                       target[2] - (ground + hkd_standing_com_height(model) + HKD_TOUCHDOWN_OFFSET)};
+                       target[2] - (ground + hkd_standing_com_height(model) + touchdown_offset)};
   rotate_back(m->R, d, r);
   for (int a = 0; a < 3; ++a) r[a] -= model->hip_positions[3 * j + a];
 }
@@ -214,6 +214,10 @@ static int swing_leg(const hkd_controller* c, hkd_leg_state* st, int j, const hk
     sw->duration = swing_time > HKD_MIN_SWING_TIME ? swing_time : HKD_MIN_SWING_TIME;
     sw->landed = sw->held = 0;
     sw->jump = jump;
+    { /* a jump lands where its flight touches down: the flight segment it lifts off into */
+      const hkd_segment* seg = &c->segments[hkd_controller_segment_index(c, m->t)];
+      sw->touchdown_offset = jump && seg->kind == HKD_SEGMENT_FLIGHT ? seg->touchdown_offset : 0.0;
+    }
     memcpy(sw->r_lift, foot, sizeof sw->r_lift);
     st->was_stance[j] = 0;
   }
@@ -240,7 +244,7 @@ static int swing_leg(const hkd_controller* c, hkd_leg_state* st, int j, const hk
   if (sw->jump) {
     const double left = sw->t_lift + sw->duration - m->t;
     double land[3];
-    landing_pose(c->model, j, m, sw->target, left > 0.0 ? left : 0.0, land);
+    landing_pose(c->model, j, m, sw->target, left > 0.0 ? left : 0.0, sw->touchdown_offset, land);
     /* after a jump's take-off the foot moves in the body frame, from its lift-off pose to the landing pose
      * (sim/legs.py, swing_path): a world-fixed start held the feet on the ground while the body rose */
     rest_to_rest(sw->r_lift, land, s, sw->duration, r_des, v_rel);

@@ -53,7 +53,7 @@ hkd_status hkd_controller_clock_update(const hkd_model* model, hkd_controller* c
       t = end + 1e-6;
       *event = HKD_EVENT_EARLY_TOUCHDOWN;
     } else if (!any_contact && nominal - start > dt) {
-      const double z_land = c->config.ground + hkd_standing_com_height(model) + HKD_TOUCHDOWN_OFFSET;
+      const double z_land = c->config.ground + hkd_standing_com_height(model) + c->segments[i].touchdown_offset;
       const double left = remaining_flight_time(body[HKD_X_POSITION + 2], body[HKD_X_VELOCITY + 2], z_land);
       const double target = end - hkd_clip(left, end - nominal - HKD_MAX_RETIME, end - nominal + HKD_MAX_RETIME);
       t = target < end - 1e-6 ? target : end - 1e-6;
