@@ -55,21 +55,45 @@ def rest_to_rest(p0: np.ndarray, p1: np.ndarray, s: float, duration: float):
     return p0 + (p1 - p0) * b, (p1 - p0) * db
 
 
+# s: over a jump's last 40 ms its feet slow to rest in the world (touchdown_match); at the body's 2.2 m/s the lower
+# legs struck the ground in one 2 ms tick at twice the landing's planned force
+TOUCHDOWN_MATCH_TIME = 0.04
+
+
+def touchdown_match(R: np.ndarray, body: np.ndarray, left: float) -> tuple[np.ndarray, np.ndarray]:
+    """(offset, velocity) relative to the body (body axes, 3 each) that a jump's swing adds over its last
+    TOUCHDOWN_MATCH_TIME T, so the foot comes to rest in the world as it touches down instead of striking the ground
+    at the body's speed: e(u) = -v_m u (1 - u / T)^2, u the time ``left``, v_m = -R^T v_td the velocity relative to
+    the body that cancels the body's ballistic velocity v_td at the touchdown. e and de/dt vanish at u = T, e at
+    u = 0, where de/dt = v_m; the foot reaches at most 0.15 v_m T beyond the landing pose. Zero outside (0, T)."""
+    if not 0.0 < left < TOUCHDOWN_MATCH_TIME:
+        return np.zeros(3), np.zeros(3)
+    v_match = -R.T @ (body[9:12] - np.array([0.0, 0.0, GRAVITY * left]))
+    r = left / TOUCHDOWN_MATCH_TIME
+    return -v_match * left * (1.0 - r) ** 2, v_match * (1.0 - r) * (1.0 - 3.0 * r)
+
+
 def landing_pose(robot: RobotDescription, hip: np.ndarray, R: np.ndarray, body: np.ndarray, target: np.ndarray,
-                 left: float, touchdown_offset: float = 0.0) -> np.ndarray:
+                 left: float, touchdown_offset: float = 0.0, trunk_above_com: float = 0.0) -> np.ndarray:
     """Foot at the touchdown target relative to its abad joint ``hip`` (body axes, 3) as the body will be at the
     touchdown, ``left`` s from now: moved on at its measured horizontal velocity, its CoM at the flight's touchdown
     height (``touchdown_offset`` above standing, sim/ballistics.py) over the ground under the target, the attitude
     as now."""
     ground = target[2] - robot.foot_radius
     land = np.array([body[3] + body[9] * left, body[4] + body[10] * left,
-                     ground + robot.standing_com_height + touchdown_offset])
+                     ground + robot.standing_com_height + touchdown_offset + trunk_above_com])
     return R.T @ (target - land) - hip
 
 
 JDOT_STEP = 1e-3  # s: the time step of the second difference that gives Jdot qd
 RATE_DAMPING = 0.01  # m/rad: damping of the foot-velocity-to-joint-rate solve (1 cm of foot motion per rad)
 EARLY_LANDING_PHASE = 0.5  # a swing foot touching the ground after this fraction of its swing has landed early
+# A jump's leg whose stance begins with its foot still in the air (a late touchdown) reaches down at REACH_SPEED
+# until it senses the ground, for at most MAX_REACH, before it takes the plan's force: stance torques on a leg in the
+# air drove the foot into the ground at 1.8-2.5 m/s
+REACH_SPEED = 0.5  # m/s
+MAX_REACH = 0.01  # s
+REACH_TOLERANCE = 0.002  # m: a reaching foot this close above its touchdown target's height is down
 KNEE_BRANCH_MARGIN = 0.1  # rad: the swing IK keeps the knee this far from straight, on its standing branch
 
 
@@ -102,12 +126,16 @@ class SwingState:
     jump: bool = False  # began with all four legs lifting at once: a jump's take-off (swing_path)
     r_lift: np.ndarray = field(default_factory=lambda: np.zeros(3))  # foot relative to the abad joint, body axes
     touchdown_offset: float = 0.0  # a jump's: its flight's CoM height offset at the touchdown (landing_pose)
+    reaching: bool = False  # a jump's leg scheduled in stance before its foot met the ground: it reaches down
+    reach_time: float = 0.0  # s it has reached for
+    p_reach: np.ndarray = field(default_factory=lambda: np.zeros(3))  # the foot when its stance began, world
 
 
 class LegController:
     def __init__(self, robot: RobotDescription, model: CompiledModel, cfg: ControllerConfig,
                  motion: Motion | None = None):
         self.robot, self.model, self.cfg, self.motion = robot, model, cfg, motion  # motion: its flights' touchdowns
+        self._com_offset, self.trunk_above_com = model.fn["com_offset"], 0.0
         self.hips = robot.hip_positions  # (4, 3) abad joints, body frame
         self.tau_max = robot.tau_max.reshape(12)
         self.swing = [SwingState() for _ in range(4)]
@@ -160,10 +188,17 @@ class LegController:
         stretched legs."""
         sw = self.swing[j]
         s = (t - sw.t_lift) / sw.duration
+        if sw.reaching:  # down from where the stance found it, at REACH_SPEED in the world
+            p, v = sw.p_reach - np.array([0.0, 0.0, REACH_SPEED * sw.reach_time]), np.array([0.0, 0.0, -REACH_SPEED])
+            r, v_rel = R.T @ (p - xb[3:6]), R.T @ (v - xb[9:12])
+            return r - self.hips[j], v_rel - np.cross(xb[6:9], r)
         if sw.jump:
-            r_land = landing_pose(self.robot, self.hips[j], R, xb, sw.target, max(sw.t_lift + sw.duration - t, 0.0),
-                                  sw.touchdown_offset)
-            return rest_to_rest(sw.r_lift, r_land, s, sw.duration)
+            left = max(sw.t_lift + sw.duration - t, 0.0)
+            r_land = landing_pose(self.robot, self.hips[j], R, xb, sw.target, left, sw.touchdown_offset,
+                                  self.trunk_above_com)
+            r, v = rest_to_rest(sw.r_lift, r_land, s, sw.duration)
+            e, de = touchdown_match(R, xb, left)
+            return r + e, v + de
         if sw.held:  # touched down early: at rest where it met the ground
             p, v = sw.p_hold, np.zeros(3)
         else:
@@ -182,10 +217,18 @@ class LegController:
         to switch it to stance: after a jump's take-off (and with no leg in stance) it holds its joint angles with
         the landing PD, so the body does not drop onto limp legs; in every other gait its foot holds the world point
         where it met the ground. (Holding the joints, or going on along the Bezier, dragged the foot forward over
-        the ground: A1's bound touches down 18-28 ms early, and the scuffs braked it to 14 % under its command.)"""
+        the ground: A1's bound touches down 18-28 ms early, and the scuffs braked it to 14 % under its command.)
+        A jump's leg whose stance begins with its foot still in the air reaches down for up to MAX_REACH before it
+        takes the plan's force (a late touchdown)."""
         t, R, xb, q, dq, feet, contact, touching = m.t, m.R, m.body, m.q, m.dq, m.feet, m.contact, m.touching
         rel, J = self.leg_kinematics(q)
         jump = not contact.any() and bool(self.was_stance.all())  # every leg lifts off now
+        # in a jump's flight, the trunk point's height above the whole robot's CoM as the legs stand now: the clock
+        # times the touchdown by the CoM, and the landing pose places the feet from the trunk point (the feet
+        # hovered 5-7 mm above the ground at the touchdown without it)
+        flying = jump or any(s.jump and not c for s, c in zip(self.swing, contact))
+        self.trunk_above_com = (-float((R @ np.asarray(self._com_offset(q)[0]).ravel())[2])
+                                if self.cfg.whole_body_com and flying else 0.0)
         # stance, all legs at once: tau = -J^T R^T lambda
         tau = -np.einsum("jab,ja->jb", J, lam.reshape(4, 3) @ R).reshape(12) - self._kd_stance * dq
         if self.armature.any():
@@ -194,7 +237,20 @@ class LegController:
         for j in range(4):
             sl = slice(3 * j, 3 * j + 3)
             if contact[j]:
+                sw = self.swing[j]
+                if not self.was_stance[j]:  # the stance begins: a jump's foot still in the air reaches down
+                    sw.reaching = sw.jump and not sw.landed and touching is not None and not touching[j]
+                    sw.reach_time, sw.p_reach = 0.0, feet[j].copy()
                 self.was_stance[j] = True
+                # it has arrived when it senses the ground or its foot is down at its target's height
+                down = feet[j][2] <= sw.target[2] + REACH_TOLERANCE
+                if sw.reaching and (touching[j] or down or sw.reach_time >= MAX_REACH):
+                    sw.reaching = False
+                if not sw.reaching:
+                    continue
+                sw.reach_time += self.cfg.leg_dt
+                r_des[j], v_rel[j] = self.swing_path(j, t, R, xb)
+                swing.append(j)
                 continue
             if self.was_stance[j]:
                 self.start_swing(j, t, feet[j], q[sl], swing_times[j], jump, rel[j])

@@ -7,7 +7,8 @@
   as integral action on the velocity (without it the trot settled 10 % slow), and the clip stops wind-up after a
   push or a fall-back.
 - Swing legs: joint angles at the standing pose (q_default), also in a flight, which touches down at the standing
-  height (sim/ballistics.py).
+  height or, where its landing needs the stroke, up to its take-off height (sim/jump_check.py,
+  absorbing_touchdowns): the plan then stretches the legs against this reference to meet the ground.
 - Stance legs: the foothold of each coming stance phase from :func:`raibert_foothold`; a leg already in stance keeps
   its measured foothold. The reference is stored relative to the CoM reference of each step (p_f - p).
 - GRF: paper eq. (4), m g over the number of stance legs.

@@ -64,10 +64,9 @@ def test_run_jump_run_lands_in_every_cell(robot, motion, cell):
 UNTUNED = [pytest.param(robot, motion, id=f"{robot}-{motion}") for robot in ("go1", "go2")
            for motion in ("leap", "run_jump_run")]
 # Landings that sink below 70 % of the standing height (they must still land); the same rule as SHORT_OF_TARGET.
-# Go2's run-jump-run, since the stance forces follow the plan between its nodes (2026-12-24): 0.698.
-UNTUNED_LOW_LANDINGS = {("go2", "run_jump_run"): "lands at 0.698 of standing, 0.08 below its reference's low point "
-                                                 "(0.735 with the plan's torque rows at the full limit), though its "
-                                                 "reference asks 0.87 of the capacity: not traced"}
+# Go2's run-jump-run sank to 0.698 once the stance forces followed the plan between its nodes (2026-12-24), and lands
+# at 0.76 since a jump's feet reach the ground where the clock expects the touchdown (sim/legs.py, trunk_above_com).
+UNTUNED_LOW_LANDINGS: dict[tuple[str, str], str] = {}
 
 
 @pytest.mark.parametrize("robot,motion", UNTUNED)
@@ -86,8 +85,9 @@ def test_robots_not_tuned_for_land_the_shipped_jumps(robot, motion):
 
 # The landings' rear knees touch the ground (measured 2026-12-23): the landing footholds lie 0.17-0.19 m ahead of the
 # hips, and with a knee that bends backwards the rear knees come down to 4-8 mm above the floor; their calves then
-# carry up to 1.8 kN for 10-16 ms (docs/measurements.md, "Knees on the ground at the landing").
-KNEELING_LANDINGS = [("a1", "leap"), ("mini_cheetah", "leap_low")]
+# carry up to 1.8 kN for 10-16 ms (docs/measurements.md, "Knees on the ground at the landing"). The Mini Cheetah's
+# leap keeps them off since its feet come to rest before they touch down (2026-12-24, sim/legs.py touchdown_match).
+KNEELING_LANDINGS = [("a1", "leap")]
 
 
 @pytest.mark.parametrize("robot,motion", KNEELING_LANDINGS, ids=[f"{r}-{m}" for r, m in KNEELING_LANDINGS])

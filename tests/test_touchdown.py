@@ -19,7 +19,7 @@ from sim.controller_c import make_controller
 from sim.gaits import MotionFileError, Segment, gait_composer, load_motion
 from sim.hkd_mpc import HKDMPC
 from sim.jumps import DIP_FALL_FRACTION, jump_accelerations, jump_profile, lowest_offset
-from sim.legs import LegController, landing_pose
+from sim.legs import MAX_REACH, REACH_SPEED, TOUCHDOWN_MATCH_TIME, LegController, landing_pose, touchdown_match
 from sim.reference import ReferenceGenerator
 from sim.rotations import euler_to_rotation
 from sim.touchdown import MAX_EARLY_TAKEOFF, MAX_LATE, MotionClock
@@ -370,3 +370,69 @@ def test_an_early_touchdown_holds_the_foot_where_it_met_the_ground():
     late = replace(_measure(robot, 0.2, [0, 0, 0, 0]), touching=np.array([1, 0, 0, 0]))
     jump.torques(late, lam, targets, times)
     assert jump.swing[0].landed and not jump.swing[0].held
+
+
+def test_a_jumps_foot_comes_to_rest_in_the_world_as_it_touches_down():
+    """touchdown_match: over the flight's last TOUCHDOWN_MATCH_TIME the foot's offset e(u) from the landing pose
+    grows from 0 and returns to 0 at the touchdown, where its rate cancels the body's ballistic velocity: the foot
+    touches down at rest in the world (it struck the ground at the body's 2.2 m/s). Zero before; never more than
+    0.15 v T beyond the landing pose."""
+    R = euler_to_rotation(np.array([0.05, -0.2, 0.1]))
+    body = np.zeros(12)
+    body[9:12] = (2.4, 0.1, -1.9)
+    T = TOUCHDOWN_MATCH_TIME
+    for left in (T, T + 0.01, 0.0, -0.01):
+        e, de = touchdown_match(R, body, left)
+        assert not e.any() and not de.any()
+    v_td = body[9:12] - np.array([0.0, 0.0, GRAVITY * 1e-9])
+    e, de = touchdown_match(R, body, 1e-9)
+    np.testing.assert_allclose(e, 0.0, atol=1e-8)
+    np.testing.assert_allclose(v_td + R @ de, 0.0, atol=1e-6)  # the foot's world velocity at the touchdown
+    e, de = touchdown_match(R, body, T * (1 - 1e-9))
+    np.testing.assert_allclose(de, 0.0, atol=1e-6)  # joins the landing-pose path smoothly
+    u = np.linspace(1e-4, T - 1e-4, 200)
+    reach = max(np.linalg.norm(touchdown_match(R, body, x)[0]) for x in u)
+    v_m = np.linalg.norm(body[9:12] - np.array([0.0, 0.0, GRAVITY * T / 3]))
+    assert 0.0 < reach <= 0.15 * v_m * T
+    def falling(u):  # the ballistic body u before its touchdown at (2.4, 0.1, -2.3) m/s
+        b = body.copy()
+        b[9:12] = (2.4, 0.1, -2.3 + GRAVITY * u)
+        return b
+    h = 1e-6  # de is the time derivative of e along the flight (u counts down as the body falls)
+    for x in (0.005, 0.02, 0.035):
+        e_before, e_after = touchdown_match(R, falling(x + h), x + h)[0], touchdown_match(R, falling(x - h), x - h)[0]
+        np.testing.assert_allclose((e_after - e_before) / (2 * h), touchdown_match(R, falling(x), x)[1], atol=1e-6)
+
+
+def test_a_late_touchdown_reaches_down_before_it_takes_the_plans_force():
+    """A jump's leg whose stance begins with its foot still in the air reaches down at REACH_SPEED in the world
+    from where the stance found it (stance torques on a leg in the air drove the foot into the ground at 2 m/s);
+    it takes the plan's force once it senses the ground, its foot is down at its target's height, or after
+    MAX_REACH. A foot already on the ground takes it at once."""
+    robot, legs = _leg_controller("a1")
+    targets, times = robot.hip_positions + np.array([0.1, 0.0, 0.0]), np.full(4, 0.3)
+    targets[:, 2] = robot.foot_radius
+    lam = np.tile([0.0, 0.0, robot.mass * GRAVITY / 4], 4)
+    legs.torques(_measure(robot, 0.0, [1, 1, 1, 1]), lam, targets, times)
+    legs.torques(_measure(robot, 0.002, [0, 0, 0, 0]), lam, targets, times)  # a jump's take-off
+    legs.torques(_measure(robot, 0.2, [0, 0, 0, 0]), lam, targets, times)
+    m = _measure(robot, 0.3, [1, 1, 1, 1])
+    feet = m.feet.copy()
+    feet[:, 2] = targets[:, 2] + 0.006  # three feet 6 mm above the ground, the first on it
+    feet[0, 2] = targets[0, 2]
+    m = replace(m, feet=feet, touching=np.array([0, 0, 0, 0]))
+    m.body[9:12] = (1.0, 0.0, -2.0)
+    tau = legs.torques(m, lam, targets, times)
+    assert not legs.swing[0].reaching and all(legs.swing[j].reaching for j in (1, 2, 3))
+    rel, J = legs.leg_kinematics(m.q)
+    stance = -J[0].T @ (m.R.T @ lam[0:3])
+    np.testing.assert_allclose(tau[0:3], np.clip(stance, -robot.tau_max[0], robot.tau_max[0]))  # the plan's force
+    r, v = legs.swing_path(1, m.t, m.R, m.body)
+    p = m.body[3:6] + m.R @ (r + robot.hip_positions[1])
+    np.testing.assert_allclose(p, feet[1] - np.array([0.0, 0.0, REACH_SPEED * legs.cfg.leg_dt]), atol=1e-12)
+    np.testing.assert_allclose(m.body[9:12] + m.R @ v, [0.0, 0.0, -REACH_SPEED], atol=1e-12)
+    legs.torques(replace(m, touching=np.array([0, 1, 0, 0])), lam, targets, times)  # leg 1 senses the ground
+    assert not legs.swing[1].reaching and legs.swing[2].reaching
+    for _ in range(int(round(MAX_REACH / legs.cfg.leg_dt)) + 1):
+        legs.torques(replace(m, touching=np.array([0, 1, 0, 0])), lam, targets, times)
+    assert not legs.swing[2].reaching and not legs.swing[3].reaching  # no longer than MAX_REACH

@@ -30,6 +30,10 @@ extern "C" {
 #define HKD_DEFAULT_KP_LANDING 45.0     /* early landing: hold the joints at first contact, N m / rad */
 #define HKD_DEFAULT_KD_LANDING 1.5      /* N m s / rad */
 #define HKD_DEFAULT_USE_DDP_GAIN 1      /* stance forces with the DDP gain on the body state, eq. (5) */
+#define HKD_TOUCHDOWN_MATCH_TIME 0.04   /* s: a jump's feet slow to rest in the world over its last 40 ms */
+#define HKD_REACH_SPEED 0.5             /* m/s: a jump's leg whose stance begins in the air reaches down so */
+#define HKD_MAX_REACH 0.01              /* s: ... until it senses the ground, for at most this long */
+#define HKD_REACH_TOLERANCE 0.002       /* m: a reaching foot this close above its target's height is down */
 #define HKD_DEFAULT_CONTROLLER_GROUND 0.0 /* m, flat ground height */
 #define HKD_DEFAULT_MAX_LEAD 0.1        /* m, largest lead of the commanded position over the measured one */
 #define HKD_DEFAULT_RAIBERT_FEEDBACK 1  /* the Raibert foothold's velocity-feedback term */

@@ -19,6 +19,9 @@ typedef struct hkd_swing {
   double p_hold[3];   /* that point, world */
   int jump;           /* began with all four legs lifting at once: a jump's take-off (the body-frame flight swing) */
   double touchdown_offset; /* a jump's: its flight's CoM height offset at the touchdown, m (the landing pose) */
+  int reaching;       /* a jump's leg scheduled in stance before its foot met the ground: it reaches down */
+  double reach_time;  /* s it has reached for */
+  double p_reach[3];  /* the foot when its stance began, world */
   double r_lift[3];   /* foot at liftoff relative to its abad joint, body axes */
 } hkd_swing;
 

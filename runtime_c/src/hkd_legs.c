@@ -173,16 +173,35 @@ static void bezier_swing(const double* p0, const double* p1, double s, double he
   vel[2] = (z1 - z0) * (6 * u - 6 * u * u) * (2.0 / duration);
 }
 
+/* The offset e and velocity de (relative to the body, body axes) a jump's swing adds over its last
+ * HKD_TOUCHDOWN_MATCH_TIME T, so the foot comes to rest in the world as it touches down (sim/legs.py,
+ * touchdown_match): e(u) = -v_m u (1 - u / T)^2, u = `left`, v_m = -R^T v_td with v_td the body's ballistic velocity
+ * at the touchdown. Zero outside (0, T). */
+static void touchdown_match(const hkd_leg_sensors* m, double left, double* e, double* de) {
+  for (int a = 0; a < 3; ++a) e[a] = de[a] = 0.0;
+  if (!(left > 0.0 && left < HKD_TOUCHDOWN_MATCH_TIME)) return;
+  const double* b = m->body;
+  const double v_td[3] = {b[HKD_X_VELOCITY], b[HKD_X_VELOCITY + 1], b[HKD_X_VELOCITY + 2] - HKD_GRAVITY * left};
+  double v_match[3];
+  rotate_back(m->R, v_td, v_match);
+  const double r = left / HKD_TOUCHDOWN_MATCH_TIME;
+  for (int a = 0; a < 3; ++a) {
+    v_match[a] = -v_match[a];
+    e[a] = -v_match[a] * left * (1.0 - r) * (1.0 - r);
+    de[a] = v_match[a] * (1.0 - r) * (1.0 - 3.0 * r);
+  }
+}
+
 /* The touchdown target relative to leg j's abad joint (body axes) as the body will be at the touchdown, `left` s
  * from now (sim/legs.py, landing_pose): moved on at its measured horizontal velocity, its CoM at the flight's
  * touchdown height (`touchdown_offset` above standing) over the ground under the target, the attitude as now. */
 static void landing_pose(const hkd_model* model, int j, const hkd_leg_sensors* m, const double* target, double left,
-                         double touchdown_offset, double* r) {
+                         double touchdown_offset, double trunk_above_com, double* r) {
   const double* b = m->body;
   const double ground = target[2] - model->foot_radius;
   const double d[3] = {target[0] - (b[HKD_X_POSITION] + b[HKD_X_VELOCITY] * left),
                        target[1] - (b[HKD_X_POSITION + 1] + b[HKD_X_VELOCITY + 1] * left),
-                       target[2] - (ground + hkd_standing_com_height(model) + touchdown_offset)};
+                       target[2] - (ground + hkd_standing_com_height(model) + touchdown_offset + trunk_above_com)};
   rotate_back(m->R, d, r);
   for (int a = 0; a < 3; ++a) r[a] -= model->hip_positions[3 * j + a];
 }
@@ -197,12 +216,30 @@ static hkd_status check_leg_inputs(const hkd_leg_sensors* m, const double* lambd
   return HKD_SUCCESS;
 }
 
+/* A foot at the world point p moving at the world velocity v, relative to leg j's abad joint (r, body axes) and to
+ * the body (w, body axes), with the body's rotation: w = R^T (v - v_body) - omega x R^T (p - p_body). */
+static void world_point(const hkd_controller* c, int j, const hkd_leg_sensors* m, const double* p, const double* v,
+                        double* r, double* w) {
+  const double* omega = m->body + HKD_X_OMEGA;
+  double d[3], dv[3];
+  for (int a = 0; a < 3; ++a) {
+    d[a] = p[a] - m->body[HKD_X_POSITION + a];
+    dv[a] = v[a] - m->body[HKD_X_VELOCITY + a];
+  }
+  rotate_back(m->R, d, r);
+  rotate_back(m->R, dv, w);
+  w[0] -= omega[1] * r[2] - omega[2] * r[1];
+  w[1] -= omega[2] * r[0] - omega[0] * r[2];
+  w[2] -= omega[0] * r[1] - omega[1] * r[0];
+  for (int a = 0; a < 3; ++a) r[a] -= c->model->hip_positions[3 * j + a];
+}
+
 /* One swing leg's desired foot this tick, relative to its abad joint, and its velocity relative to the body (body
  * axes, angular motion neglected but for a held foot); or 0 when it holds a jump's early landing (tau set here).
  * `jump`: every leg lifts off now; `foot`: the foot relative to its abad joint now (body axes). */
 static int swing_leg(const hkd_controller* c, hkd_leg_state* st, int j, const hkd_leg_sensors* m, int any_contact,
-                     int jump, const double* foot, const double* target, double swing_time, double* tau,
-                     double* r_des, double* v_rel) {
+                     int jump, const double* foot, const double* target, double swing_time, double trunk_above_com,
+                     double* tau, double* r_des, double* v_rel) {
   const hkd_controller_config* cfg = &c->config;
   hkd_swing* sw = &st->swing[j];
   const double* q = m->q + 3 * j;
@@ -244,25 +281,22 @@ static int swing_leg(const hkd_controller* c, hkd_leg_state* st, int j, const hk
   if (sw->jump) {
     const double left = sw->t_lift + sw->duration - m->t;
     double land[3];
-    landing_pose(c->model, j, m, sw->target, left > 0.0 ? left : 0.0, sw->touchdown_offset, land);
+    landing_pose(c->model, j, m, sw->target, left > 0.0 ? left : 0.0, sw->touchdown_offset, trunk_above_com, land);
     /* after a jump's take-off the foot moves in the body frame, from its lift-off pose to the landing pose
      * (sim/legs.py, swing_path): a world-fixed start held the feet on the ground while the body rose */
     rest_to_rest(sw->r_lift, land, s, sw->duration, r_des, v_rel);
+    double e[3], de[3];
+    touchdown_match(m, left > 0.0 ? left : 0.0, e, de);
+    for (int a = 0; a < 3; ++a) {
+      r_des[a] += e[a];
+      v_rel[a] += de[a];
+    }
     return 1;
   }
   double p_des[3], v_des[3], d[3], dv[3];
   if (sw->held) { /* at rest where it met the ground: relative to the body it moves at -v - omega x r, exactly */
-    const double* omega = m->body + HKD_X_OMEGA;
-    for (int a = 0; a < 3; ++a) {
-      d[a] = sw->p_hold[a] - m->body[HKD_X_POSITION + a];
-      dv[a] = -m->body[HKD_X_VELOCITY + a];
-    }
-    rotate_back(m->R, d, r_des);
-    rotate_back(m->R, dv, v_rel);
-    v_rel[0] -= omega[1] * r_des[2] - omega[2] * r_des[1];
-    v_rel[1] -= omega[2] * r_des[0] - omega[0] * r_des[2];
-    v_rel[2] -= omega[0] * r_des[1] - omega[1] * r_des[0];
-    for (int a = 0; a < 3; ++a) r_des[a] -= c->model->hip_positions[3 * j + a];
+    const double zero[3] = {0.0, 0.0, 0.0};
+    world_point(c, j, m, sw->p_hold, zero, r_des, v_rel);
     return 1;
   }
   bezier_swing(sw->p_lift, sw->target, s, cfg->swing_height, sw->duration, p_des, v_des);
@@ -308,15 +342,44 @@ hkd_status hkd_controller_leg_torques(const hkd_model* model, hkd_controller* co
   }
   const int any_contact = m->contact[0] || m->contact[1] || m->contact[2] || m->contact[3];
   const int jump = !any_contact && st.was_stance[0] && st.was_stance[1] && st.was_stance[2] && st.was_stance[3];
+  /* in a jump's flight, the trunk point's height above the whole robot's CoM as the legs stand now: the clock times
+   * the touchdown by the CoM, and the landing pose places the feet from the trunk point (sim/legs.py) */
+  int flying = jump;
+  for (int j = 0; j < HKD_NLEG; ++j) flying |= st.swing[j].jump && !m->contact[j];
+  double trunk_above_com = 0.0;
+  if (cfg->whole_body_com && flying) {
+    double offset[3], offset_q[36];
+    const double* args[1] = {m->q};
+    double* res[2] = {offset, offset_q};
+    if (hkd_controller_eval(controller, &controller->leg_work, HKD_FN_COM_OFFSET, args, res) != 0)
+      return HKD_ERR_MODEL_EVAL;
+    trunk_above_com = -(m->R[2] * offset[0] + m->R[5] * offset[1] + m->R[8] * offset[2]);
+  }
   int swinging[HKD_NLEG] = {0, 0, 0, 0}, n_swing = 0;
   double r_des[12], v_rel[12];
   for (int j = 0; j < HKD_NLEG; ++j) {
     if (m->contact[j]) {
+      hkd_swing* sw = &st.swing[j];
+      if (!st.was_stance[j]) { /* the stance begins: a jump's foot still in the air reaches down (sim/legs.py) */
+        sw->reaching = sw->jump && !sw->landed && !m->touching[j];
+        sw->reach_time = 0.0;
+        memcpy(sw->p_reach, m->feet + 3 * j, sizeof sw->p_reach);
+      }
       st.was_stance[j] = 1;
+      /* it has arrived when it senses the ground or its foot is down at its target's height */
+      const int down = m->feet[3 * j + 2] <= sw->target[2] + HKD_REACH_TOLERANCE;
+      if (sw->reaching && (m->touching[j] || down || sw->reach_time >= HKD_MAX_REACH)) sw->reaching = 0;
+      if (!sw->reaching) continue;
+      sw->reach_time += cfg->leg_dt;
+      const double p_down[3] = {sw->p_reach[0], sw->p_reach[1], sw->p_reach[2] - HKD_REACH_SPEED * sw->reach_time};
+      const double v_down[3] = {0.0, 0.0, -HKD_REACH_SPEED};
+      world_point(controller, j, m, p_down, v_down, r_des + 3 * j, v_rel + 3 * j);
+      swinging[j] = 1;
+      ++n_swing;
       continue;
     }
     swinging[j] = swing_leg(controller, &st, j, m, any_contact, jump, p + 3 * j, targets + 3 * j, swing_times[j],
-                            out, r_des + 3 * j, v_rel + 3 * j);
+                            trunk_above_com, out, r_des + 3 * j, v_rel + 3 * j);
     n_swing += swinging[j];
   }
   if (n_swing > 0) {
