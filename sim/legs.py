@@ -178,7 +178,7 @@ class LegController:
 
     def swing_path(self, j: int, t: float, R: np.ndarray, xb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Swing leg j's desired foot relative to its abad joint and its velocity relative to the body, body
-        axes (angular motion neglected, except for a held foot, where it is exact).
+        axes (angular motion neglected, except for a held or reaching foot, where it is exact).
 
         After a jump's take-off the foot moves in the body frame, at rest relative to the body at first, to the
         landing pose. A world-fixed start, as the Bezier's, held the feet on the ground while the body rose at the
@@ -188,23 +188,21 @@ class LegController:
         stretched legs."""
         sw = self.swing[j]
         s = (t - sw.t_lift) / sw.duration
-        if sw.reaching:  # down from where the stance found it, at REACH_SPEED in the world
-            p, v = sw.p_reach - np.array([0.0, 0.0, REACH_SPEED * sw.reach_time]), np.array([0.0, 0.0, -REACH_SPEED])
-            r, v_rel = R.T @ (p - xb[3:6]), R.T @ (v - xb[9:12])
-            return r - self.hips[j], v_rel - np.cross(xb[6:9], r)
-        if sw.jump:
+        if sw.jump and not sw.reaching:
             left = max(sw.t_lift + sw.duration - t, 0.0)
             r_land = landing_pose(self.robot, self.hips[j], R, xb, sw.target, left, sw.touchdown_offset,
                                   self.trunk_above_com)
             r, v = rest_to_rest(sw.r_lift, r_land, s, sw.duration)
             e, de = touchdown_match(R, xb, left)
             return r + e, v + de
-        if sw.held:  # touched down early: at rest where it met the ground
+        if sw.reaching:  # down from where the stance found it, at REACH_SPEED in the world
+            p, v = sw.p_reach - np.array([0.0, 0.0, REACH_SPEED * sw.reach_time]), np.array([0.0, 0.0, -REACH_SPEED])
+        elif sw.held:  # touched down early: at rest where it met the ground
             p, v = sw.p_hold, np.zeros(3)
         else:
             p, v = bezier_swing(sw.p_lift, sw.target, s, self.cfg.swing_height, sw.duration)
         r, v_rel = R.T @ (p - xb[3:6]), R.T @ (v - xb[9:12])
-        if sw.held:  # a foot at rest in the world moves at -v - omega x r relative to the body, exactly
+        if sw.held or sw.reaching:  # a foot moving in the world: relative to the body -omega x r more, exactly
             v_rel = v_rel - np.cross(xb[6:9], r)
         return r - self.hips[j], v_rel
 
