@@ -243,7 +243,8 @@ def cmd_export_c(a: argparse.Namespace) -> int:
     from .jump_check import absorbing_touchdowns
 
     robot = load_robot(a.robot)
-    text = c_header(robot, load_config().scaled_for(robot), absorbing_touchdowns(robot, load_motion(a.motion)))
+    cfg = load_config().scaled_for(robot)
+    text = c_header(robot, cfg, absorbing_touchdowns(robot, load_motion(a.motion), cfg.torque_fraction))
     out = Path(a.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_suffix(out.suffix + ".tmp")

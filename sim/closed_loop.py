@@ -174,7 +174,8 @@ class ClosedLoop:
             self.cfg = cfg = replace(cfg, whole_body_com=False)
         motion = opts.motion if isinstance(opts.motion, Motion) else load_motion(opts.motion)
         # each flight touches down where its landing has the stroke it needs on this robot (sim/jump_check.py)
-        self.motion = absorbing_touchdowns(self.robot, motion) if opts.absorbing_touchdowns else motion
+        self.motion = (absorbing_touchdowns(self.robot, motion, cfg.torque_fraction) if opts.absorbing_touchdowns
+                       else motion)
         self.duration = opts.duration if opts.duration is not None else self.motion.duration
         if not self.motion.contact(1e-9).all():
             # The robot starts at rest on four feet; lifting legs in the very first step of a cold start is what

@@ -66,6 +66,11 @@ class ControllerConfig:
                        kd_stance_joint=self.kd_stance_joint * damping, kp_landing=self.kp_landing * stiffness,
                        kd_landing=self.kd_landing * damping)
 
+    @property
+    def torque_fraction(self) -> float:
+        """The share of each joint's torque limit the OCP's stance torque rows allow (mpc.torque_fraction)."""
+        return float(self.w[W.torque_fraction.offset])
+
     def size_ratios(self, robot) -> tuple[float, float]:
         """(mu, lam): the robot's mass and mean leg length (thigh + calf) over the reference robot's."""
         legs = float(np.mean([leg.thigh_length + leg.calf_length for leg in robot.legs]))

@@ -9,7 +9,9 @@ torque limits). A segment between two flights (continuous jumping) is both: its 
 part pushes.
 
 The capacity is the static one, with the feet under their standing positions: it leaves out the leg's own inertia,
-the impact, and feet placed ahead or behind the hips (which hold less).
+the impact, and feet placed ahead or behind the hips (which hold less). A landing is sized to the share of it the
+plan may use (:func:`landing_capacity`, controller.toml's mpc.torque_fraction): the touchdown rises until its
+landing asks no more than that (:func:`absorbing_touchdowns`).
 """
 
 from __future__ import annotations
@@ -42,6 +44,15 @@ def leg_capacity(robot: RobotDescription, height_offset: float) -> float:
     return float(np.sum(np.min(robot.tau_max / np.maximum(lever, 1e-9), axis=1)))
 
 
+def landing_capacity(robot: RobotDescription, torque_fraction: float) -> float:
+    """The vertical GRF (N) a landing may plan at its lowest height: leg_capacity there within the
+    ``torque_fraction`` of the torque limits that the OCP's torque rows allow (mpc.torque_fraction; the rest is left
+    to the leg controller's feedback). A landing sized to the whole capacity asked 10 % more than the plan gives: the
+    plan then sank A1's run-jump-run with a payload to 0.70 of its standing height, and 9 of its 20 grid landings
+    peaked above the capacity (4 of 20 with the plan's share)."""
+    return torque_fraction * leg_capacity(robot, lowest_offset(robot.standing_com_height))
+
+
 @dataclass(frozen=True)
 class Demand:
     """The largest force a push or a landing reference asks, relative to what the legs hold where it asks it."""
@@ -68,12 +79,17 @@ class JumpDemand:
     landing: Demand | None  # None: the motion ends in the air
 
 
-def jump_demands(robot: RobotDescription, motion: Motion, step: float | None = None) -> list[JumpDemand]:
+def jump_demands(robot: RobotDescription, motion: Motion, step: float | None = None,
+                 torque_fraction: float | None = None) -> list[JumpDemand]:
     """One JumpDemand per flight segment of ``motion`` on ``robot`` (its flights' touchdowns raised where their
     landings need it, :func:`absorbing_touchdowns`; an empty list for a motion without a flight). ``step``: the MPC
-    step the accelerations are taken over, controller.toml's mpc.dt by default (what the reference generator uses)."""
-    step = load_config().dt if step is None else step
-    motion = absorbing_touchdowns(robot, motion)  # as the controller runs it on this robot
+    step the accelerations are taken over, and ``torque_fraction`` the share of the torque limits a plan uses,
+    controller.toml's mpc.dt and mpc.torque_fraction by default (what the controller runs with)."""
+    if step is None or torque_fraction is None:
+        cfg = load_config()
+        step = cfg.dt if step is None else step
+        torque_fraction = cfg.torque_fraction if torque_fraction is None else torque_fraction
+    motion = absorbing_touchdowns(robot, motion, torque_fraction)  # as the controller runs it on this robot
     t = np.arange(0.0, motion.duration, step)
     seg = np.array([motion.index(x) for x in t])
     cmd = motion.commands()[seg]
@@ -92,20 +108,21 @@ def jump_demands(robot: RobotDescription, motion: Motion, step: float | None = N
         out.append(JumpDemand(flight=i, takeoff_velocity=(s.vx, takeoff_velocity(s.duration, h_to, h_td)),
                               touchdown_speed=-touchdown_velocity(s.duration, h_to, h_td), touchdown_offset=h_td,
                               apex=apex_height(s.duration, h_to, h_td),
-                              apex_held=held_apex(robot, abs(s.vx - motion.segments[i + 1].vx)) if lands else None,
+                              apex_held=(held_apex(robot, abs(s.vx - motion.segments[i + 1].vx), torque_fraction)
+                                         if lands else None),
                               push=_largest(robot, t, dz, force, (seg == i - 1) & rising) if i > 0 else None,
                               landing=_largest(robot, t, dz, force, (seg == i + 1) & falling) if lands else None))
     return out
 
 
-def held_apex(robot: RobotDescription, speed_change: float) -> float:
+def held_apex(robot: RobotDescription, speed_change: float, torque_fraction: float) -> float:
     """The highest apex (m above the standing CoM height, where a flight touches down) whose landing the legs hold:
     the landing reference brakes the touchdown speed v = sqrt(2 g apex) to rest at a = v^2 / 2 d over the depth d
     down to its lowest height, and the forward ``speed_change`` over the same 2 d / v, so it asks
-    m |(speed_change v / 2 d, g + a)|; the largest v for which that is within leg_capacity C at the lowest height.
+    m |(speed_change v / 2 d, g + a)|; the largest v for which that is within the landing_capacity C.
     With u = v^2, k = 1 / 2 d, s = speed_change k: k^2 u^2 + (s^2 + 2 g k) u + g^2 - (C / m)^2 = 0."""
     depth = -lowest_offset(robot.standing_com_height)
-    held = leg_capacity(robot, -depth) / robot.mass  # C / m
+    held = landing_capacity(robot, torque_fraction) / robot.mass  # C / m
     if held <= GRAVITY:
         return 0.0
     k = 1.0 / (2.0 * depth)
@@ -124,11 +141,12 @@ def landing_ask(robot: RobotDescription, apex: float, touchdown: float, speed_ch
     return robot.mass * math.hypot(speed_change * math.sqrt(v2) / (2.0 * depth), GRAVITY + v2 / (2.0 * depth))
 
 
-def absorbing_touchdown(robot: RobotDescription, apex: float, takeoff: float, speed_change: float) -> float:
+def absorbing_touchdown(robot: RobotDescription, apex: float, takeoff: float, speed_change: float,
+                        torque_fraction: float) -> float:
     """The touchdown offset (m) that gives a landing the stroke it needs: 0 (the standing height) when its landing
-    asks no more than the legs hold (leg_capacity at the landing's lowest height), else the lowest touchdown whose
-    landing asks exactly that, and never above the take-off height, where the legs left the ground."""
-    capacity = leg_capacity(robot, lowest_offset(robot.standing_com_height))
+    asks no more than the plan may give (landing_capacity), else the lowest touchdown whose landing asks exactly
+    that, and never above the take-off height, where the legs left the ground."""
+    capacity = landing_capacity(robot, torque_fraction)
     if landing_ask(robot, apex, 0.0, speed_change) <= capacity or takeoff <= 0.0:
         return 0.0
     high = min(takeoff, apex)
@@ -141,9 +159,10 @@ def absorbing_touchdown(robot: RobotDescription, apex: float, takeoff: float, sp
     return high
 
 
-def absorbing_touchdowns(robot: RobotDescription, motion: Motion) -> Motion:
-    """``motion`` for ``robot``: each flight that lands touches down at its absorbing_touchdown, with its apex and
-    distance kept (its duration then ends at that touchdown, and its speed covers the distance in it)."""
+def absorbing_touchdowns(robot: RobotDescription, motion: Motion, torque_fraction: float) -> Motion:
+    """``motion`` for ``robot``: each flight that lands touches down at its absorbing_touchdown for a plan within
+    ``torque_fraction`` of the torque limits, with its apex and distance kept (its duration then ends at that
+    touchdown, and its speed covers the distance in it)."""
     segments = list(motion.segments)
     for i, s in enumerate(segments[:-1]):
         if s.gait != "flight":
@@ -151,7 +170,7 @@ def absorbing_touchdowns(robot: RobotDescription, motion: Motion) -> Motion:
         # the speed of the same flight down to the standing height: what the motion states, so a bound motion
         # binds to itself
         speed = s.distance / flight_time(s.apex, s.height_offset)
-        offset = absorbing_touchdown(robot, s.apex, s.height_offset, abs(speed - segments[i + 1].vx))
+        offset = absorbing_touchdown(robot, s.apex, s.height_offset, abs(speed - segments[i + 1].vx), torque_fraction)
         duration = flight_time(s.apex, s.height_offset, offset)
         segments[i] = replace(s, touchdown_offset=offset, duration=duration, vx=s.distance / duration)
     return Motion(name=motion.name, segments=tuple(segments))

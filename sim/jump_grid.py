@@ -68,7 +68,8 @@ def variant(motion: Motion, cell: Cell) -> Motion:
 
 def run_cell(robot_name: str, motion_name: str, cell: Cell, config: ControllerConfig | None = None) -> dict:
     robot = load_robot(robot_name)
-    motion = absorbing_touchdowns(robot, variant(load_motion(motion_name), cell))  # what the loop runs and asks
+    fraction = (config or load_config()).torque_fraction
+    motion = absorbing_touchdowns(robot, variant(load_motion(motion_name), cell), fraction)  # what the loop runs
     plant = Plant(payload_mass=cell.payload * robot.mass)
     r = run(SimOptions(robot=robot_name, motion=motion, plant=plant, seed=0, config=config))
     m = r.metrics

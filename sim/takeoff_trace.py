@@ -83,10 +83,11 @@ class Summary:
 def run_trace(robot_name: str, motion_name: str, cell: Cell, config: ControllerConfig | None = None
               ) -> tuple[Trace, Summary, Motion]:
     robot = load_robot(robot_name)
-    motion = absorbing_touchdowns(robot, variant(load_motion(motion_name), cell))  # as the loop runs it
+    config = config or load_config()
+    motion = absorbing_touchdowns(robot, variant(load_motion(motion_name), cell), config.torque_fraction)  # as run
     i_flight = next(i for i, s in enumerate(motion.segments) if s.gait == "flight")
     loop = ClosedLoop(SimOptions(robot=robot_name, motion=motion, plant=Plant(payload_mass=cell.payload * robot.mass),
-                                 seed=0, config=config or load_config(), implementation="c-parts"))
+                                 seed=0, config=config, implementation="c-parts"))
     rows = _record(loop, robot)
     t = rows["t"]
     in_flight = np.flatnonzero((rows["scheduled"].sum(axis=1) == 0) & (rows["segment"] >= i_flight))

@@ -16,10 +16,13 @@ from sim.ballistics import touchdown_velocity
 from sim.gaits import load_motion
 from sim.ballistics import flight_time
 from sim.gaits import gait_composer
+from sim.config import load_config
 from sim.jump_check import (absorbing_touchdown, absorbing_touchdowns, capacity_note, held_apex, jump_demands,
-                             landing_ask, largest_demand, leg_capacity)
+                             landing_ask, landing_capacity, largest_demand, leg_capacity)
 from sim.jumps import lowest_offset
 from sim.kinematics import LegKinematics
+
+FRACTION = load_config().torque_fraction  # the share of the torque limits a plan uses, as shipped
 
 
 @pytest.mark.parametrize("robot,motion", [("a1", "leap"), ("a1", "run_jump_run"), ("mini_cheetah", "leap_low")])
@@ -28,7 +31,7 @@ def test_a_landing_asks_the_constant_deceleration_of_its_depth(robot, motion):
     lowest height, at a = v^2 / 2 d, and the forward speed over the same time: the largest force is
     m |(a_x, g + a)|, on the motion as the robot runs it (its touchdowns raised where its landings need it)."""
     rb = load_robot(robot)
-    mo = absorbing_touchdowns(rb, load_motion(motion))
+    mo = absorbing_touchdowns(rb, load_motion(motion), FRACTION)
     (d,) = jump_demands(rb, mo)
     flight, landing = mo.segments[d.flight], mo.segments[d.flight + 1]
     v = -touchdown_velocity(flight.duration, flight.height_offset, flight.touchdown_offset)
@@ -115,36 +118,39 @@ def test_hkd_sim_notes_a_jump_beyond_the_legs_before_it_runs(tmp_path):
 
 @pytest.mark.parametrize("robot,speed_change", [("a1", 0.0), ("a1", 1.37), ("solo12", 1.37)])
 def test_the_held_apex_lands_at_the_capacity(robot, speed_change):
-    """From the apex it returns the landing's constant deceleration over its depth asks exactly what the legs
-    hold at the lowest height."""
+    """From the apex it returns the landing's constant deceleration over its depth asks exactly the plan's share
+    of what the legs hold at the lowest height."""
     rb = load_robot(robot)
-    apex = held_apex(rb, speed_change)
+    apex = held_apex(rb, speed_change, FRACTION)
     v = math.sqrt(2 * GRAVITY * apex)
     depth = -lowest_offset(rb.standing_com_height)
     asks = rb.mass * math.hypot(speed_change * v / (2 * depth), GRAVITY + v * v / (2 * depth))
-    assert asks == pytest.approx(leg_capacity(rb, -depth), rel=1e-9)
+    assert asks == pytest.approx(FRACTION * leg_capacity(rb, -depth), rel=1e-9)
 
 
 def test_a1s_leap_touches_down_higher_to_hold_its_landing():
     """Its apex is above what a landing from the standing height holds, so it touches down higher, where the
-    reference's landing asks what the legs hold; the Mini Cheetah's leap lands from the standing height."""
+    reference's landing asks the plan's share of what the legs hold; the Mini Cheetah's leap lands from the
+    standing height."""
     (d,) = jump_demands(load_robot("a1"), load_motion("leap"))
     assert d.apex == pytest.approx(0.27)
     assert d.apex_held < d.apex and 0.0 < d.touchdown_offset < 0.07
-    assert d.landing.ratio == pytest.approx(1.0, abs=0.02)  # the closed form's capacity, on the MPC's steps
+    assert d.landing.ratio == pytest.approx(FRACTION, abs=0.02)  # the closed form's capacity, on the MPC's steps
     (c,) = jump_demands(load_robot("mini_cheetah"), load_motion("leap_low"))
     assert c.apex_held > c.apex and c.landing.ratio < 1.0 and c.touchdown_offset == 0.0
 
 
 @pytest.mark.parametrize("robot,motion", [("a1", "leap"), ("a1", "run_jump_run"), ("solo12", "leap")])
 def test_an_absorbing_touchdown_asks_exactly_the_capacity_and_keeps_the_flight(robot, motion):
-    """The raised touchdown is where the landing asks what the legs hold; the flight keeps its apex and distance,
-    and its ballistic arc from the take-off comes down at that touchdown at the end of its new duration."""
+    """The raised touchdown is where the landing asks the plan's share of what the legs hold; the flight keeps its
+    apex and distance, and its ballistic arc from the take-off comes down at that touchdown at the end of its new
+    duration."""
     rb, mo = load_robot(robot), load_motion(motion)
-    bound = absorbing_touchdowns(rb, mo)
+    bound = absorbing_touchdowns(rb, mo, FRACTION)
     i = next(k for k, s in enumerate(mo.segments) if s.gait == "flight")
     f, f0, landing = bound.segments[i], mo.segments[i], bound.segments[i + 1]
-    capacity = leg_capacity(rb, lowest_offset(rb.standing_com_height))
+    capacity = FRACTION * leg_capacity(rb, lowest_offset(rb.standing_com_height))
+    assert landing_capacity(rb, FRACTION) == pytest.approx(capacity)
     assert 0.0 < f.touchdown_offset < f.height_offset
     assert landing_ask(rb, f.apex, f.touchdown_offset, abs(f0.vx - landing.vx)) == pytest.approx(capacity, rel=1e-9)
     assert landing_ask(rb, f.apex, 0.0, abs(f0.vx - landing.vx)) > capacity
@@ -153,7 +159,9 @@ def test_an_absorbing_touchdown_asks_exactly_the_capacity_and_keeps_the_flight(r
     assert f.duration < f0.duration
     v0 = (0.5 * GRAVITY * f.duration ** 2 + f.touchdown_offset - f.height_offset) / f.duration
     assert f.height_offset + v0 * f.duration - 0.5 * GRAVITY * f.duration ** 2 == pytest.approx(f.touchdown_offset)
-    assert absorbing_touchdowns(rb, bound) == bound  # the same motion again: the robot's, once
+    assert absorbing_touchdowns(rb, bound, FRACTION) == bound  # the same motion again: the robot's, once
+    higher = absorbing_touchdowns(rb, mo, 0.8 * FRACTION).segments[i]  # a smaller share: more stroke
+    assert f.touchdown_offset < higher.touchdown_offset <= f.height_offset
 
 
 def test_a_landing_beyond_any_touchdown_lands_from_the_take_off_height():
@@ -162,6 +170,6 @@ def test_a_landing_beyond_any_touchdown_lands_from_the_take_off_height():
     rb = load_robot("a1")
     mo = gait_composer([{"gait": "stand", "duration": 0.5}, {"gait": "jump", "duration": 0.3, "height_offset": 0.02},
                         {"gait": "flight", "apex": 0.6}, {"gait": "stand", "duration": 0.5}])
-    assert absorbing_touchdown(rb, 0.6, 0.02, 0.0) == 0.02
-    assert absorbing_touchdowns(rb, mo).segments[2].touchdown_offset == 0.02
-    assert absorbing_touchdown(rb, 0.6, 0.0, 0.0) == 0.0  # a take-off from the standing height: no higher
+    assert absorbing_touchdown(rb, 0.6, 0.02, 0.0, FRACTION) == 0.02
+    assert absorbing_touchdowns(rb, mo, FRACTION).segments[2].touchdown_offset == 0.02
+    assert absorbing_touchdown(rb, 0.6, 0.0, 0.0, FRACTION) == 0.0  # a take-off from the standing height: no higher

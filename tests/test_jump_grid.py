@@ -101,6 +101,15 @@ def test_leap_landings_keep_the_knees_off_the_ground(robot, motion):
     pytest.fail(f"{robot} {motion}: only the feet touch the ground now; take it out of KNEELING_LANDINGS")
 
 
+def test_a1s_run_jump_run_meets_issue_16s_targets():
+    """As shipped, the whole robot's CoM covers >= 1.0 m in the flight and peaks at >= 0.5 m (1.048 m and 0.506 m on
+    2026-12-24; the peak was 0.499 m before the stance gain followed the plan between its nodes)."""
+    r = run(SimOptions(robot="a1", motion=load_motion("run_jump_run"), seed=0))
+    assert not r.metrics["fell"], r.metrics["fell_at"]
+    (flight,) = [f for f in r.metrics["flights"] if f["flight_time"] > 0.2]
+    assert flight["com_distance"] >= 1.0 and flight["com_peak_height"] >= 0.5, flight
+
+
 def test_the_summary_averages_the_cells_that_landed():
     def row(cell, fell, distance=None, flight=None, low=None, grf=None, links=None):
         return {"robot": "a1", "motion": "leap", "cell": cell, "fell": fell, "distance": distance, "peak_height": None,
