@@ -120,6 +120,8 @@ class Controller:
         self._touching = np.zeros(NLEG, dtype=np.intc)
         self._contacts = np.zeros((self.N + 1, NLEG), dtype=np.intc)
         self._refs = np.zeros((self.N + 1, NREF))
+        self._force, self._sensed = np.zeros(NLEG), np.zeros(NLEG, dtype=np.intc)
+        self._sensed_args = (self._force.ctypes.data_as(_dp), self._sensed.ctypes.data_as(_ip))
 
     def default_config(self):
         cfg = Config()
@@ -237,11 +239,9 @@ class Controller:
         return t.value, event.value, shift.value
 
     def sensed_contact(self, normal_force: Array) -> NDArray[np.int_]:
-        f = np.ascontiguousarray(normal_force, dtype=float)
-        out = np.zeros(NLEG, dtype=np.intc)
-        self._check(self._lib.hkd_controller_sensed_contact(self._model, f.ctypes.data_as(_dp),
-                                                            out.ctypes.data_as(_ip)), "sensed_contact")
-        return out.astype(int)
+        self._force[:] = normal_force
+        self._check(self._lib.hkd_controller_sensed_contact(self._model, *self._sensed_args), "sensed_contact")
+        return self._sensed.astype(int)
 
     # --- reference generator -------------------------------------------------------------------------------
     def references(self, t0: float, x: Array) -> tuple[NDArray[np.int_], Array]:

@@ -4,13 +4,13 @@ The ground is the geom named ``floor`` and, where the plant has terrain, the hei
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
 from .mujoco_robot import FREE_JOINT, MujocoRobot
-from .rotations import cross
 
 
 @dataclass(frozen=True)
@@ -37,27 +37,33 @@ class ContactSensor:
         weld = mj.model.body_weldid
         self.trunk_bodies = frozenset(int(b) for b in range(mj.model.nbody) if weld[b] == weld[self.trunk])
         self._vel6 = np.zeros(6)
+        self._foot_of_body = {int(b): j for j, b in reversed(list(enumerate(mj.foot_body)))}  # the first leg wins
+        self._geom_body = [int(b) for b in mj.model.geom_bodyid]
 
     def read(self) -> ContactReading:
-        m, d, mj = self.mj.model, self.mj.data, self.mj
+        d = self.mj.data
         flags, fn = np.zeros(4, dtype=int), np.zeros(4)
         trunk, others = False, []
-        ground = self.ground
-        for i in range(d.ncon):
-            con = d.contact[i]
-            g = con.geom2 if con.geom1 in ground else con.geom1 if con.geom2 in ground else -1
-            if g < 0 or g in ground:
-                continue
-            b = m.geom_bodyid[g]
-            hit = np.nonzero(mj.foot_body == b)[0]
-            if hit.size:
-                flags[hit[0]] = 1
-                # normal force: the first constraint row of the contact (elliptic cone); mj_contactForce costs 30 us
-                fn[hit[0]] += d.efc_force[con.efc_address] if con.efc_address >= 0 else 0.0
-            elif b in self.trunk_bodies:
-                trunk = True
-            else:
-                others.append(int(b))
+        n = d.ncon
+        if n:  # the contact list's fields as arrays: a struct per contact cost ~5 us each in Python
+            con = d.contact
+            geom1, geom2, address = con.geom1.tolist(), con.geom2.tolist(), con.efc_address.tolist()
+            ground, efc_force = self.ground, d.efc_force
+            for g1, g2, addr in zip(geom1, geom2, address):
+                g = g2 if g1 in ground else g1 if g2 in ground else -1
+                if g < 0 or g in ground:
+                    continue
+                b = self._geom_body[g]
+                leg = self._foot_of_body.get(b)
+                if leg is not None:
+                    flags[leg] = 1
+                    # normal force: the first constraint row of the contact (elliptic cone); mj_contactForce costs
+                    # 30 us
+                    fn[leg] += efc_force[addr] if addr >= 0 else 0.0
+                elif b in self.trunk_bodies:
+                    trunk = True
+                else:
+                    others.append(b)
         return ContactReading(flags, fn, trunk, bool(others), tuple(sorted(set(others))))
 
     def slip_speed(self, j: int) -> float:
@@ -65,6 +71,6 @@ class ContactSensor:
         m, d = self.mj.model, self.mj.data
         b = int(self.mj.foot_body[j])
         mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, b, self._vel6, 0)  # at the body CoM
-        arm = d.xpos[b] - d.xipos[b] - (0.0, 0.0, self.foot_radius)  # CoM -> contact point
-        v_contact = self._vel6[3:6] + cross(self._vel6[0:3], arm)
-        return float(np.linalg.norm(v_contact[:2]))
+        (wx, wy, wz, vx, vy, _), (px, py, pz), (cx, cy, cz) = self._vel6.tolist(), d.xpos[b].tolist(), d.xipos[b].tolist()
+        ax, ay, az = px - cx, py - cy, pz - cz - self.foot_radius  # CoM -> contact point
+        return math.hypot(vx + (wy * az - wz * ay), vy + (wz * ax - wx * az))  # v + omega x arm, horizontal
