@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import pytest
 
+from codegen.robot import load_robot
 from sim.closed_loop import SimOptions, run
 from sim.gaits import load_motion
+from sim.jump_check import jump_demands, largest_demand
 from sim.jump_grid import GRID, JUMPS, markdown, run_cell, summary
 
 LEAPS = [(robot, JUMPS[robot][0], cell) for robot in sorted(JUMPS) for cell in GRID]
@@ -57,12 +59,18 @@ def test_run_jump_run_lands_in_every_cell(robot, motion, cell):
         pytest.xfail(short)
 
 
-# Robots the jumps were never tuned on, imported from their URDFs, with the shipped motions as A1 runs them. Go2's
-# run-jump-run fell until the push's dip was limited to half of g (2026-12-21). Go1's fell from the held early
+# Robots the jumps were never tuned on, imported from their URDFs, with every shipped jump motion as A1 runs it, and
+# the Mini Cheetah with A1's full-size jumps (it was shipped the _low versions). Where `hkd jump-check` finds a
+# motion within the robot's legs (its largest push or landing ratio at most 1), the motion must land, every landing
+# above 70 % of the standing height; where it finds the motion beyond them, the test makes no claim (Solo12's
+# run-jump-run, 1.6x, falls; its continuous jumping, 1.47x, and mixed hopping, 1.23x, land on 2026-12-24).
+# Go2's run-jump-run fell until the push's dip was limited to half of g (2026-12-21). Go1's fell from the held early
 # touchdowns until the reach barrier's Hessian became Gauss-Newton (2026-12-21): its in-flight replans had failed
 # (ERR_REGULARIZATION) on the exact Hessian's indefinite attitude curvature.
-UNTUNED = [pytest.param(robot, motion, id=f"{robot}-{motion}") for robot in ("go1", "go2")
-           for motion in ("leap", "run_jump_run")]
+JUMP_MOTIONS = ("leap", "run_jump_run", "leap_low", "run_jump_run_low", "continuous_jumping", "mixed_hopping")
+UNTUNED = ([pytest.param(robot, motion, id=f"{robot}-{motion}") for robot in ("go1", "go2", "solo12")
+            for motion in JUMP_MOTIONS]
+           + [pytest.param("mini_cheetah", motion, id=f"mini_cheetah-{motion}") for motion in ("leap", "run_jump_run")])
 # Landings that sink below 70 % of the standing height (they must still land); the same rule as SHORT_OF_TARGET.
 # Go2's run-jump-run sank to 0.698 once the stance forces followed the plan between its nodes (2026-12-24), and lands
 # at 0.76 since a jump's feet reach the ground where the clock expects the touchdown (sim/legs.py, trunk_above_com).
@@ -70,15 +78,21 @@ UNTUNED_LOW_LANDINGS: dict[tuple[str, str], str] = {}
 
 
 @pytest.mark.parametrize("robot,motion", UNTUNED)
-def test_robots_not_tuned_for_land_the_shipped_jumps(robot, motion):
-    r = run_cell(robot, motion, GRID[0])
-    assert r["cell"] == "as shipped"
-    assert not r["fell"], r
+def test_robots_not_tuned_for_land_the_jumps_their_legs_hold(robot, motion):
+    rb = load_robot(robot)
+    kind, worst = largest_demand(jump_demands(rb, load_motion(motion)))
+    if worst.ratio > 1.0:
+        pytest.skip(f"hkd jump-check: its {kind} asks {worst.ratio:.2f}x what {robot}'s legs hold")
+    r = run(SimOptions(robot=robot, motion=motion, seed=0))
+    assert not r.metrics["fell"], (r.metrics["fell_at"], r.metrics["fall_reason"])
+    flights = [f for f in r.metrics["flights"] if f["flight_time"] > 0.1]
+    assert flights, r.metrics["flights"]  # it jumped
+    lowest = min(f["landing_min_height"] for f in flights) / rb.standing_com_height
     low = UNTUNED_LOW_LANDINGS.get((robot, motion))
     if low is None:
-        assert r["landing_min_fraction"] >= 0.7, r
-    elif r["landing_min_fraction"] >= 0.7:
-        pytest.fail(f"{robot} {motion} lands above 0.7 again: take it out of UNTUNED_LOW_LANDINGS ({r})")
+        assert lowest >= 0.7, (lowest, flights)
+    elif lowest >= 0.7:
+        pytest.fail(f"{robot} {motion} lands above 0.7 again: take it out of UNTUNED_LOW_LANDINGS ({lowest:.3f})")
     else:
         pytest.xfail(low)
 
