@@ -71,6 +71,8 @@ class ContactSensor:
         m, d = self.mj.model, self.mj.data
         b = int(self.mj.foot_body[j])
         mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, b, self._vel6, 0)  # at the body CoM
-        (wx, wy, wz, vx, vy, _), (px, py, pz), (cx, cy, cz) = self._vel6.tolist(), d.xpos[b].tolist(), d.xipos[b].tolist()
+        (wx, wy, wz, vx, vy, _), (px, py, pz) = self._vel6.tolist(), d.xpos[b].tolist()
+        cx, cy, cz = d.xipos[b].tolist()
         ax, ay, az = px - cx, py - cy, pz - cz - self.foot_radius  # CoM -> contact point
-        return math.hypot(vx + (wy * az - wz * ay), vy + (wz * ax - wx * az))  # v + omega x arm, horizontal
+        sx, sy = vx + (wy * az - wz * ay), vy + (wz * ax - wx * az)  # v + omega x arm, horizontal
+        return math.sqrt(sx * sx + sy * sy)

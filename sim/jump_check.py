@@ -21,6 +21,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from codegen.model import MIN_LIMIT_FRACTION
 from codegen.robot import RobotDescription
 from hkd.abi import GRAVITY
 
@@ -47,10 +48,11 @@ def leg_capacity(robot: RobotDescription, height_offset: float) -> float:
 def landing_capacity(robot: RobotDescription, torque_fraction: float) -> float:
     """The vertical GRF (N) a landing may plan at its lowest height: leg_capacity there within the
     ``torque_fraction`` of the torque limits that the OCP's torque rows allow (mpc.torque_fraction; the rest is left
-    to the leg controller's feedback). A landing sized to the whole capacity asked 10 % more than the plan gives: the
-    plan then sank A1's run-jump-run with a payload to 0.70 of its standing height, and 9 of its 20 grid landings
-    peaked above the capacity (4 of 20 with the plan's share)."""
-    return torque_fraction * leg_capacity(robot, lowest_offset(robot.standing_com_height))
+    to the leg controller's feedback), a share clamped to [MIN_LIMIT_FRACTION, 1] (a larger fraction lifts the OCP's
+    rows off the limits, not the legs' limits themselves). A landing sized to the whole capacity asked more than any
+    plan gives (docs/measurements.md, "A landing sized to what the plan may give")."""
+    share = min(max(torque_fraction, MIN_LIMIT_FRACTION), 1.0)
+    return share * leg_capacity(robot, lowest_offset(robot.standing_com_height))
 
 
 @dataclass(frozen=True)
@@ -74,7 +76,7 @@ class JumpDemand:
     touchdown_speed: float  # m/s, downwards
     touchdown_offset: float  # m above the standing CoM height where it touches down (absorbing_touchdowns)
     apex: float  # m above the standing CoM height
-    apex_held: float | None  # m: the highest apex whose landing the legs hold (held_apex); None: no landing
+    apex_held: float | None  # m: the highest apex whose landing the plan may hold (held_apex); None: no landing
     push: Demand | None  # None: the flight does not follow a four-leg segment
     landing: Demand | None  # None: the motion ends in the air
 
@@ -116,7 +118,8 @@ def jump_demands(robot: RobotDescription, motion: Motion, step: float | None = N
 
 
 def held_apex(robot: RobotDescription, speed_change: float, torque_fraction: float) -> float:
-    """The highest apex (m above the standing CoM height, where a flight touches down) whose landing the legs hold:
+    """The highest apex (m above the standing CoM height, where a flight touches down) whose landing the plan may
+    hold within the landing_capacity:
     the landing reference brakes the touchdown speed v = sqrt(2 g apex) to rest at a = v^2 / 2 d over the depth d
     down to its lowest height, and the forward ``speed_change`` over the same 2 d / v, so it asks
     m |(speed_change v / 2 d, g + a)|; the largest v for which that is within the landing_capacity C.
@@ -193,7 +196,7 @@ def describe(robot: RobotDescription, motion: Motion, demands: list[JumpDemand])
     if not demands:
         return f"{motion.name}: no flight segment, nothing to check"
     lines = [f"# {motion.name} on {robot.name} ({robot.mass:.2f} kg, standing CoM {robot.standing_com_height:.3f} m)",
-             "| flight | take-off vx, vz (m/s) | apex (the legs' landing holds) m | touchdown: height (m), speed (m/s) | "
+             "| flight | take-off vx, vz (m/s) | apex (the plan's landing holds) m | touchdown: height (m), speed (m/s) | "
              "push: asks / legs hold (N) | landing: asks / legs hold (N) |", "|---|---|---|---|---|---|"]
     for d in demands:
         cells = [_cell(p) for p in (d.push, d.landing)]

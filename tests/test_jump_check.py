@@ -117,7 +117,7 @@ def test_hkd_sim_notes_a_jump_beyond_the_legs_before_it_runs(tmp_path):
 
 
 @pytest.mark.parametrize("robot,speed_change", [("a1", 0.0), ("a1", 1.37), ("solo12", 1.37)])
-def test_the_held_apex_lands_at_the_capacity(robot, speed_change):
+def test_the_held_apex_lands_at_the_plans_share_of_the_capacity(robot, speed_change):
     """From the apex it returns the landing's constant deceleration over its depth asks exactly the plan's share
     of what the legs hold at the lowest height."""
     rb = load_robot(robot)
@@ -135,13 +135,13 @@ def test_a1s_leap_touches_down_higher_to_hold_its_landing():
     (d,) = jump_demands(load_robot("a1"), load_motion("leap"))
     assert d.apex == pytest.approx(0.27)
     assert d.apex_held < d.apex and 0.0 < d.touchdown_offset < 0.07
-    assert d.landing.ratio == pytest.approx(FRACTION, abs=0.02)  # the closed form's capacity, on the MPC's steps
+    assert d.landing.ratio == pytest.approx(FRACTION, abs=0.02)  # the plan's share of the closed form's capacity, on the MPC's steps
     (c,) = jump_demands(load_robot("mini_cheetah"), load_motion("leap_low"))
     assert c.apex_held > c.apex and c.landing.ratio < 1.0 and c.touchdown_offset == 0.0
 
 
 @pytest.mark.parametrize("robot,motion", [("a1", "leap"), ("a1", "run_jump_run"), ("solo12", "leap")])
-def test_an_absorbing_touchdown_asks_exactly_the_capacity_and_keeps_the_flight(robot, motion):
+def test_an_absorbing_touchdown_asks_exactly_the_plans_share_and_keeps_the_flight(robot, motion):
     """The raised touchdown is where the landing asks the plan's share of what the legs hold; the flight keeps its
     apex and distance, and its ballistic arc from the take-off comes down at that touchdown at the end of its new
     duration."""

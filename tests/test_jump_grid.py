@@ -71,6 +71,9 @@ JUMP_MOTIONS = ("leap", "run_jump_run", "leap_low", "run_jump_run_low", "continu
 UNTUNED = ([pytest.param(robot, motion, id=f"{robot}-{motion}") for robot in ("go1", "go2", "solo12")
             for motion in JUMP_MOTIONS]
            + [pytest.param("mini_cheetah", motion, id=f"mini_cheetah-{motion}") for motion in ("leap", "run_jump_run")])
+# The pairs jump-check finds beyond the robot's legs, where the test makes no claim; any other pair it finds beyond
+# them fails the test (so the list of what is asserted cannot shrink unseen).
+BEYOND_THE_LEGS = {("solo12", "run_jump_run"), ("solo12", "continuous_jumping"), ("solo12", "mixed_hopping")}
 # Landings that sink below 70 % of the standing height (they must still land); the same rule as SHORT_OF_TARGET.
 # Go2's run-jump-run sank to 0.698 once the stance forces followed the plan between its nodes (2026-12-24), and lands
 # at 0.76 since a jump's feet reach the ground where the clock expects the touchdown (sim/legs.py, trunk_above_com).
@@ -81,7 +84,9 @@ UNTUNED_LOW_LANDINGS: dict[tuple[str, str], str] = {}
 def test_robots_not_tuned_for_land_the_jumps_their_legs_hold(robot, motion):
     rb = load_robot(robot)
     kind, worst = largest_demand(jump_demands(rb, load_motion(motion)))
-    if worst.ratio > 1.0:
+    beyond = worst.ratio > 1.0
+    assert beyond == ((robot, motion) in BEYOND_THE_LEGS), (kind, worst)
+    if beyond:
         pytest.skip(f"hkd jump-check: its {kind} asks {worst.ratio:.2f}x what {robot}'s legs hold")
     r = run(SimOptions(robot=robot, motion=motion, seed=0))
     assert not r.metrics["fell"], (r.metrics["fell_at"], r.metrics["fall_reason"])
