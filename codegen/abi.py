@@ -62,7 +62,7 @@ STRUCTS = {
     "hkd_segment": _fields(
         "int kind; int contact[4]; double period; double duty; double offsets[4]; double duration; "
         "double height_offset; double vx; double vy; double yaw_rate; double apex; double distance; "
-        "double touchdown_offset"),
+        "double touchdown_offset; double landing_acceleration"),
     "hkd_controller_config": _fields(_sized(
         "double swing_height; double kp_joint[3]; double kd_joint[3]; double kd_stance_joint[3]; "
         "double kp_landing[3]; double kd_landing[3]; double ik_lower[12]; double ik_upper[12]; int use_ddp_gain; "

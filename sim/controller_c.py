@@ -31,7 +31,8 @@ def motion_segments(motion: Motion) -> list:
     for s in motion.segments:
         g = GAITS[s.gait]
         seg = Segment(duration=s.duration, height_offset=s.height_offset, vx=s.vx, vy=s.vy, yaw_rate=s.yaw_rate,
-                      apex=s.apex or 0.0, distance=s.distance or 0.0, touchdown_offset=s.touchdown_offset)
+                      apex=s.apex or 0.0, distance=s.distance or 0.0, touchdown_offset=s.touchdown_offset,
+                      landing_acceleration=s.landing_acceleration)
         if s.gait == "flight":
             seg.kind = SEGMENT_KINDS["flight"]
         elif g.fixed is not None:
@@ -189,6 +190,7 @@ def c_header(robot: RobotDescription, cfg: ControllerConfig, motion: Motion) -> 
                      f".period = {s.period!r}, .duty = {s.duty!r}, .offsets = {_c_array(list(s.offsets))}, "
                      f".duration = {s.duration!r}, .height_offset = {s.height_offset!r}, .vx = {s.vx!r}, "
                      f".vy = {s.vy!r}, .yaw_rate = {s.yaw_rate!r}, .apex = {s.apex!r}, .distance = {s.distance!r}, "
-                     f".touchdown_offset = {s.touchdown_offset!r}}},")
+                     f".touchdown_offset = {s.touchdown_offset!r}, "
+                     f".landing_acceleration = {s.landing_acceleration!r}}},")
     lines += ["};", f"#define EXPORT_N_SEGMENTS {len(motion.segments)}", ""]
     return "\n".join(lines)

@@ -86,6 +86,9 @@ class Segment:
     # flight: CoM height offset (m) at its touchdown; derived for a robot, not read from motion files
     # (sim/jump_check.py, absorbing_touchdowns): 0 (the standing height) unless its landing needs more stroke
     touchdown_offset: float = 0.0
+    # flight: the largest upward CoM acceleration (m/s^2) its landing's rise may ask, derived for a robot like
+    # touchdown_offset (sim/jump_check.py, landing_acceleration); 0: no limit
+    landing_acceleration: float = 0.0
 
 
 SEGMENT_FIELDS = {"gait": str, "duration": float, "height_offset": float, "vx": float, "vy": float,
@@ -209,7 +212,8 @@ def gait_composer(segments, name: str = "motion", source: str = "<segments>") ->
         derived = {}
         if isinstance(s, Segment):
             d = {k: v for k, v in s.__dict__.items() if v is not None}  # a non-flight's apex, distance: unset
-            derived["touchdown_offset"] = d.pop("touchdown_offset")  # a robot's, not a file's (Segment)
+            for key in ("touchdown_offset", "landing_acceleration"):  # a robot's, not a file's (Segment)
+                derived[key] = d.pop(key)
         elif isinstance(s, dict):
             d = dict(s)
         else:

@@ -32,6 +32,7 @@ from .jumps import jump_accelerations, jump_profile, lowest_offset
 from .kinematics import LegKinematics
 
 TOUCHDOWN_BISECTIONS = 40  # absorbing_touchdown's bisection steps: 2^-40 of the take-off height
+RISE_FLOOR = 1e-6  # m/s^2: landing_acceleration of legs that do not hold the weight (practically no rise; 0 is none)
 
 
 def leg_capacity(robot: RobotDescription, height_offset: float) -> float:
@@ -162,10 +163,17 @@ def absorbing_touchdown(robot: RobotDescription, apex: float, takeoff: float, sp
     return high
 
 
+def landing_acceleration(robot: RobotDescription, torque_fraction: float) -> float:
+    """The largest upward CoM acceleration (m/s^2) a landing's rise may ask: landing_capacity / m - g, and a
+    positive floor where the legs do not even hold the weight there (0 means no limit, sim/gaits.py Segment)."""
+    return max(landing_capacity(robot, torque_fraction) / robot.mass - GRAVITY, RISE_FLOOR)
+
+
 def absorbing_touchdowns(robot: RobotDescription, motion: Motion, torque_fraction: float) -> Motion:
     """``motion`` for ``robot``: each flight that lands touches down at its absorbing_touchdown for a plan within
     ``torque_fraction`` of the torque limits, with its apex and distance kept (its duration then ends at that
-    touchdown, and its speed covers the distance in it)."""
+    touchdown, and its speed covers the distance in it), and its landing rises no faster than the legs hold
+    (landing_acceleration)."""
     segments = list(motion.segments)
     for i, s in enumerate(segments[:-1]):
         if s.gait != "flight":
@@ -175,7 +183,8 @@ def absorbing_touchdowns(robot: RobotDescription, motion: Motion, torque_fractio
         speed = s.distance / flight_time(s.apex, s.height_offset)
         offset = absorbing_touchdown(robot, s.apex, s.height_offset, abs(speed - segments[i + 1].vx), torque_fraction)
         duration = flight_time(s.apex, s.height_offset, offset)
-        segments[i] = replace(s, touchdown_offset=offset, duration=duration, vx=s.distance / duration)
+        segments[i] = replace(s, touchdown_offset=offset, duration=duration, vx=s.distance / duration,
+                              landing_acceleration=landing_acceleration(robot, torque_fraction))
     return Motion(name=motion.name, segments=tuple(segments))
 
 

@@ -14,8 +14,9 @@ leaves the ground at vz0 = (g T^2 / 2 - h_to) / T and rises to apex = h_to + vz0
 - **landing** (the segment after a flight): a constant deceleration from the touchdown (the flight's
   touchdown_offset, vz_td) to rest at the
   lowest height the landing may reach (LOWEST_FRACTION of the standing CoM height: the gentlest deceleration,
-  v^2 / 2 d), then a smooth rise to the landing segment's height_offset; vx from the flight's speed to the landing
-  segment's. A segment between two flights lands and pushes again (continuous jumping), with its low point as
+  v^2 / 2 d), then a smooth rise to the landing segment's height_offset, or as far towards it as the flight's
+  landing_acceleration allows in the segment's time (a robot's, from what its legs hold at the lowest height:
+  sim/jump_check.py); vx from the flight's speed to the landing segment's. A segment between two flights lands and pushes again (continuous jumping), with its low point as
   high as the time allows, and no lower than the landing's.
 
 No reference is above what the legs reach: the apex is a consequence of the take-off, and the plan's own limits
@@ -123,18 +124,30 @@ def _rebound(tau: Array, s: Segment, landed: Segment, next_flight: Segment, lowe
     return z, w, v
 
 
+def rise_height(height: float, rise_time: float, acceleration: float) -> float:
+    """The rise (m) a smoothstep of ``rise_time`` may make towards ``height``: its largest acceleration, 6 h / T^2,
+    within ``acceleration`` (0: no limit). A big robot's landing segment can be too short for the whole rise: B1's
+    run_jump_run_low rose 8 cm in 20 ms, at 370 m/s^2."""
+    if not acceleration > 0.0:
+        return height
+    return min(height, acceleration * rise_time * rise_time / 6.0)
+
+
 def _landing(tau: Array, s: Segment, landed: Segment, lowest: float) -> tuple[Array, Array, Array]:
     """After a flight: a constant deceleration from the touchdown velocity to rest at ``lowest`` (the gentlest the
-    absorbing depth allows), then a smooth rise to s.height_offset over the rest of the segment."""
+    absorbing depth allows), then a smooth rise to s.height_offset over the rest of the segment, or as far as the
+    flight's landing_acceleration allows (:func:`rise_height`)."""
     v0 = -touchdown_velocity(landed.duration, landed.height_offset, landed.touchdown_offset)
     h_to = landed.touchdown_offset
     h_low = min(lowest, h_to, s.height_offset)
     stop = float(np.clip(2.0 * (h_to - h_low) / v0, MIN_STROKE, s.duration)) if v0 > 0 else MIN_STROKE
     down_z, down_w = _brake(tau, h_to, v0, stop)
-    smooth, dsmooth = _smoothstep(tau - stop, max(s.duration - stop, MIN_STROKE))
+    rise_time = max(s.duration - stop, MIN_STROKE)
+    smooth, dsmooth = _smoothstep(tau - stop, rise_time)
+    rise = rise_height(s.height_offset - h_low, rise_time, landed.landing_acceleration)
     down = tau < stop
-    z = np.where(down, down_z, h_low + (s.height_offset - h_low) * smooth)
-    w = np.where(down, down_w, (s.height_offset - h_low) * dsmooth)
+    z = np.where(down, down_z, h_low + rise * smooth)
+    w = np.where(down, down_w, rise * dsmooth)
     v = landed.vx + (s.vx - landed.vx) * (np.minimum(tau, stop) / stop)
     return z, w, v
 

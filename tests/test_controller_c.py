@@ -140,7 +140,9 @@ LOOP_CASES = [(r, m) for r in ("a1", "mini_cheetah") for m in list_motions()
               if m != "stand" and not (r == "mini_cheetah" and m in ("leap", "run_jump_run"))]
 
 
-@pytest.mark.parametrize("robot,name", LOOP_CASES)
+# and one where the landing's rise is limited by what the legs hold (sim/jumps.py, rise_height; B1's segment leaves
+# its rise 20 ms)
+@pytest.mark.parametrize("robot,name", LOOP_CASES + [("b1", "run_jump_run_low")])
 def test_c_controller_equals_the_python_one_on_the_loops_inputs(robot, name):
     motion = load_motion(name)
     loop = ClosedLoop(SimOptions(robot=robot, motion=motion, implementation="python",

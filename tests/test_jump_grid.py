@@ -63,17 +63,19 @@ def test_run_jump_run_lands_in_every_cell(robot, motion, cell):
 # the Mini Cheetah with A1's full-size jumps (it was shipped the _low versions). Where `hkd jump-check` finds a
 # motion within the robot's legs (its largest push or landing ratio at most 1), the motion must land, every landing
 # above 70 % of the standing height; where it finds the motion beyond them, the test makes no claim (Solo12's
-# run-jump-run, 1.6x, falls; its continuous jumping, 1.47x, and mixed hopping, 1.23x, land on 2026-12-24).
+# run-jump-run, 1.6x, falls; its continuous jumping, 1.47x, and mixed hopping, 1.23x, land on 2026-12-24, as do B1's
+# run-jump-run, 1.45x, and mixed hopping, 1.09x).
 # Go2's run-jump-run fell until the push's dip was limited to half of g (2026-12-21). Go1's fell from the held early
 # touchdowns until the reach barrier's Hessian became Gauss-Newton (2026-12-21): its in-flight replans had failed
 # (ERR_REGULARIZATION) on the exact Hessian's indefinite attitude curvature.
 JUMP_MOTIONS = ("leap", "run_jump_run", "leap_low", "run_jump_run_low", "continuous_jumping", "mixed_hopping")
-UNTUNED = ([pytest.param(robot, motion, id=f"{robot}-{motion}") for robot in ("go1", "go2", "solo12")
+UNTUNED = ([pytest.param(robot, motion, id=f"{robot}-{motion}") for robot in ("b1", "go1", "go2", "solo12")
             for motion in JUMP_MOTIONS]
            + [pytest.param("mini_cheetah", motion, id=f"mini_cheetah-{motion}") for motion in ("leap", "run_jump_run")])
 # The pairs jump-check finds beyond the robot's legs, where the test makes no claim; any other pair it finds beyond
 # them fails the test (so the list of what is asserted cannot shrink unseen).
-BEYOND_THE_LEGS = {("solo12", "run_jump_run"), ("solo12", "continuous_jumping"), ("solo12", "mixed_hopping")}
+BEYOND_THE_LEGS = {("solo12", "run_jump_run"), ("solo12", "continuous_jumping"), ("solo12", "mixed_hopping"),
+                   ("b1", "run_jump_run"), ("b1", "mixed_hopping")}
 # Landings that sink below 70 % of the standing height (they must still land); the same rule as SHORT_OF_TARGET.
 # Go2's run-jump-run sank to 0.698 once the stance forces followed the plan between its nodes (2026-12-24), and lands
 # at 0.76 since a jump's feet reach the ground where the clock expects the touchdown (sim/legs.py, trunk_above_com).

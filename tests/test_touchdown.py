@@ -16,7 +16,8 @@ from sim.closed_loop import SimOptions, run
 from sim.config import load_config
 from sim.controller import Measurement
 from sim.controller_c import make_controller
-from sim.gaits import MotionFileError, Segment, gait_composer, load_motion
+from sim.gaits import Motion, MotionFileError, Segment, gait_composer, load_motion
+from sim.jump_check import absorbing_touchdowns, landing_capacity
 from sim.hkd_mpc import HKDMPC
 from sim.jumps import DIP_FALL_FRACTION, jump_accelerations, jump_profile, lowest_offset
 from sim.legs import MAX_REACH, REACH_SPEED, TOUCHDOWN_MATCH_TIME, LegController, landing_pose, touchdown_match
@@ -99,6 +100,32 @@ def test_profile_pushes_to_the_takeoff_velocity_and_lands_gently():
     az, ax = jump_accelerations(m, t, seg, cmd[:, 3], cmd[:, 0], lowest, dt)
     k = np.arange(int(0.3 / dt), takeoff - 1)
     np.testing.assert_allclose(vz[k] + dt * az[k], vz[k + 1], atol=1e-9)
+
+
+def test_a_landing_rises_no_faster_than_the_legs_hold():
+    """Solo12's run_jump_run_low: its 0.15 s landing segment leaves the rise 0.08 s, a smoothstep at 24 m/s^2 where
+    the legs hold 19 m/s^2 above g at the lowest height. The rise stops short at that acceleration; A1's (20 m/s^2
+    against 37) is unchanged, bit for bit."""
+    fraction = load_config().torque_fraction
+    for name, binds in (("solo12", True), ("a1", False)):
+        robot = load_robot(name)
+        m = absorbing_touchdowns(robot, load_motion("run_jump_run_low"), fraction)
+        i = next(k for k, s in enumerate(m.segments) if s.gait == "flight")
+        limit = m.segments[i].landing_acceleration
+        assert limit == pytest.approx(landing_capacity(robot, fraction) / robot.mass - GRAVITY)
+        unlimited = Motion(name=m.name, segments=tuple(replace(s, landing_acceleration=0.0) if k == i else s
+                                                        for k, s in enumerate(m.segments)))
+        dt = 1e-3
+        t = np.arange(m.starts[i + 1], m.starts[i + 2] - 1e-9, dt)  # the landing segment
+        seg = np.full(len(t), i + 1)
+        lowest = lowest_offset(robot.standing_com_height)
+        (dz, vz, _, _), (dz0, vz0, _, _) = (jump_profile(mo, t, seg, np.zeros(len(t)), np.zeros(len(t)), lowest)
+                                            for mo in (m, unlimited))
+        rising = np.diff(vz) / dt  # the rise's acceleration (the braking before it decelerates, also upwards)
+        rising0 = np.diff(vz0) / dt
+        stop = int(np.argmax(vz >= 0.0))
+        assert (rising[stop:].max() <= limit * 1.001) and ((rising0[stop:].max() > limit) == binds)
+        assert np.array_equal(dz, dz0) != binds and dz[-1] <= dz0[-1] + 1e-12
 
 
 @pytest.mark.parametrize("robot_name,push,apex", [("a1", 0.3, 0.27), ("a1", 0.3, 0.22), ("mini_cheetah", 0.25, 0.12),

@@ -83,6 +83,8 @@ typedef struct hkd_segment {
   double apex, distance;    /* HKD_SEGMENT_FLIGHT: CoM apex over standing, horizontal travel, m (0 otherwise) */
   double touchdown_offset;  /* HKD_SEGMENT_FLIGHT: CoM height offset at its touchdown, m (0: the standing height;
                              * higher where its landing needs the stroke, sim/jump_check.py absorbing_touchdowns) */
+  double landing_acceleration; /* HKD_SEGMENT_FLIGHT: the largest upward CoM acceleration its landing's rise may ask,
+                                * m/s^2, >= 0 (0: no limit; sim/jump_check.py, landing_acceleration) */
 } hkd_segment;
 
 /* --- state estimator (sim/estimation.py, KalmanEstimator) --------------------------------------------------------- */

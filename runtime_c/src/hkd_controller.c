@@ -62,8 +62,9 @@ static int config_valid(const hkd_controller_config* c) {
 
 static int segment_valid(const hkd_segment* s) {
   const double values[] = {s->duration, s->height_offset, s->vx, s->vy, s->yaw_rate, s->apex, s->distance,
-                           s->touchdown_offset};
+                           s->touchdown_offset, s->landing_acceleration};
   if (!hkd_all_finite(values, (int)(sizeof values / sizeof values[0])) || !(s->duration > 0.0)) return 0;
+  if (s->landing_acceleration < 0.0) return 0;
   switch (s->kind) {
     case HKD_SEGMENT_PERIODIC:
       return isfinite(s->period) && s->period > 0.0 && isfinite(s->duty) && hkd_all_finite(s->offsets, 4);

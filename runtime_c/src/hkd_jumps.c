@@ -95,8 +95,16 @@ static void rebound(double tau, const hkd_segment* s, const hkd_segment* landed,
   *v = next_flight->vx;
 }
 
-/* After a flight: brake from the touchdown velocity to rest at `lowest`, then a smooth rise to the segment's height
- * (sim/jumps.py, _landing). */
+/* After a flight: brake from the touchdown velocity to rest at `lowest`, then a smooth rise to the segment's height,
+ * or as far towards it as the flight's landing_acceleration allows in the time left (sim/jumps.py, _landing). */
+/* The rise a smoothstep of `rise_time` may make towards `height` with its largest acceleration, 6 h / T^2, within
+ * `acceleration` (0: no limit). */
+static double rise_height(double height, double rise_time, double acceleration) {
+  if (!(acceleration > 0.0)) return height;
+  const double most = acceleration * rise_time * rise_time / 6.0;
+  return height > most ? most : height;
+}
+
 static void landing(double tau, const hkd_segment* s, const hkd_segment* landed, double lowest, double* z, double* w,
                     double* v) {
   const double v0 = -touchdown_velocity(landed, landed->height_offset);
@@ -107,9 +115,11 @@ static void landing(double tau, const hkd_segment* s, const hkd_segment* landed,
     brake(tau, h_to, v0, stop, z, w);
   } else {
     double sm, dsm;
-    smoothstep(tau - stop, max2(s->duration - stop, HKD_MIN_STROKE), &sm, &dsm);
-    *z = h_low + (s->height_offset - h_low) * sm;
-    *w = (s->height_offset - h_low) * dsm;
+    const double rise_time = max2(s->duration - stop, HKD_MIN_STROKE);
+    smoothstep(tau - stop, rise_time, &sm, &dsm);
+    const double rise = rise_height(s->height_offset - h_low, rise_time, landed->landing_acceleration);
+    *z = h_low + rise * sm;
+    *w = rise * dsm;
   }
   *v = landed->vx + (s->vx - landed->vx) * (min2(tau, stop) / stop);
 }
