@@ -125,7 +125,7 @@ def _rebound(tau: Array, s: Segment, landed: Segment, next_flight: Segment, lowe
 
 
 def rise_height(height: float, rise_time: float, acceleration: float) -> float:
-    """The rise (m) a smoothstep of ``rise_time`` may make towards ``height``: its largest acceleration, 6 h / T^2,
+    """How far (m) a smoothstep of ``rise_time`` climbs towards ``height``: its largest acceleration, 6 h / T^2,
     within ``acceleration`` (0: no limit). A big robot's landing segment can be too short for the whole rise: B1's
     run_jump_run_low rose 8 cm in 20 ms, at 370 m/s^2."""
     if not acceleration > 0.0:

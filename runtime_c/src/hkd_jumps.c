@@ -97,7 +97,7 @@ static void rebound(double tau, const hkd_segment* s, const hkd_segment* landed,
 
 /* After a flight: brake from the touchdown velocity to rest at `lowest`, then a smooth rise to the segment's height,
  * or as far towards it as the flight's landing_acceleration allows in the time left (sim/jumps.py, _landing). */
-/* The rise a smoothstep of `rise_time` may make towards `height` with its largest acceleration, 6 h / T^2, within
+/* How far a smoothstep of `rise_time` climbs towards `height` with its largest acceleration, 6 h / T^2, within
  * `acceleration` (0: no limit). */
 static double rise_height(double height, double rise_time, double acceleration) {
   if (!(acceleration > 0.0)) return height;
