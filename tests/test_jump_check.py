@@ -5,14 +5,16 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from codegen.robot import load_robot
 from conftest import REPO
-from hkd.abi import GRAVITY
+from hkd.abi import GRAVITY, W
 from sim.ballistics import touchdown_velocity
+from sim.closed_loop import ClosedLoop, SimOptions
 from sim.gaits import load_motion
 from sim.ballistics import flight_time
 from sim.gaits import gait_composer
@@ -135,7 +137,7 @@ def test_a1s_leap_touches_down_higher_to_hold_its_landing():
     (d,) = jump_demands(load_robot("a1"), load_motion("leap"))
     assert d.apex == pytest.approx(0.27)
     assert d.apex_held < d.apex and 0.0 < d.touchdown_offset < 0.07
-    assert d.landing.ratio == pytest.approx(FRACTION, abs=0.02)  # the plan's share of the closed form's capacity, on the MPC's steps
+    assert d.landing.ratio == pytest.approx(FRACTION, abs=0.02)  # the plan's share, on the MPC's steps
     (c,) = jump_demands(load_robot("mini_cheetah"), load_motion("leap_low"))
     assert c.apex_held > c.apex and c.landing.ratio < 1.0 and c.touchdown_offset == 0.0
 
@@ -173,3 +175,18 @@ def test_a_landing_beyond_any_touchdown_lands_from_the_take_off_height():
     assert absorbing_touchdown(rb, 0.6, 0.02, 0.0, FRACTION) == 0.02
     assert absorbing_touchdowns(rb, mo, FRACTION).segments[2].touchdown_offset == 0.02
     assert absorbing_touchdown(rb, 0.6, 0.0, 0.0, FRACTION) == 0.0  # a take-off from the standing height: no higher
+
+
+def test_the_loop_binds_the_motion_with_its_own_torque_fraction():
+    """ClosedLoop raises each touchdown for the share of the torque limits its configuration gives the plan: a
+    smaller share (0.8) touches A1's leap down higher than the shipped 0.9, as absorbing_touchdowns says."""
+    cfg = load_config()
+    w = cfg.w.copy()
+    w[W.torque_fraction.offset] = 0.8
+    smaller = replace(cfg, w=w)
+    rb, mo = load_robot("a1"), load_motion("leap")
+    i = next(k for k, s in enumerate(mo.segments) if s.gait == "flight")
+    loops = [ClosedLoop(SimOptions(robot="a1", motion=mo, config=c, duration=0.02)) for c in (cfg, smaller)]
+    offsets = [loop.motion.segments[i].touchdown_offset for loop in loops]
+    assert offsets == [absorbing_touchdowns(rb, mo, f).segments[i].touchdown_offset for f in (FRACTION, 0.8)]
+    assert offsets[1] > offsets[0]
