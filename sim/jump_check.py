@@ -175,6 +175,7 @@ def absorbing_touchdowns(robot: RobotDescription, motion: Motion, torque_fractio
     touchdown, and its speed covers the distance in it), and its landing rises no faster than the legs hold
     (landing_acceleration)."""
     segments = list(motion.segments)
+    rise = landing_acceleration(robot, torque_fraction)  # the robot's, the same for every landing
     for i, s in enumerate(segments[:-1]):
         if s.gait != "flight":
             continue
@@ -184,7 +185,7 @@ def absorbing_touchdowns(robot: RobotDescription, motion: Motion, torque_fractio
         offset = absorbing_touchdown(robot, s.apex, s.height_offset, abs(speed - segments[i + 1].vx), torque_fraction)
         duration = flight_time(s.apex, s.height_offset, offset)
         segments[i] = replace(s, touchdown_offset=offset, duration=duration, vx=s.distance / duration,
-                              landing_acceleration=landing_acceleration(robot, torque_fraction))
+                              landing_acceleration=rise)
     return Motion(name=motion.name, segments=tuple(segments))
 
 
@@ -205,7 +206,8 @@ def describe(robot: RobotDescription, motion: Motion, demands: list[JumpDemand])
     if not demands:
         return f"{motion.name}: no flight segment, nothing to check"
     lines = [f"# {motion.name} on {robot.name} ({robot.mass:.2f} kg, standing CoM {robot.standing_com_height:.3f} m)",
-             "| flight | take-off vx, vz (m/s) | apex (the plan's landing holds) m | touchdown: height (m), speed (m/s) | "
+             "| flight | take-off vx, vz (m/s) | apex (the plan's landing holds) m | "
+             "touchdown: height (m), speed (m/s) | "
              "push: asks / legs hold (N) | landing: asks / legs hold (N) |", "|---|---|---|---|---|---|"]
     for d in demands:
         cells = [_cell(p) for p in (d.push, d.landing)]

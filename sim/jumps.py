@@ -16,8 +16,9 @@ leaves the ground at vz0 = (g T^2 / 2 - h_to) / T and rises to apex = h_to + vz0
   lowest height the landing may reach (LOWEST_FRACTION of the standing CoM height: the gentlest deceleration,
   v^2 / 2 d), then a smooth rise to the landing segment's height_offset, or as far towards it as the flight's
   landing_acceleration allows in the segment's time (a robot's, from what its legs hold at the lowest height:
-  sim/jump_check.py); vx from the flight's speed to the landing segment's. A segment between two flights lands and pushes again (continuous jumping), with its low point as
-  high as the time allows, and no lower than the landing's.
+  sim/jump_check.py); vx from the flight's speed to the landing segment's. A segment between two flights lands
+  and pushes again (continuous jumping), with its low point as high as the time allows, and no lower than the
+  landing's.
 
 No reference is above what the legs reach: the apex is a consequence of the take-off, and the plan's own limits
 (codegen/model.py, limb_barrier) decide how close to vz0 the push gets.

@@ -95,8 +95,6 @@ static void rebound(double tau, const hkd_segment* s, const hkd_segment* landed,
   *v = next_flight->vx;
 }
 
-/* After a flight: brake from the touchdown velocity to rest at `lowest`, then a smooth rise to the segment's height,
- * or as far towards it as the flight's landing_acceleration allows in the time left (sim/jumps.py, _landing). */
 /* How far a smoothstep of `rise_time` climbs towards `height` with its largest acceleration, 6 h / T^2, within
  * `acceleration` (0: no limit). */
 static double rise_height(double height, double rise_time, double acceleration) {
@@ -105,6 +103,8 @@ static double rise_height(double height, double rise_time, double acceleration) 
   return height > most ? most : height;
 }
 
+/* After a flight: brake from the touchdown velocity to rest at `lowest`, then a smooth rise to the segment's height,
+ * or as far towards it as the flight's landing_acceleration allows in the time left (sim/jumps.py, _landing). */
 static void landing(double tau, const hkd_segment* s, const hkd_segment* landed, double lowest, double* z, double* w,
                     double* v) {
   const double v0 = -touchdown_velocity(landed, landed->height_offset);
